@@ -1,0 +1,93 @@
+//! Simulator benchmarks: full 680-beam scans on the Fig. 5 maps and a 200-circle map, and whole
+//! control steps (scan + inputs + kinematics + metrics) with a trivial controller.
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use gpc::inputs::SCAN_BEAMS;
+use gpc::sim::{ConstantController, EpisodeConfig, Laser, Map, Sim, World};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use std::hint::black_box;
+
+fn maps() -> Vec<Map> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("maps");
+    let mut v: Vec<Map> = ["fig5-random.toml", "fig5-rooms.toml"]
+        .iter()
+        .map(|f| World::load(dir.join(f)).unwrap())
+        .collect();
+    // 200 small circles (r = 0.05..0.12) in an 8 m x 8 m walled world.
+    let mut m = World::load(dir.join("fig26-ahead.toml")).unwrap();
+    m.name = "circles-200".into();
+    m.bounds = [0.0, 0.0, 8.0, 8.0];
+    m.start.x = 0.5;
+    m.start.y = 0.5;
+    m.goal = [7.5, 7.5];
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    while m.circles.len() < 200 {
+        let c: [f64; 2] = [rng.random_range(0.3..7.7), rng.random_range(0.3..7.7)];
+        if (c[0] - 0.5).hypot(c[1] - 0.5) < 0.6 || (c[0] - 7.5).hypot(c[1] - 7.5) < 0.6 {
+            continue;
+        }
+        m.circles.push(gpc::sim::map::CircleObs { center: c, radius: rng.random_range(0.05..0.12) });
+    }
+    m.validate().unwrap();
+    v.push(m);
+    v
+}
+
+fn poses(m: &Map, n: usize) -> Vec<([f64; 2], f64)> {
+    let g = m.geometry();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let [x0, y0, x1, y1] = m.bounds;
+    let mut v = Vec::new();
+    while v.len() < n {
+        let p: [f64; 2] = [rng.random_range(x0 + 0.2..x1 - 0.2), rng.random_range(y0 + 0.2..y1 - 0.2)];
+        if g.distance(p) > 0.1 {
+            v.push((p, rng.random_range(-3.14..3.14)));
+        }
+    }
+    v
+}
+
+fn bench(c: &mut Criterion) {
+    for m in maps() {
+        let g = m.geometry();
+        let ps = poses(&m, 256);
+        let mut laser = Laser::new();
+        let mut out = vec![0.0; SCAN_BEAMS];
+        let mut grp = c.benchmark_group(format!("scan/{}", m.name));
+        grp.throughput(Throughput::Elements(1));
+        let mut k = 0;
+        grp.bench_function("fast", |b| {
+            b.iter(|| {
+                let (p, th) = ps[k & 255];
+                k += 1;
+                black_box(laser.scan(&g, p, th, None, &mut out))
+            })
+        });
+        grp.bench_function("reference", |b| {
+            b.iter(|| {
+                let (p, th) = ps[k & 255];
+                k += 1;
+                Laser::scan_reference(&g, p, th, &mut out);
+                black_box(out[0])
+            })
+        });
+        grp.finish();
+        // Whole episodes of 300 control steps (30 s), trivial controller; throughput = steps.
+        let mut grp = c.benchmark_group(format!("steps/{}", m.name));
+        grp.throughput(Throughput::Elements(300));
+        let mut sim = Sim::new(&m, &m.robot);
+        let cfg = EpisodeConfig::default();
+        grp.bench_function("episode_300_steps", |b| {
+            b.iter_batched(
+                || ConstantController([2.0, 2.3]),
+                |mut ctl| black_box(sim.run(&mut ctl, &cfg).steps),
+                BatchSize::SmallInput,
+            )
+        });
+        grp.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

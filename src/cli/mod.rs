@@ -1,0 +1,56 @@
+//! The command line: clap structs, converted to the library's config types, one function per
+//! subcommand. Nothing below `cli` imports clap.
+
+mod lang;
+mod run;
+mod sim_cmds;
+
+use anyhow::Result;
+use clap::{Parser as _, Subcommand};
+
+#[derive(clap::Parser, Debug)]
+#[command(
+    name = "gpc",
+    version,
+    about = "Grammar-guided genetic programming of mobile-robot controllers",
+    long_about = "gpc evolves readable, native-compiled robot controllers: a grammar file in, \
+                  a controller out, evolved in a fast deterministic 2D simulator."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Validate a grammar file and print its productions, inputs and minDS/maxDS.
+    Check(lang::CheckArgs),
+    /// Print a tree readably (expression, derivation tree, DOT, stats, simplified).
+    Show(lang::ShowArgs),
+    /// Evaluate a tree on inputs from JSON: one step, or a JSONL sequence.
+    Eval(lang::EvalArgs),
+    /// Evolve controllers: `gpc evolve grammars/nav.cfg` runs the embedded default.
+    Evolve(Box<run::EvolveArgs>),
+    /// Run a tree on maps and report each episode.
+    Sim(run::SimArgs),
+    /// Summarise one or more runs.
+    Report(run::ReportArgs),
+    /// Generate or draw maps.
+    Map(sim_cmds::MapCmd),
+    /// Print the 680 laser ranges at a pose.
+    Scan(sim_cmds::ScanArgs),
+}
+
+pub fn run() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check(a) => lang::check(a),
+        Command::Show(a) => lang::show(a),
+        Command::Eval(a) => lang::eval(a),
+        Command::Evolve(a) => run::evolve(*a),
+        Command::Sim(a) => run::sim(a),
+        Command::Report(a) => run::report(a),
+        Command::Map(a) => a.run(),
+        Command::Scan(a) => a.run(),
+    }
+}

@@ -1,0 +1,136 @@
+//! CLI helpers for the simulator: `gpc map gen|show` and `gpc scan` (clap structs converted to
+//! library calls; the library itself never sees clap).
+
+use anyhow::{bail, Context, Result};
+use gpc::sim::mapgen::{generate, MapKind};
+use gpc::sim::render::{write_png, write_svg, Panel};
+use gpc::sim::{laser::sensor_position, Laser, World};
+use std::path::PathBuf;
+
+fn parse_list<const N: usize>(s: &str, what: &str) -> Result<[f64; N]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("{what}: expected {N} comma-separated numbers, got `{s}`"))?;
+    if v.len() != N || !v.iter().all(|x| x.is_finite()) {
+        bail!("{what}: expected {N} comma-separated finite numbers, got `{s}`");
+    }
+    let mut a = [0.0; N];
+    a.copy_from_slice(&v);
+    Ok(a)
+}
+
+/// `gpc map …`: generate or draw maps.
+#[derive(Debug, clap::Args)]
+pub struct MapCmd {
+    #[command(subcommand)]
+    pub cmd: MapSub,
+}
+
+/// Subcommands of `gpc map`.
+#[derive(Debug, clap::Subcommand)]
+pub enum MapSub {
+    /// Generate a random solvable map and write it as TOML.
+    Gen {
+        /// Random seed (the map is a pure function of the arguments).
+        #[arg(long)]
+        seed: u64,
+        /// World size in metres, `W,H`.
+        #[arg(long, default_value = "7,7")]
+        size: String,
+        /// Number of obstacles.
+        #[arg(long, default_value_t = 12)]
+        obstacles: usize,
+        /// Obstacle kind: boxes, circles or rooms.
+        #[arg(long, default_value = "boxes")]
+        kind: String,
+        /// Output file (.toml), written atomically.
+        #[arg(short = 'o', long = "out")]
+        out: PathBuf,
+    },
+    /// Draw a map (any supported format) as SVG and/or PNG.
+    Show {
+        /// Map file (.toml, .yaml, .json).
+        file: PathBuf,
+        /// SVG output.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+        /// PNG output.
+        #[arg(long)]
+        png: Option<PathBuf>,
+    },
+}
+
+impl MapCmd {
+    /// Runs the subcommand.
+    pub fn run(self) -> Result<()> {
+        match self.cmd {
+            MapSub::Gen {
+                seed,
+                size,
+                obstacles,
+                kind,
+                out,
+            } => {
+                let size = parse_list::<2>(&size, "--size")?;
+                let kind: MapKind = kind.parse().map_err(anyhow::Error::msg)?;
+                let m = generate(seed, size, obstacles, kind)?;
+                m.save_toml(&out)?;
+                println!("wrote {} ({} obstacles)", out.display(), m.boxes.len() + m.circles.len());
+                Ok(())
+            }
+            MapSub::Show { file, svg, png } => {
+                if svg.is_none() && png.is_none() {
+                    bail!("give --svg FILE and/or --png FILE");
+                }
+                let m = World::load(&file)?;
+                let panel = [Panel::map(&m)];
+                if let Some(p) = svg {
+                    write_svg(&p, &panel)?;
+                }
+                if let Some(p) = png {
+                    write_png(&p, &panel)?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// `gpc scan`: print the 680 laser ranges (leftmost first) at a pose.
+#[derive(Debug, clap::Args)]
+pub struct ScanArgs {
+    /// Map file (.toml, .yaml, .json).
+    #[arg(long)]
+    pub map: PathBuf,
+    /// Robot pose `x,y,theta` (m, m, rad); default the map's start.
+    #[arg(long)]
+    pub pose: Option<String>,
+    /// Print a JSON array instead of one range per line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl ScanArgs {
+    /// Runs the scan.
+    pub fn run(self) -> Result<()> {
+        let m = World::load(&self.map)?;
+        let [x, y, th] = match &self.pose {
+            Some(p) => parse_list::<3>(p, "--pose")?,
+            None => [m.start.x, m.start.y, m.start.theta],
+        };
+        let g = m.geometry();
+        let mut out = vec![0.0; gpc::inputs::SCAN_BEAMS];
+        let o = sensor_position(x, y, th, m.robot.laser_offset);
+        Laser::new().scan(&g, o, th, None, &mut out);
+        if self.json {
+            println!("{}", serde_json::to_string(&out)?);
+        } else {
+            for r in out {
+                println!("{r}");
+            }
+        }
+        Ok(())
+    }
+}

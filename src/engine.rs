@@ -1,0 +1,98 @@
+//! Running a controller: the choice of engine (interpreter or JIT) behind the simulator's
+//! `Controller` trait. The simulator sees programs, never trees.
+
+use crate::inputs;
+use crate::interp::Interpreter;
+use crate::ir::Program;
+use crate::sim::Controller;
+use serde::{Deserialize, Serialize};
+
+/// Which engine evaluates controllers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Engine {
+    /// The reference interpreter.
+    Interp,
+    /// Native code from Cranelift; falls back to the interpreter for a program it cannot
+    /// compile.
+    #[default]
+    Jit,
+}
+
+impl Engine {
+    pub fn from_name(s: &str) -> Option<Engine> {
+        match s {
+            "interp" => Some(Engine::Interp),
+            "jit" => Some(Engine::Jit),
+            _ => None,
+        }
+    }
+}
+
+/// The beams of the scan a program can read: the laser casts only these.
+pub fn beam_mask(p: &Program) -> Vec<bool> {
+    p.inputs_read(inputs::INPUT_LEN)[inputs::SCAN..].to_vec()
+}
+
+/// The interpreter as a simulator controller.
+pub struct InterpController {
+    interp: Interpreter,
+    beams: Vec<bool>,
+}
+
+impl InterpController {
+    pub fn new(p: Program) -> InterpController {
+        InterpController {
+            beams: beam_mask(&p),
+            interp: Interpreter::new(p),
+        }
+    }
+}
+
+impl Controller for InterpController {
+    fn reset(&mut self) {
+        self.interp.reset();
+    }
+    fn step(&mut self, inputs: &[f64], dt: f64) -> &[f64] {
+        self.interp.step(inputs, dt)
+    }
+    fn beams_needed(&self) -> Option<&[bool]> {
+        Some(&self.beams)
+    }
+}
+
+/// Compiled code as a simulator controller.
+pub struct JitController {
+    code: crate::jit::CompiledController,
+    beams: Vec<bool>,
+}
+
+impl Controller for JitController {
+    fn reset(&mut self) {
+        self.code.reset();
+    }
+    fn step(&mut self, inputs: &[f64], dt: f64) -> &[f64] {
+        self.code.step(inputs, dt)
+    }
+    fn beams_needed(&self) -> Option<&[bool]> {
+        Some(&self.beams)
+    }
+}
+
+/// A controller for `p` on `engine`. A JIT failure is reported once through `on_fallback` and
+/// the interpreter takes over, so a run never stops for it.
+pub fn controller(p: &Program, engine: Engine, on_fallback: &dyn Fn(&str)) -> Box<dyn Controller> {
+    match engine {
+        Engine::Interp => Box::new(InterpController::new(p.clone())),
+        Engine::Jit => match crate::jit::CompiledController::compile(p) {
+            Ok(code) => Box::new(JitController {
+                code,
+                beams: beam_mask(p),
+            }),
+            Err(e) => {
+                on_fallback(&format!("JIT failed ({e}); using the interpreter"));
+                Box::new(InterpController::new(p.clone()))
+            }
+        },
+    }
+}

@@ -1,0 +1,519 @@
+//! GAlib's "simple" genetic algorithm (thesis §2.4): non-overlapping generations, elitism,
+//! fitness-proportional selection over linearly scaled scores (or tournaments), crossover with
+//! P_cross and mutation with P_mut. Evaluation is the caller's: episodes per tree, computed in
+//! parallel and cached by tree; the score is recomputed from them each generation, so eq. 2's
+//! growing γ never sees stale episodes.
+
+use super::init::{individual, ramped_half_and_half, InitMethod};
+use super::operators::{crossover, mutate, OperatorConfig};
+use super::{GpError, Rng};
+use crate::fitness::{EpisodeSummary, FitnessFn};
+use crate::grammar::{Language, Template};
+use crate::tree::Tree;
+use rand::RngExt;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// Runs one tree on the experiment's maps.
+pub trait Evaluator: Sync {
+    fn evaluate(&self, tree: &Tree) -> Vec<EpisodeSummary>;
+}
+
+/// How parents are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum SelectionMethod {
+    /// Roulette wheel over GAlib-style linearly scaled scores.
+    Roulette {
+        /// The scaled best is this multiple of the scaled mean (GAlib's default 1.2).
+        #[serde(default = "default_multiplier")]
+        multiplier: f64,
+    },
+    /// The best of `size` uniformly drawn individuals.
+    Tournament { size: usize },
+}
+
+fn default_multiplier() -> f64 {
+    1.2
+}
+
+impl Default for SelectionMethod {
+    fn default() -> Self {
+        SelectionMethod::Roulette {
+            multiplier: default_multiplier(),
+        }
+    }
+}
+
+/// When the elite's score is recomputed instead of carried over (thesis §4.3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EliteRescore {
+    /// GAlib's behaviour: the copied best keeps the score it got when it was evaluated.
+    Never,
+    /// Re-score the population when a run is resumed (the thesis's sub-evolutions).
+    #[default]
+    OnResume,
+    /// Re-score the elite every generation.
+    EveryGeneration,
+}
+
+/// How the initial population is made.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitConfig {
+    /// `ramped` (half-and-half), `grow` or `full`.
+    pub method: String,
+    pub d_min: u32,
+    pub d_max: u32,
+    /// Redraws of a duplicate before giving up.
+    pub tries: usize,
+}
+
+impl Default for InitConfig {
+    fn default() -> Self {
+        InitConfig {
+            method: "ramped".into(),
+            d_min: 3,
+            d_max: 6,
+            tries: 1000,
+        }
+    }
+}
+
+/// Parameters of the GA proper.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaConfig {
+    pub population: usize,
+    pub p_cross: f64,
+    pub p_mut: f64,
+    pub init: InitConfig,
+    pub operators: OperatorConfig,
+    pub selection: SelectionMethod,
+    pub fitness: FitnessFn,
+    pub t_max: f64,
+    pub elitism: bool,
+    pub rescore: EliteRescore,
+}
+
+/// A member of the population with the score it was given and when.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Individual {
+    pub tree: Tree,
+    pub fitness: f64,
+    pub scored_at: u64,
+}
+
+/// One row of `stats.csv`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GenStats {
+    pub generation: u64,
+    pub best: f64,
+    pub mean: f64,
+    pub worst: f64,
+    pub std: f64,
+    pub best_so_far: f64,
+    pub mean_size: f64,
+    pub mean_depth: f64,
+    pub unique: usize,
+    pub evaluations: u64,
+    pub cache_hits: u64,
+    pub wall_seconds: f64,
+    pub gamma: Option<f64>,
+}
+
+impl GenStats {
+    pub const CSV_HEADER: &'static str = "generation,best,mean,worst,std,best_so_far,mean_size,mean_depth,unique,evaluations,cache_hits,wall_seconds,gamma";
+
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{:.3},{:.3},{},{},{},{:.3},{}",
+            self.generation,
+            self.best,
+            self.mean,
+            self.worst,
+            self.std,
+            self.best_so_far,
+            self.mean_size,
+            self.mean_depth,
+            self.unique,
+            self.evaluations,
+            self.cache_hits,
+            self.wall_seconds,
+            self.gamma.map_or(String::new(), |g| format!("{g:.2}"))
+        )
+    }
+}
+
+/// The evolving population and everything needed to continue it.
+pub struct Ga {
+    pub lang: Arc<Language>,
+    pub template: Option<Template>,
+    pub cfg: GaConfig,
+    pub generation: u64,
+    pub population: Vec<Individual>,
+    pub best: Individual,
+    pub rng: Rng,
+    /// Every tree's episodes so far: identical trees are simulated once.
+    pub cache: HashMap<Tree, Arc<Vec<EpisodeSummary>>>,
+    pub evaluations: u64,
+    pub cache_hits: u64,
+}
+
+impl Ga {
+    /// Makes and evaluates generation 0.
+    pub fn new(
+        lang: Arc<Language>,
+        template: Option<Template>,
+        cfg: GaConfig,
+        mut rng: Rng,
+        eval: &dyn Evaluator,
+    ) -> Result<Ga, GpError> {
+        let trees = match cfg.init.method.as_str() {
+            "grow" | "full" => {
+                let method = if cfg.init.method == "grow" {
+                    InitMethod::Grow
+                } else {
+                    InitMethod::Full
+                };
+                let mut seen = std::collections::HashSet::new();
+                let mut out = Vec::new();
+                while out.len() < cfg.population {
+                    let mut made = None;
+                    for _ in 0..cfg.init.tries {
+                        let t = individual(&lang, template.as_ref(), method, cfg.init.d_max, &mut rng);
+                        if seen.insert(t.clone()) {
+                            made = Some(t);
+                            break;
+                        }
+                    }
+                    match made {
+                        Some(t) => out.push(t),
+                        None => {
+                            return Err(GpError::TooFewDistinct {
+                                wanted: cfg.population,
+                                got: out.len(),
+                                dmin: cfg.init.d_max,
+                                dmax: cfg.init.d_max,
+                                tries: cfg.init.tries,
+                            })
+                        }
+                    }
+                }
+                out
+            }
+            _ => ramped_half_and_half(
+                &lang,
+                template.as_ref(),
+                cfg.population,
+                cfg.init.d_min,
+                cfg.init.d_max,
+                cfg.init.tries,
+                &mut rng,
+            )?,
+        };
+        let placeholder = Individual {
+            tree: trees[0].clone(),
+            fitness: f64::NAN,
+            scored_at: 0,
+        };
+        let mut ga = Ga {
+            lang,
+            template,
+            cfg,
+            generation: 0,
+            population: trees
+                .into_iter()
+                .map(|tree| Individual {
+                    tree,
+                    fitness: f64::NAN,
+                    scored_at: 0,
+                })
+                .collect(),
+            best: placeholder,
+            rng,
+            cache: HashMap::new(),
+            evaluations: 0,
+            cache_hits: 0,
+        };
+        let all: Vec<usize> = (0..ga.population.len()).collect();
+        ga.score(&all, eval);
+        ga.best = ga.population[ga.best_index()].clone();
+        Ok(ga)
+    }
+
+    /// The episodes of a tree from the cache (after [`Ga::score`]).
+    pub fn episodes(&self, t: &Tree) -> Option<&[EpisodeSummary]> {
+        self.cache.get(t).map(|v| v.as_slice())
+    }
+
+    /// Scores the individuals at `which`: simulates the trees not yet cached (in parallel, in
+    /// a fixed order so results do not depend on the thread count), then applies the fitness
+    /// of the current generation.
+    pub fn score(&mut self, which: &[usize], eval: &dyn Evaluator) {
+        let mut todo: Vec<Tree> = Vec::new();
+        let mut queued = std::collections::HashSet::new();
+        for &i in which {
+            let t = &self.population[i].tree;
+            if self.cache.contains_key(t) {
+                self.cache_hits += 1;
+            } else if queued.insert(t.clone()) {
+                todo.push(t.clone());
+            } else {
+                self.cache_hits += 1;
+            }
+        }
+        let results: Vec<Vec<EpisodeSummary>> = todo.par_iter().map(|t| eval.evaluate(t)).collect();
+        self.evaluations += todo.len() as u64;
+        for (t, r) in todo.into_iter().zip(results) {
+            self.cache.insert(t, Arc::new(r));
+        }
+        for &i in which {
+            let eps = self.cache[&self.population[i].tree].clone();
+            self.population[i].fitness = self.cfg.fitness.score(&eps, self.cfg.t_max, self.generation);
+            self.population[i].scored_at = self.generation;
+        }
+    }
+
+    /// Index of the best individual of the current population (first among equals).
+    pub fn best_index(&self) -> usize {
+        let f = self.cfg.fitness;
+        let mut best = 0;
+        for (i, ind) in self.population.iter().enumerate() {
+            if f.better(ind.fitness, self.population[best].fitness) {
+                best = i;
+            }
+        }
+        best
+    }
+
+    /// Re-scores the whole population under the current generation's fitness (on resume).
+    pub fn rescore_all(&mut self, eval: &dyn Evaluator) {
+        let all: Vec<usize> = (0..self.population.len()).collect();
+        self.score(&all, eval);
+    }
+
+    /// Breeds and scores the next generation.
+    pub fn step(&mut self, eval: &dyn Evaluator) {
+        let n = self.cfg.population;
+        let weights = self.selection_weights();
+        let mut next: Vec<Individual> = Vec::with_capacity(n);
+        let mut fresh: Vec<usize> = Vec::new();
+        if self.cfg.elitism && n > 0 {
+            next.push(self.population[self.best_index()].clone());
+            if self.cfg.rescore == EliteRescore::EveryGeneration {
+                fresh.push(0);
+            }
+        }
+        while next.len() < n {
+            let a = self.select(&weights);
+            let b = self.select(&weights);
+            let (pa, pb) = (&self.population[a].tree, &self.population[b].tree);
+            let (mut c1, mut c2) = if self.rng.random_bool(self.cfg.p_cross.clamp(0.0, 1.0)) {
+                crossover(&self.lang, pa, pb, &self.cfg.operators, &mut self.rng)
+            } else {
+                (pa.clone(), pb.clone())
+            };
+            for c in [&mut c1, &mut c2] {
+                if self.rng.random_bool(self.cfg.p_mut.clamp(0.0, 1.0)) {
+                    *c = mutate(&self.lang, c, &self.cfg.operators, &mut self.rng);
+                }
+            }
+            for c in [c1, c2] {
+                if next.len() < n {
+                    fresh.push(next.len());
+                    next.push(Individual {
+                        tree: c,
+                        fitness: f64::NAN,
+                        scored_at: 0,
+                    });
+                }
+            }
+        }
+        self.population = next;
+        self.generation += 1;
+        self.score(&fresh, eval);
+        let b = self.best_index();
+        if self.cfg.fitness.better(self.population[b].fitness, self.best.fitness) {
+            self.best = self.population[b].clone();
+        }
+    }
+
+    /// Selection weights for the current population.
+    fn selection_weights(&self) -> Vec<f64> {
+        let f = self.cfg.fitness;
+        // Goodness: larger is better whatever the direction; NaN counts as the worst score.
+        let raw: Vec<f64> = self
+            .population
+            .iter()
+            .map(|i| if f.maximise() { i.fitness } else { -i.fitness })
+            .collect();
+        let finite_min = raw
+            .iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        let floor = if finite_min.is_finite() { finite_min } else { 0.0 };
+        let good: Vec<f64> = raw
+            .iter()
+            .map(|&x| if x.is_finite() { x } else if x == f64::INFINITY { x } else { floor })
+            .collect();
+        match self.cfg.selection {
+            SelectionMethod::Roulette { multiplier } => linear_scaling(&good, multiplier),
+            SelectionMethod::Tournament { .. } => good,
+        }
+    }
+
+    fn select(&mut self, weights: &[f64]) -> usize {
+        match self.cfg.selection {
+            SelectionMethod::Roulette { .. } => roulette(weights, &mut self.rng),
+            SelectionMethod::Tournament { size } => {
+                let mut best = self.rng.random_range(0..weights.len());
+                for _ in 1..size.max(1) {
+                    let c = self.rng.random_range(0..weights.len());
+                    if weights[c] > weights[best] {
+                        best = c;
+                    }
+                }
+                best
+            }
+        }
+    }
+
+    /// Statistics of the current population.
+    pub fn stats(&self, wall_seconds: f64) -> GenStats {
+        let f = self.cfg.fitness;
+        let fit: Vec<f64> = self
+            .population
+            .iter()
+            .map(|i| i.fitness)
+            .filter(|x| x.is_finite())
+            .collect();
+        let n = fit.len().max(1) as f64;
+        let mean = fit.iter().sum::<f64>() / n;
+        let var = fit.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+        let (best, worst) = fit.iter().fold((f64::NAN, f64::NAN), |(b, w), &x| {
+            (
+                if f.better(x, b) { x } else { b },
+                if f.better(w, x) || w.is_nan() { x } else { w },
+            )
+        });
+        let unique: std::collections::HashSet<&Tree> =
+            self.population.iter().map(|i| &i.tree).collect();
+        let pop = self.population.len().max(1) as f64;
+        GenStats {
+            generation: self.generation,
+            best,
+            mean,
+            worst,
+            std: var.sqrt(),
+            best_so_far: self.best.fitness,
+            mean_size: self.population.iter().map(|i| i.tree.len() as f64).sum::<f64>() / pop,
+            mean_depth: self
+                .population
+                .iter()
+                .map(|i| f64::from(i.tree.height()))
+                .sum::<f64>()
+                / pop,
+            unique: unique.len(),
+            evaluations: self.evaluations,
+            cache_hits: self.cache_hits,
+            wall_seconds,
+            gamma: f
+                .depends_on_generation()
+                .then(|| FitnessFn::gamma(self.generation)),
+        }
+    }
+}
+
+/// GAlib-style linear scaling (Goldberg): scores are shifted to be non-negative, then mapped to
+/// `a·x + b` keeping the mean, with the best at `multiplier` × mean, or, where that would make
+/// the worst negative, the worst at 0.
+pub fn linear_scaling(good: &[f64], multiplier: f64) -> Vec<f64> {
+    if good.is_empty() {
+        return Vec::new();
+    }
+    if good.iter().any(|x| *x == f64::INFINITY) {
+        return good
+            .iter()
+            .map(|&x| if x == f64::INFINITY { 1.0 } else { 0.0 })
+            .collect();
+    }
+    let min = good.iter().copied().fold(f64::INFINITY, f64::min);
+    let shifted: Vec<f64> = good.iter().map(|x| x - min).collect();
+    let max = shifted.iter().copied().fold(0.0, f64::max);
+    let avg = shifted.iter().sum::<f64>() / shifted.len() as f64;
+    if max <= avg * (1.0 + 1e-12) || max == 0.0 {
+        return vec![1.0; good.len()];
+    }
+    let c = multiplier.max(1.0 + 1e-9);
+    let (a, b) = if 0.0 > (c * avg - max) / (c - 1.0) {
+        let delta = max - avg;
+        ((c - 1.0) * avg / delta, avg * (max - c * avg) / delta)
+    } else {
+        // The shifted minimum is 0, so this branch maps it to 0.
+        (1.0, 0.0)
+    };
+    shifted.iter().map(|x| (a * x + b).max(0.0)).collect()
+}
+
+/// Fitness-proportional choice; uniform if every weight is zero.
+pub fn roulette(weights: &[f64], rng: &mut Rng) -> usize {
+    let total: f64 = weights.iter().sum();
+    if !(total > 0.0) || !total.is_finite() {
+        return rng.random_range(0..weights.len());
+    }
+    let mut x = rng.random::<f64>() * total;
+    for (i, w) in weights.iter().enumerate() {
+        if x < *w {
+            return i;
+        }
+        x -= w;
+    }
+    weights.iter().rposition(|w| *w > 0.0).unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scaling_keeps_the_mean_and_caps_the_best() {
+        let s = linear_scaling(&[1.0, 2.0, 3.0, 10.0], 1.2);
+        let shifted_mean = (0.0 + 1.0 + 2.0 + 9.0) / 4.0;
+        let mean = s.iter().sum::<f64>() / 4.0;
+        assert!((mean - shifted_mean).abs() < 1e-9, "{s:?}");
+        let best = s.iter().copied().fold(0.0, f64::max);
+        // Here the worst would go negative at 1.2 × mean, so the worst is pinned at 0 instead.
+        assert!(s[0] >= 0.0 && best <= 9.0 + 1e-9, "{s:?}");
+        let flat = linear_scaling(&[-5.0, -5.0], 1.2);
+        assert_eq!(flat, vec![1.0, 1.0]);
+        // Clustered scores: the best gets exactly 1.2 × the mean.
+        let s = linear_scaling(&[10.0, 11.0, 11.0, 12.0], 1.2);
+        let mean = s.iter().sum::<f64>() / 4.0;
+        assert!((s[3] - 1.2 * mean).abs() < 1e-9, "{s:?}");
+    }
+
+    #[test]
+    fn roulette_picks_in_proportion() {
+        let w = [1.0, 2.0, 0.0, 7.0];
+        let mut rng = super::super::rng_from_seed(11);
+        let mut counts = [0usize; 4];
+        let n = 200_000;
+        for _ in 0..n {
+            counts[roulette(&w, &mut rng)] += 1;
+        }
+        assert_eq!(counts[2], 0);
+        for (i, &wi) in w.iter().enumerate() {
+            let expect = wi / 10.0 * n as f64;
+            let sd = (n as f64 * wi / 10.0 * (1.0 - wi / 10.0)).sqrt();
+            assert!(
+                (counts[i] as f64 - expect).abs() < 5.0 * sd + 1.0,
+                "slot {i}: {} vs {expect}",
+                counts[i]
+            );
+        }
+    }
+}

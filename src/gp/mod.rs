@@ -1,0 +1,36 @@
+//! Genetic programming over derivation trees: initialisation (Algorithm 1, grow / full /
+//! ramped half-and-half), crossover (Algorithm 2) and mutation (Algorithm 3). Every random
+//! choice comes from the caller's seeded generator.
+
+pub mod init;
+pub mod ga;
+pub mod operators;
+
+pub use init::{full, grow, individual, ramped_half_and_half, InitMethod};
+pub use operators::{crossover, cut_points, mutate, OperatorConfig};
+
+/// The generator every random choice of gpc draws from.
+pub type Rng = rand::rngs::ChaCha8Rng;
+
+/// A generator from a seed.
+pub fn rng_from_seed(seed: u64) -> Rng {
+    use rand::SeedableRng;
+    Rng::seed_from_u64(seed)
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum GpError {
+    #[error(
+        "the grammar gave only {got} distinct trees of the {wanted} asked for \
+         (depths {dmin}..={dmax}, {tries} tries each): raise the depths or shrink the population"
+    )]
+    TooFewDistinct {
+        wanted: usize,
+        got: usize,
+        dmin: u32,
+        dmax: u32,
+        tries: usize,
+    },
+    #[error("depth {depth} is below the smallest tree the grammar allows ({min})")]
+    DepthTooSmall { depth: u32, min: u32 },
+}

@@ -1,0 +1,393 @@
+//! The reference interpreter: runs an [`ir::Program`] one control step at a time.
+//!
+//! [`ops`] holds the numeric meaning of every Table 4 operation (see `docs/semantics.md`); the
+//! JIT, the constant folder and the compiled controllers are all tested against it.
+
+use crate::ir::{Op, Program};
+
+pub mod ops {
+    //! Table 4, one function per rule, on slices. Each writes its result to the front of `out`
+    //! (which is long enough by the length bounds of `ir`) and returns the result's length.
+
+    use crate::ir::{self, BinaryOp, UnaryOp};
+
+    /// Element 1 of a vector as the scalar-reading rules see it: an empty vector reads 0.0.
+    #[inline]
+    pub fn first(a: &[f64]) -> f64 {
+        a.first().copied().unwrap_or(0.0)
+    }
+
+    /// IEEE 754-2019 `minimum`: NaN if either is NaN, and −0.0 below +0.0.
+    #[inline]
+    pub fn fmin(x: f64, y: f64) -> f64 {
+        if x.is_nan() || y.is_nan() {
+            f64::NAN
+        } else if x == y {
+            // Equal non-NaNs differ only for ±0.0: OR-ing the sign bits picks −0.0.
+            f64::from_bits(x.to_bits() | y.to_bits())
+        } else if x < y {
+            x
+        } else {
+            y
+        }
+    }
+
+    /// IEEE 754-2019 `maximum`: NaN if either is NaN, and +0.0 above −0.0.
+    #[inline]
+    pub fn fmax(x: f64, y: f64) -> f64 {
+        if x.is_nan() || y.is_nan() {
+            f64::NAN
+        } else if x == y {
+            f64::from_bits(x.to_bits() & y.to_bits())
+        } else if x > y {
+            x
+        } else {
+            y
+        }
+    }
+
+    pub fn unary(op: UnaryOp, a: &[f64], out: &mut [f64]) -> usize {
+        let n = a.len();
+        let copy = |out: &mut [f64], s: &[f64]| {
+            out[..s.len()].copy_from_slice(s);
+            s.len()
+        };
+        match op {
+            UnaryOp::Min | UnaryOp::Max | UnaryOp::Mean => {
+                let Some((&a0, rest)) = a.split_first() else {
+                    return 0;
+                };
+                out[0] = match op {
+                    UnaryOp::Min => rest.iter().fold(a0, |m, &x| fmin(m, x)),
+                    UnaryOp::Max => rest.iter().fold(a0, |m, &x| fmax(m, x)),
+                    // Summed left to right, then divided: the JIT keeps this order.
+                    _ => rest.iter().fold(a0, |s, &x| s + x) / n as f64,
+                };
+                1
+            }
+            UnaryOp::Double => {
+                for (o, &x) in out.iter_mut().zip(a) {
+                    *o = 2.0 * x;
+                }
+                n
+            }
+            UnaryOp::CutLeft => copy(out, &a[ir::cut_left_start(n)..]),
+            UnaryOp::CutRight => copy(out, &a[..n / 2]),
+            UnaryOp::LeftThird => copy(out, &a[..ir::third(n)]),
+            UnaryOp::CentralThird => copy(out, &a[ir::central_start(n)..n - ir::third(n)]),
+            UnaryOp::RightThird => copy(out, &a[ir::right_start(n)..]),
+        }
+    }
+
+    #[inline]
+    fn arith(op: BinaryOp, x: f64, y: f64) -> f64 {
+        use BinaryOp::*;
+        match op {
+            PlusLong | PlusShort | PlusNumber => x + y,
+            MinusLong | MinusShort | MinusNumber => x - y,
+            ProductLong | ProductShort | ProductNumber => x * y,
+            _ => x / y,
+        }
+    }
+
+    pub fn binary(op: BinaryOp, a: &[f64], b: &[f64], out: &mut [f64]) -> usize {
+        use BinaryOp::*;
+        let (na, nb) = (a.len(), b.len());
+        match op {
+            PlusLong | MinusLong | ProductLong | RatioLong => {
+                let n = na.min(nb);
+                for i in 0..n {
+                    out[i] = arith(op, a[i], b[i]);
+                }
+                if na > nb {
+                    out[n..na].copy_from_slice(&a[n..]);
+                } else if op == MinusLong {
+                    // The tail of b enters negated: 0 − b_i, written as −b_i (sign flip).
+                    for i in n..nb {
+                        out[i] = -b[i];
+                    }
+                } else {
+                    out[n..nb].copy_from_slice(&b[n..]);
+                }
+                na.max(nb)
+            }
+            PlusShort | MinusShort | ProductShort | RatioShort => {
+                let n = na.min(nb);
+                for i in 0..n {
+                    out[i] = arith(op, a[i], b[i]);
+                }
+                n
+            }
+            PlusNumber | MinusNumber | ProductNumber | RatioNumber => {
+                let b1 = first(b);
+                for i in 0..na {
+                    out[i] = arith(op, a[i], b1);
+                }
+                na
+            }
+            MergeVectors => {
+                out[..na].copy_from_slice(a);
+                out[na..na + nb].copy_from_slice(b);
+                na + nb
+            }
+            MergeFirst => {
+                out[0] = first(a);
+                out[1] = first(b);
+                2
+            }
+            PlusMinus => {
+                let b1 = first(b);
+                for i in 0..na {
+                    out[i] = if i % 2 == 0 { a[i] + b1 } else { a[i] - b1 };
+                }
+                na
+            }
+        }
+    }
+
+    /// The ifGreater test: `a1 > b1`, false when either is NaN.
+    #[inline]
+    pub fn greater(a: &[f64], b: &[f64]) -> bool {
+        first(a) > first(b)
+    }
+
+    /// One step of ifGrDelay's timer. `hold` is the state cell (seconds of avoidance left).
+    /// Returns true when the output is `c`, false when it is `e`.
+    #[inline]
+    pub fn delay_step(hold: &mut f64, test: bool, d1: f64, dt: f64) -> bool {
+        if *hold > 0.0 {
+            *hold -= dt;
+            false
+        } else if test {
+            true
+        } else {
+            *hold = d1 - dt;
+            false
+        }
+    }
+}
+
+/// Where a slot's current value lives.
+#[derive(Clone, Copy, Debug)]
+enum Loc {
+    /// A window of the input buffer: nothing to compute.
+    Input(usize),
+    /// A region of the work buffer.
+    Work(usize),
+}
+
+/// Runs a program step by step; owns its work buffers and ifGrDelay state.
+#[derive(Clone, Debug)]
+pub struct Interpreter {
+    program: Program,
+    locs: Vec<Loc>,
+    lens: Vec<usize>,
+    work: Vec<f64>,
+    state: Vec<f64>,
+    out: Vec<f64>,
+}
+
+impl Interpreter {
+    pub fn new(program: Program) -> Interpreter {
+        let mut next = 0;
+        let locs = program
+            .ops
+            .iter()
+            .zip(&program.lens)
+            .map(|(op, bound)| match op {
+                Op::Input { offset, .. } => Loc::Input(*offset as usize),
+                _ => {
+                    let at = next;
+                    next += bound.max;
+                    Loc::Work(at)
+                }
+            })
+            .collect();
+        Interpreter {
+            lens: vec![0; program.ops.len()],
+            state: vec![0.0; program.state_len],
+            work: vec![0.0; next],
+            out: Vec::new(),
+            locs,
+            program,
+        }
+    }
+
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// Clears the ifGrDelay timers (start of an episode).
+    pub fn reset(&mut self) {
+        self.state.fill(0.0);
+    }
+
+    /// The ifGrDelay timers, for tests and the JIT's differential checks.
+    pub fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    /// Evaluates one control step of `dt` seconds and returns the output vector.
+    ///
+    /// # Panics
+    /// If `inputs` is shorter than the windows the program reads.
+    pub fn step(&mut self, inputs: &[f64], dt: f64) -> &[f64] {
+        for (i, op) in self.program.ops.iter().enumerate() {
+            let Loc::Work(at) = self.locs[i] else {
+                if let Op::Input { len, .. } = op {
+                    self.lens[i] = *len as usize;
+                }
+                continue;
+            };
+            // Every earlier slot's region lies before `at`, so the split keeps reads and the
+            // write apart.
+            let (done, out) = self.work.split_at_mut(at);
+            let (locs, lens) = (&self.locs, &self.lens);
+            let val = |s: u32| -> &[f64] {
+                let s = s as usize;
+                match locs[s] {
+                    Loc::Input(o) => &inputs[o..o + lens[s]],
+                    Loc::Work(o) => &done[o..o + lens[s]],
+                }
+            };
+            let n = match op {
+                Op::Input { .. } => unreachable!("inputs are not in the work buffer"),
+                Op::Const(v) => {
+                    out[..v.len()].copy_from_slice(v);
+                    v.len()
+                }
+                Op::Unary { op, a } => ops::unary(*op, val(*a), out),
+                Op::Binary { op, a, b } => ops::binary(*op, val(*a), val(*b), out),
+                Op::IfGreater { a, b, c, d } => {
+                    let src = if ops::greater(val(*a), val(*b)) {
+                        val(*c)
+                    } else {
+                        val(*d)
+                    };
+                    out[..src.len()].copy_from_slice(src);
+                    src.len()
+                }
+                Op::IfGrDelay {
+                    a,
+                    b,
+                    c,
+                    d,
+                    e,
+                    state,
+                } => {
+                    let test = ops::greater(val(*a), val(*b));
+                    let hold = &mut self.state[*state as usize];
+                    let src = if ops::delay_step(hold, test, ops::first(val(*d)), dt) {
+                        val(*c)
+                    } else {
+                        val(*e)
+                    };
+                    out[..src.len()].copy_from_slice(src);
+                    src.len()
+                }
+            };
+            self.lens[i] = n;
+        }
+        let o = self.program.output as usize;
+        match self.locs[o] {
+            // A bare input as the whole program: copied, so the result borrows only `self`.
+            Loc::Input(at) => {
+                self.out.clear();
+                self.out.extend_from_slice(&inputs[at..at + self.lens[o]]);
+                &self.out
+            }
+            Loc::Work(at) => &self.work[at..at + self.lens[o]],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ops::*;
+    use crate::ir::{BinaryOp::*, UnaryOp::*};
+
+    fn un(op: crate::ir::UnaryOp, a: &[f64]) -> Vec<f64> {
+        let mut out = vec![f64::NAN; a.len() + 1];
+        let n = unary(op, a, &mut out);
+        out.truncate(n);
+        out
+    }
+
+    fn bin(op: crate::ir::BinaryOp, a: &[f64], b: &[f64]) -> Vec<f64> {
+        let mut out = vec![f64::NAN; a.len() + b.len() + 2];
+        let n = binary(op, a, b, &mut out);
+        out.truncate(n);
+        out
+    }
+
+    #[test]
+    fn reductions() {
+        assert_eq!(un(Min, &[3.0, -1.0, 2.0]), vec![-1.0]);
+        assert_eq!(un(Max, &[3.0, -1.0, 2.0]), vec![3.0]);
+        assert_eq!(un(Mean, &[3.0, -1.0, 4.0]), vec![2.0]);
+        assert_eq!(un(Min, &[]), Vec::<f64>::new());
+        assert!(un(Min, &[1.0, f64::NAN, 0.0])[0].is_nan());
+        assert!(un(Max, &[f64::NAN, 1.0])[0].is_nan());
+        assert!(un(Min, &[0.0, -0.0])[0].is_sign_negative());
+        assert!(un(Max, &[-0.0, 0.0])[0].is_sign_positive());
+    }
+
+    #[test]
+    fn slices_follow_the_one_based_table() {
+        let a: Vec<f64> = (1..=7).map(f64::from).collect();
+        // cutLeft: from a_ceil(7/2) = a_4.
+        assert_eq!(un(CutLeft, &a), vec![4.0, 5.0, 6.0, 7.0]);
+        // cutRight: the first floor(7/2) = 3.
+        assert_eq!(un(CutRight, &a), vec![1.0, 2.0, 3.0]);
+        // round(7/3) = 2: left a1..a2, central a2..a5, right a5..a7.
+        assert_eq!(un(LeftThird, &a), vec![1.0, 2.0]);
+        assert_eq!(un(CentralThird, &a), vec![2.0, 3.0, 4.0, 5.0]);
+        assert_eq!(un(RightThird, &a), vec![5.0, 6.0, 7.0]);
+        assert_eq!(un(CutRight, &[9.0]), Vec::<f64>::new());
+        assert_eq!(un(CutLeft, &[9.0]), vec![9.0]);
+        assert_eq!(un(CentralThird, &[9.0]), vec![9.0]);
+        assert_eq!(un(LeftThird, &[9.0]), Vec::<f64>::new());
+        assert_eq!(un(Double, &[1.5, -2.0]), vec![3.0, -4.0]);
+    }
+
+    #[test]
+    fn long_and_short() {
+        let a = [1.0, 2.0, 3.0];
+        let b = [10.0];
+        assert_eq!(bin(PlusLong, &a, &b), vec![11.0, 2.0, 3.0]);
+        assert_eq!(bin(PlusLong, &b, &a), vec![11.0, 2.0, 3.0]);
+        assert_eq!(bin(MinusLong, &a, &b), vec![-9.0, 2.0, 3.0]);
+        assert_eq!(bin(MinusLong, &b, &a), vec![9.0, -2.0, -3.0]);
+        assert_eq!(bin(ProductLong, &b, &a), vec![10.0, 2.0, 3.0]);
+        assert_eq!(bin(RatioLong, &b, &a), vec![10.0, 2.0, 3.0]);
+        assert_eq!(bin(RatioLong, &a, &b), vec![0.1, 2.0, 3.0]);
+        assert_eq!(bin(MinusShort, &b, &a), vec![9.0]);
+        assert_eq!(bin(RatioShort, &[1.0, 1.0], &[0.0, -0.0]), vec![f64::INFINITY, f64::NEG_INFINITY]);
+        // Equal lengths: the "otherwise" branch with an empty tail.
+        assert_eq!(bin(MinusLong, &[1.0, 2.0], &[3.0, 5.0]), vec![-2.0, -3.0]);
+    }
+
+    #[test]
+    fn number_ops_and_merges() {
+        assert_eq!(bin(PlusNumber, &[1.0, 2.0], &[10.0, 20.0]), vec![11.0, 12.0]);
+        assert_eq!(bin(RatioNumber, &[1.0, 2.0], &[]), vec![f64::INFINITY, f64::INFINITY]);
+        assert_eq!(bin(MergeVectors, &[1.0], &[2.0, 3.0]), vec![1.0, 2.0, 3.0]);
+        assert_eq!(bin(MergeFirst, &[1.0, 5.0], &[]), vec![1.0, 0.0]);
+        assert_eq!(bin(PlusMinus, &[1.0, 1.0, 1.0], &[0.5]), vec![1.5, 0.5, 1.5]);
+        assert_eq!(bin(PlusMinus, &[1.0, 1.0], &[0.5, 9.0]), vec![1.5, 0.5]);
+    }
+
+    #[test]
+    fn delay_holds_for_d_seconds() {
+        let mut hold = 0.0;
+        // Obstacle seen (test false) with d = 0.35 s: e for ceil(0.35 / 0.1) = 4 steps.
+        let mut outs = vec![delay_step(&mut hold, false, 0.35, 0.1)];
+        for _ in 0..5 {
+            outs.push(delay_step(&mut hold, true, 0.35, 0.1));
+        }
+        assert_eq!(outs, vec![false, false, false, false, true, true]);
+        let mut hold = 0.0;
+        assert!(!delay_step(&mut hold, false, f64::NAN, 0.1));
+        assert!(delay_step(&mut hold, true, f64::NAN, 0.1));
+    }
+}

@@ -1,0 +1,356 @@
+//! The Cranelift JIT: compiles an [`ir::Program`] to one native step function per controller.
+//!
+//! # Pipeline
+//! [`JitEngine::compile`] is translate → declare → define → finalize, like cranelift-jit-demo:
+//! the translator (`translate.rs`, one `translate_<op>` method per IR op) builds the function
+//! body, the module declares and defines it, and finalizing makes it executable. Each
+//! [`CompiledController`] owns its own `JITModule`, so dropping it frees the code memory.
+//!
+//! # The native function
+//! ```text
+//! extern "C" fn step(inputs: *const f64, state: *mut f64, dt: f64,
+//!                    scratch: *mut f64, out: *mut f64) -> u64   // output length
+//! ```
+//! `inputs` is the flat [`crate::inputs`] buffer (at least [`Layout::inputs_len`] values),
+//! read in place; `state` holds the [`Layout::state_len`] ifGrDelay timers (0.0 at the start of
+//! an episode); `scratch` is [`Layout::scratch_len`] f64 of working memory whose contents do not
+//! matter between calls; `out` receives the output vector (room for [`Layout::out_len`]).
+//! The code generation is generic over [`cranelift_module::Module`]: [`define_controller`]
+//! emits the same function into an `ObjectModule` for a standalone controller, where a C
+//! wrapper can keep `state` and `scratch` in one block (`state` first).
+//!
+//! # Semantics
+//! Every op computes what [`crate::interp::ops`] computes, bit for bit, with one exception:
+//! the payload (and sign) of a NaN result is unspecified, as in IEEE 754 — min/max of long
+//! windows run in `f64x2` lanes, and Cranelift's vector `fmin`/`fmax` return the canonical NaN.
+//! Compare results with "both NaN" rather than by bits. −0.0, ±inf, subnormals, the
+//! NaN-propagating min/max with −0 < +0, the left-to-right mean, `first()` of an empty vector
+//! and the ifGrDelay timer all match exactly.
+//!
+//! # What the code looks like
+//! Lengths known when compiling (all of them, unless ifGreater/ifGrDelay choose between branches
+//! of different lengths) are constants; short exact vectors (≤ 8) live in registers in
+//! straight-line code; long ones are loops over memory. Slices and the chosen branch of a
+//! conditional are views (pointer + length), never copies. Only slots that reach the output
+//! or a timer are computed, and a slot read only through `first()` computes only its first
+//! element.
+
+mod demand;
+mod translate;
+mod values;
+
+use std::cell::RefCell;
+
+use cranelift_codegen::ir::{types, AbiParam, Signature, UserFuncName};
+use cranelift_codegen::isa::OwnedTargetIsa;
+use cranelift_codegen::settings::{self, Configurable};
+use cranelift_codegen::Context;
+use cranelift_frontend::FunctionBuilderContext;
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{default_libcall_names, FuncId, Linkage, Module, ModuleError};
+
+use crate::ir::{Op, Program};
+
+/// The native step function; see the [module docs](self) for the contract.
+pub type StepFn = unsafe extern "C" fn(
+    inputs: *const f64,
+    state: *mut f64,
+    dt: f64,
+    scratch: *mut f64,
+    out: *mut f64,
+) -> u64;
+
+/// Buffer sizes (in `f64`) a caller of the native step function must provide.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Smallest input buffer the program may read.
+    pub inputs_len: usize,
+    /// ifGrDelay timers, zeroed per episode.
+    pub state_len: usize,
+    /// Working memory, never read before written (cell 0 is written first of all).
+    pub scratch_len: usize,
+    /// Longest possible output.
+    pub out_len: usize,
+}
+
+impl Layout {
+    fn of(program: &Program, scratch_len: usize) -> Layout {
+        let inputs_len = program
+            .ops
+            .iter()
+            .filter_map(|op| match *op {
+                Op::Input { offset, len } => Some((offset + len) as usize),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(0);
+        Layout {
+            inputs_len,
+            state_len: program.state_len,
+            scratch_len,
+            out_len: program.lens[program.output as usize].max,
+        }
+    }
+}
+
+#[derive(thiserror::Error, Debug)]
+pub enum JitError {
+    #[error("Cranelift does not support this host: {0}")]
+    UnsupportedHost(String),
+    #[error("Cranelift setting: {0}")]
+    Settings(#[from] settings::SetError),
+    #[error("Cranelift code generation: {0}")]
+    Codegen(#[from] cranelift_codegen::CodegenError),
+    #[error("Cranelift module: {0}")]
+    Module(Box<ModuleError>),
+    #[error("invalid program: {0}")]
+    InvalidProgram(String),
+}
+
+impl From<ModuleError> for JitError {
+    fn from(e: ModuleError) -> Self {
+        JitError::Module(Box::new(e))
+    }
+}
+
+/// The largest offsets and sizes the generated code addresses with 32-bit displacements.
+const MAX_ELEMS: usize = 1 << 24;
+
+/// Rejects programs whose code would not be memory-safe: the generated code trusts the length
+/// bounds to size its buffers, so they must be exactly what [`Program::new`] computes.
+pub fn validate(program: &Program) -> Result<(), JitError> {
+    let bad = |m: String| Err(JitError::InvalidProgram(m));
+    let n = program.ops.len();
+    if n == 0 || program.output as usize >= n || program.lens.len() != n {
+        return bad(format!("{n} ops, {} bounds, output {}", program.lens.len(), program.output));
+    }
+    for (i, op) in program.ops.iter().enumerate() {
+        if let Some(a) = op.args().into_iter().find(|&a| a as usize >= i) {
+            return bad(format!("op {i} reads slot {a}, which is not before it"));
+        }
+        match *op {
+            Op::Input { offset, len } if offset as usize + len as usize > MAX_ELEMS => {
+                return bad(format!("op {i} reads input window {offset}+{len}"));
+            }
+            Op::IfGrDelay { state, .. } if state as usize >= MAX_ELEMS => {
+                return bad(format!("op {i} uses state cell {state}"));
+            }
+            _ => {}
+        }
+    }
+    let fresh = Program::new(program.ops.clone(), program.output);
+    if fresh.lens != program.lens || fresh.state_len > program.state_len {
+        return bad("length bounds or state size differ from Program::new".into());
+    }
+    // Each slot owns at most its bound plus one spill of ≤ 8 values.
+    let scratch: usize = program.lens.iter().map(|b| b.max + 9).sum();
+    if scratch > MAX_ELEMS {
+        return bad(format!("needs {scratch} scratch values"));
+    }
+    Ok(())
+}
+
+/// The native step function's signature in `module`'s calling convention.
+pub fn step_signature<M: Module>(module: &M) -> Signature {
+    let ptr = module.target_config().pointer_type();
+    let mut sig = module.make_signature();
+    sig.params.extend([
+        AbiParam::new(ptr),
+        AbiParam::new(ptr),
+        AbiParam::new(types::F64),
+        AbiParam::new(ptr),
+        AbiParam::new(ptr),
+    ]);
+    sig.returns.push(AbiParam::new(types::I64));
+    sig
+}
+
+/// Translates `program` and defines it as function `name` in any Cranelift module (a
+/// `JITModule`, or an `ObjectModule` for `gpc compile`). The caller finalizes or emits the
+/// module. Returns the function and the buffer sizes its callers must provide.
+pub fn define_controller<M: Module>(
+    module: &mut M,
+    program: &Program,
+    name: &str,
+    linkage: Linkage,
+) -> Result<(FuncId, Layout), JitError> {
+    let mut ctx = module.make_context();
+    let mut fctx = FunctionBuilderContext::new();
+    define_controller_with(module, &mut ctx, &mut fctx, program, name, linkage)
+}
+
+/// [`define_controller`] reusing the caller's contexts (saves allocations per compile).
+pub fn define_controller_with<M: Module>(
+    module: &mut M,
+    ctx: &mut Context,
+    fctx: &mut FunctionBuilderContext,
+    program: &Program,
+    name: &str,
+    linkage: Linkage,
+) -> Result<(FuncId, Layout), JitError> {
+    validate(program)?;
+    module.clear_context(ctx);
+    ctx.func.signature = step_signature(module);
+    let layout = translate::translate(module, ctx, fctx, program)?;
+    let id = module.declare_function(name, linkage, &ctx.func.signature)?;
+    ctx.func.name = UserFuncName::user(0, id.as_u32());
+    let defined = module.define_function(id, ctx);
+    module.clear_context(ctx);
+    defined?;
+    Ok((id, layout))
+}
+
+/// The host ISA with the settings the JIT uses (`pic` for object files).
+pub fn host_isa(pic: bool, verify: bool) -> Result<OwnedTargetIsa, JitError> {
+    let mut flags = settings::builder();
+    flags.set("opt_level", "speed")?;
+    flags.set("is_pic", if pic { "true" } else { "false" })?;
+    flags.set("enable_verifier", if verify { "true" } else { "false" })?;
+    let isa = cranelift_native::builder().map_err(|e| JitError::UnsupportedHost(e.into()))?;
+    Ok(isa.finish(settings::Flags::new(flags))?)
+}
+
+/// Compiles programs for this host; holds the target ISA and reusable compilation contexts.
+pub struct JitEngine {
+    isa: OwnedTargetIsa,
+    ctx: Context,
+    fctx: FunctionBuilderContext,
+}
+
+impl JitEngine {
+    /// An engine for the host; runs Cranelift's IR verifier in debug builds only.
+    pub fn new() -> Result<JitEngine, JitError> {
+        Self::with_verifier(cfg!(debug_assertions))
+    }
+
+    pub fn with_verifier(verify: bool) -> Result<JitEngine, JitError> {
+        Ok(JitEngine {
+            isa: host_isa(false, verify)?,
+            ctx: Context::new(),
+            fctx: FunctionBuilderContext::new(),
+        })
+    }
+
+    pub fn isa(&self) -> &OwnedTargetIsa {
+        &self.isa
+    }
+
+    /// Compiles `program` into its own code memory.
+    pub fn compile(&mut self, program: &Program) -> Result<CompiledController, JitError> {
+        validate(program)?;
+        let module = JITModule::new(JITBuilder::with_isa(
+            self.isa.clone(),
+            default_libcall_names(),
+        ));
+        // From here on the code memory is freed on every exit, error or not.
+        let mut code = Code(Some(module));
+        let module = code.0.as_mut().expect("just created");
+        module.clear_context(&mut self.ctx);
+        self.ctx.func.signature = step_signature(module);
+        let translated = translate::translate(module, &mut self.ctx, &mut self.fctx, program);
+        let defined = translated.and_then(|layout| {
+            let sig = &self.ctx.func.signature;
+            let id = module.declare_function("gpc_controller_step", Linkage::Export, sig)?;
+            self.ctx.func.name = UserFuncName::user(0, id.as_u32());
+            module.define_function(id, &mut self.ctx)?;
+            module.finalize_definitions()?;
+            Ok((id, layout))
+        });
+        module.clear_context(&mut self.ctx);
+        let (id, layout) = defined?;
+        let ptr = module.get_finalized_function(id);
+        // SAFETY: `ptr` is the entry of a function just finalized with `step_signature`, which
+        // is `StepFn`'s signature in the host's C calling convention; it stays valid until
+        // `code` frees the module, which happens only when the controller holding both drops.
+        let func = unsafe { std::mem::transmute::<*const u8, StepFn>(ptr) };
+        Ok(CompiledController {
+            code,
+            func,
+            state: vec![0.0; layout.state_len],
+            scratch: vec![0.0; layout.scratch_len],
+            out: vec![0.0; layout.out_len],
+            layout,
+        })
+    }
+}
+
+/// A module whose code and data memory is freed when it drops.
+struct Code(Option<JITModule>);
+
+impl Drop for Code {
+    fn drop(&mut self) {
+        if let Some(module) = self.0.take() {
+            // SAFETY: only the owning `CompiledController` holds pointers into this module, and
+            // it is being dropped, so no function of the module runs or is called again.
+            unsafe { module.free_memory() };
+        }
+    }
+}
+
+/// One compiled controller: its native code, its ifGrDelay timers and its working memory.
+pub struct CompiledController {
+    code: Code,
+    func: StepFn,
+    layout: Layout,
+    state: Vec<f64>,
+    scratch: Vec<f64>,
+    out: Vec<f64>,
+}
+
+thread_local! {
+    static ENGINE: RefCell<Option<JitEngine>> = const { RefCell::new(None) };
+}
+
+impl CompiledController {
+    /// Compiles `program` with this thread's [`JitEngine`].
+    pub fn compile(program: &crate::ir::Program) -> Result<CompiledController, JitError> {
+        ENGINE.with(|engine| {
+            let mut engine = engine.borrow_mut();
+            if engine.is_none() {
+                *engine = Some(JitEngine::new()?);
+            }
+            engine.as_mut().expect("just set").compile(program)
+        })
+    }
+
+    /// Clears the ifGrDelay timers (start of an episode).
+    pub fn reset(&mut self) {
+        self.state.fill(0.0);
+    }
+
+    /// Evaluates one control step of `dt` seconds; the same output as
+    /// [`crate::interp::Interpreter::step`].
+    ///
+    /// # Panics
+    /// If `inputs` is shorter than the windows the program reads.
+    pub fn step(&mut self, inputs: &[f64], dt: f64) -> &[f64] {
+        assert!(
+            inputs.len() >= self.layout.inputs_len,
+            "the program reads {} inputs, got {}",
+            self.layout.inputs_len,
+            inputs.len()
+        );
+        debug_assert!(self.code.0.is_some());
+        // SAFETY: the buffers have the sizes `layout` asks for (inputs checked above), and
+        // the function stays alive as long as `self.code`.
+        let n = unsafe {
+            (self.func)(
+                inputs.as_ptr(),
+                self.state.as_mut_ptr(),
+                dt,
+                self.scratch.as_mut_ptr(),
+                self.out.as_mut_ptr(),
+            )
+        };
+        &self.out[..n as usize]
+    }
+
+    /// The ifGrDelay timers.
+    pub fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+}

@@ -1,0 +1,612 @@
+//! The translator: one Cranelift function body from one [`Program`], one `translate_<op>`
+//! method per IR op.
+//!
+//! Ops are translated in post-order into straight-line code (loops only for long vectors), so
+//! every value defined outside a loop dominates everything after it. Views never copy: input
+//! windows, slices and the chosen branch of ifGreater/ifGrDelay are a pointer and a length.
+
+use cranelift_codegen::ir::condcodes::FloatCC;
+use cranelift_codegen::ir::{types, InstBuilder, MemFlagsData, Value};
+use cranelift_codegen::Context;
+use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
+use cranelift_module::{DataDescription, Module};
+
+use super::demand::{self, Demand};
+use super::values::{flags, Dest, Idx, Len, Mem, SlotVal, Vector, UNROLL};
+use super::{JitError, Layout};
+use crate::ir::{self, BinaryOp, Op, Program, Slot, UnaryOp};
+
+pub(super) struct Translator<'a, M: Module> {
+    pub(super) b: FunctionBuilder<'a>,
+    module: &'a mut M,
+    program: &'a Program,
+    demand: Vec<Demand>,
+    pub(super) slots: Vec<SlotVal>,
+    inputs: Value,
+    state: Value,
+    dt: Value,
+    pub(super) scratch: Value,
+    out: Value,
+    /// Scratch size in f64; cell 0 is the zero cell.
+    pub(super) scratch_len: usize,
+    pub(super) zero: Option<Value>,
+}
+
+/// Builds the body of the step function in `ctx.func` (whose signature must already be
+/// [`super::step_signature`]) and returns the buffer sizes the caller must provide.
+pub(super) fn translate<M: Module>(
+    module: &mut M,
+    ctx: &mut Context,
+    fctx: &mut FunctionBuilderContext,
+    program: &Program,
+) -> Result<Layout, JitError> {
+    let mut b = FunctionBuilder::new(&mut ctx.func, fctx);
+    let entry = b.create_block();
+    b.append_block_params_for_function_params(entry);
+    b.switch_to_block(entry);
+    let p = b.block_params(entry).to_vec();
+    let mut t = Translator {
+        b,
+        module,
+        program,
+        demand: demand::analyse(program),
+        slots: vec![SlotVal::default(); program.ops.len()],
+        inputs: p[0],
+        state: p[1],
+        dt: p[2],
+        scratch: p[3],
+        out: p[4],
+        scratch_len: 1,
+        zero: None,
+    };
+    for i in 0..program.ops.len() {
+        t.translate_slot(i as Slot)?;
+    }
+    let len = t.translate_output();
+    t.b.ins().return_(&[len]);
+    t.b.seal_all_blocks();
+    let scratch_len = t.scratch_len;
+    let config = t.module.target_config();
+    t.b.finalize(config);
+    Ok(Layout::of(program, scratch_len))
+}
+
+impl<M: Module> Translator<'_, M> {
+    fn translate_slot(&mut self, s: Slot) -> Result<(), JitError> {
+        let d = self.demand[s as usize];
+        let program = self.program;
+        let op = &program.ops[s as usize];
+        if !d.any() && !matches!(op, Op::IfGrDelay { .. }) {
+            return Ok(());
+        }
+        match *op {
+            Op::Input { offset, len } => self.translate_input(s, offset, len),
+            Op::Const(ref v) => self.translate_const(s, v)?,
+            Op::Unary { op, a } => self.translate_unary(s, op, a),
+            Op::Binary { op, a, b } => self.translate_binary(s, op, a, b),
+            Op::IfGreater { a, b, c, d } => self.translate_if_greater(s, a, b, c, d),
+            Op::IfGrDelay {
+                a,
+                b,
+                c,
+                d,
+                e,
+                state,
+            } => self.translate_if_gr_delay(s, [a, b, c, d, e], state),
+        }
+        Ok(())
+    }
+
+    fn set(&mut self, s: Slot, len: Len, vec: Option<Vector>, first: Option<Value>) {
+        let sv = &mut self.slots[s as usize];
+        sv.len = Some(len);
+        sv.vec = vec;
+        sv.first = first;
+    }
+
+    /// Where slot `s` writes a computed result: registers when its arguments' lengths are all
+    /// known and the result is short, otherwise the slot's own scratch region.
+    fn dest(&mut self, s: Slot, args_known: bool) -> Dest {
+        let bound = self.program.lens[s as usize];
+        if args_known && bound.max <= UNROLL {
+            Dest::Regs(Vec::with_capacity(bound.max))
+        } else {
+            Dest::Mem {
+                base: self.scratch,
+                off: self.alloc(bound.max),
+            }
+        }
+    }
+
+    fn finish(&mut self, s: Slot, dest: Dest, len: Len) {
+        let vec = match dest {
+            Dest::Regs(r) => Vector::Regs(r),
+            Dest::Mem { base, off } => Vector::Mem(Mem { base, off, len }),
+        };
+        self.set(s, len, Some(vec), None);
+    }
+
+    fn known(&self, slots: &[Slot]) -> bool {
+        slots.iter().all(|&s| matches!(self.len(s), Len::Const(_)))
+    }
+
+    /// Input windows are read in place.
+    fn translate_input(&mut self, s: Slot, offset: u32, len: u32) {
+        let m = Mem {
+            base: self.inputs,
+            off: (offset * 8) as i32,
+            len: Len::Const(len as usize),
+        };
+        self.set(s, Len::Const(len as usize), Some(Vector::Mem(m)), None);
+    }
+
+    /// Short constants are immediates; long ones live in a read-only data object.
+    fn translate_const(&mut self, s: Slot, v: &[f64]) -> Result<(), JitError> {
+        let len = Len::Const(v.len());
+        if !self.demand[s as usize].full {
+            let f = self.fconst(v.first().copied().unwrap_or(0.0));
+            self.set(s, len, None, Some(f));
+        } else if v.len() <= UNROLL {
+            let r = v.iter().map(|&x| self.fconst(x)).collect();
+            self.set(s, len, Some(Vector::Regs(r)), None);
+        } else {
+            let id = self.module.declare_anonymous_data(false, false)?;
+            let mut data = DataDescription::new();
+            data.define(v.iter().flat_map(|x| x.to_le_bytes()).collect());
+            data.set_align(8);
+            self.module.define_data(id, &data)?;
+            let gv = self.module.declare_data_in_func(id, self.b.func);
+            let ptr = self.module.target_config().pointer_type();
+            let base = self.b.ins().symbol_value(ptr, gv);
+            let m = Mem { base, off: 0, len };
+            self.set(s, len, Some(Vector::Mem(m)), None);
+        }
+        Ok(())
+    }
+
+    fn translate_unary(&mut self, s: Slot, op: UnaryOp, a: Slot) {
+        match op {
+            UnaryOp::Min | UnaryOp::Max | UnaryOp::Mean => self.translate_reduction(s, op, a),
+            UnaryOp::Double => self.translate_double(s, a),
+            _ => self.translate_slice(s, op, a),
+        }
+    }
+
+    /// min/max/mean: one element, or none for an empty argument.
+    fn translate_reduction(&mut self, s: Slot, op: UnaryOp, a: Slot) {
+        let na = self.len(a);
+        let len = self.len_map(na, |n| n.min(1), |t, n| {
+            let one = t.iconst(1);
+            t.b.ins().umin(n, one)
+        });
+        let r = self.reduce(op, a);
+        match (len, r) {
+            (Len::Const(_), None) => {
+                let zero = self.fconst(0.0);
+                self.set(s, len, Some(Vector::Regs(vec![])), Some(zero));
+            }
+            (Len::Const(_), Some(r)) => self.set(s, len, Some(Vector::Regs(vec![r])), Some(r)),
+            (Len::Dyn(_), r) => {
+                let r = r.expect("runtime lengths always get a reduction");
+                let zero = self.fconst(0.0);
+                let first = self.if_nonempty(len, r, zero);
+                let off = self.alloc(1);
+                self.b.ins().store(flags(), r, self.scratch, off);
+                let m = Mem {
+                    base: self.scratch,
+                    off,
+                    len,
+                };
+                self.set(s, len, Some(Vector::Mem(m)), Some(first));
+            }
+        }
+    }
+
+    /// The reduction of slot `a` (unspecified for a runtime length of 0); `None` when `a` is
+    /// known to be empty. min/max are exact in any order (NaN payloads aside), so long windows
+    /// use four `f64x2` accumulators; mean is summed strictly left to right, like `ops::unary`.
+    fn reduce(&mut self, op: UnaryOp, a: Slot) -> Option<Value> {
+        let combine = |t: &mut Self, x: Value, y: Value| match op {
+            UnaryOp::Min => t.b.ins().fmin(x, y),
+            UnaryOp::Max => t.b.ins().fmax(x, y),
+            _ => t.b.ins().fadd(x, y),
+        };
+        let na = self.len(a);
+        let acc = match na {
+            Len::Const(0) => return None,
+            Len::Const(n) if n <= UNROLL || matches!(self.vec(a), Vector::Regs(_)) => {
+                let mut acc = self.elem(a, Idx::Const(0));
+                for k in 1..n {
+                    let x = self.elem(a, Idx::Const(k));
+                    acc = combine(self, acc, x);
+                }
+                acc
+            }
+            Len::Const(n) if op != UnaryOp::Mean && n >= 16 => self.reduce_simd(op, a, n),
+            _ => {
+                self.ensure_mem(a);
+                let init = self.first(a);
+                let one = self.iconst(1);
+                let hi = self.len_value(na);
+                let known = matches!(na, Len::Const(n) if n > 1);
+                self.emit_loop(one, hi, 1, known, &[init], |t, i, acc| {
+                    let x = t.elem(a, Idx::Dyn(i));
+                    vec![combine(t, acc[0], x)]
+                })[0]
+            }
+        };
+        Some(if op == UnaryOp::Mean {
+            let n = match na {
+                Len::Const(n) => self.fconst(n as f64),
+                Len::Dyn(n) => self.b.ins().fcvt_from_sint(types::F64, n),
+            };
+            self.b.ins().fdiv(acc, n)
+        } else {
+            acc
+        })
+    }
+
+    fn reduce_simd(&mut self, op: UnaryOp, a: Slot, n: usize) -> Value {
+        const LANES: usize = 8;
+        let m = self.mem_of(a);
+        // Unaligned vector loads: windows start at any f64.
+        let vflags = MemFlagsData::new().with_notrap();
+        let vmin = |t: &mut Self, x: Value, y: Value| match op {
+            UnaryOp::Min => t.b.ins().fmin(x, y),
+            _ => t.b.ins().fmax(x, y),
+        };
+        let init: Vec<Value> = (0..4)
+            .map(|k| {
+                self.b
+                    .ins()
+                    .load(types::F64X2, vflags, m.base, m.off + 16 * k)
+            })
+            .collect();
+        let end = n - n % LANES;
+        let accs = if end > LANES {
+            let (lo, hi) = (self.iconst(LANES), self.iconst(end));
+            self.emit_loop(lo, hi, LANES as i64, true, &init, |t, i, accs| {
+                let scaled = t.b.ins().ishl_imm_u(i, 3);
+                let p = t.b.ins().iadd(m.base, scaled);
+                (0..4)
+                    .map(|k| {
+                        let x = t.b.ins().load(types::F64X2, vflags, p, m.off + 16 * k as i32);
+                        vmin(t, accs[k], x)
+                    })
+                    .collect()
+            })
+        } else {
+            init
+        };
+        let x = vmin(self, accs[0], accs[1]);
+        let y = vmin(self, accs[2], accs[3]);
+        let v = vmin(self, x, y);
+        let lo = self.b.ins().extractlane(v, 0);
+        let hi = self.b.ins().extractlane(v, 1);
+        let mut acc = vmin(self, lo, hi);
+        for k in end..n {
+            let x = self.elem(a, Idx::Const(k));
+            acc = vmin(self, acc, x);
+        }
+        acc
+    }
+
+    fn translate_double(&mut self, s: Slot, a: Slot) {
+        let na = self.len(a);
+        if !self.demand[s as usize].full {
+            // first(double(a)) = 2·first(a), also for an empty `a` (2·0.0 = 0.0).
+            let two = self.fconst(2.0);
+            let fa = self.first(a);
+            let f = self.b.ins().fmul(two, fa);
+            self.set(s, na, None, Some(f));
+            return;
+        }
+        let mut dest = self.dest(s, self.known(&[a]));
+        let two = self.fconst(2.0);
+        self.emit_range(&mut dest, Len::Const(0), na, &[a], |t, i| {
+            let x = t.elem(a, i);
+            t.b.ins().fmul(two, x)
+        });
+        self.finish(s, dest, na);
+    }
+
+    /// cutLeft, cutRight and the thirds: a window of the argument, never a copy.
+    fn translate_slice(&mut self, s: Slot, op: UnaryOp, a: Slot) {
+        let n = self.len(a);
+        let third = |t: &mut Self, n: Value| {
+            let n1 = t.b.ins().iadd_imm_s(n, 1);
+            t.b.ins().udiv_imm_u(n1, 3)
+        };
+        // max(x, 1) − 1: the table's 1-based start, at least 1, made 0-based.
+        let at_least_one_minus_one = |t: &mut Self, x: Value| {
+            let one = t.iconst(1);
+            let m = t.b.ins().umax(x, one);
+            t.b.ins().iadd_imm_s(m, -1)
+        };
+        let start = match op {
+            UnaryOp::CutLeft => self.len_map(n, ir::cut_left_start, |t, n| {
+                let n1 = t.b.ins().iadd_imm_s(n, 1);
+                let half = t.b.ins().ushr_imm_u(n1, 1);
+                at_least_one_minus_one(t, half)
+            }),
+            UnaryOp::CentralThird => self.len_map(n, ir::central_start, |t, n| {
+                let th = third(t, n);
+                at_least_one_minus_one(t, th)
+            }),
+            UnaryOp::RightThird => self.len_map(n, ir::right_start, |t, n| {
+                let th = third(t, n);
+                let r = t.b.ins().isub(n, th);
+                at_least_one_minus_one(t, r)
+            }),
+            _ => Len::Const(0),
+        };
+        let end = match op {
+            UnaryOp::CutRight => self.len_map(n, |n| n / 2, |t, n| t.b.ins().ushr_imm_u(n, 1)),
+            UnaryOp::LeftThird => self.len_map(n, ir::third, third),
+            UnaryOp::CentralThird => self.len_map(n, |n| n - ir::third(n), |t, n| {
+                let th = third(t, n);
+                t.b.ins().isub(n, th)
+            }),
+            _ => n,
+        };
+        let len = self.len_sub(end, start);
+        let vec = match (self.vec(a).clone(), start, len) {
+            (Vector::Regs(r), Len::Const(st), Len::Const(l)) => Vector::Regs(r[st..st + l].to_vec()),
+            (Vector::Regs(_), _, _) => unreachable!("register vectors have known lengths"),
+            (Vector::Mem(m), Len::Const(st), _) => Vector::Mem(Mem {
+                off: m.off + 8 * st as i32,
+                len,
+                ..m
+            }),
+            (Vector::Mem(m), Len::Dyn(st), _) => {
+                let scaled = self.b.ins().ishl_imm_u(st, 3);
+                let base = self.b.ins().iadd(m.base, scaled);
+                Vector::Mem(Mem { base, len, ..m })
+            }
+        };
+        self.set(s, len, Some(vec), None);
+    }
+
+    fn arith(&mut self, op: BinaryOp, x: Value, y: Value) -> Value {
+        use BinaryOp::*;
+        match op {
+            PlusLong | PlusShort | PlusNumber => self.b.ins().fadd(x, y),
+            MinusLong | MinusShort | MinusNumber => self.b.ins().fsub(x, y),
+            ProductLong | ProductShort | ProductNumber => self.b.ins().fmul(x, y),
+            _ => self.b.ins().fdiv(x, y),
+        }
+    }
+
+    fn translate_binary(&mut self, s: Slot, op: BinaryOp, a: Slot, b: Slot) {
+        use BinaryOp::*;
+        if op == MergeFirst {
+            // `b` is not computed at all when only `first()` of the result is read.
+            let fa = self.first(a);
+            let r = if self.demand[s as usize].full {
+                let fb = self.first(b);
+                Some(Vector::Regs(vec![fa, fb]))
+            } else {
+                None
+            };
+            self.set(s, Len::Const(2), r, Some(fa));
+            return;
+        }
+        let (na, nb) = (self.len(a), self.len(b));
+        let len = match op {
+            PlusLong | MinusLong | ProductLong | RatioLong => self.len_max(na, nb),
+            PlusShort | MinusShort | ProductShort | RatioShort => self.len_min(na, nb),
+            MergeVectors => self.len_add(na, nb),
+            PlusNumber | MinusNumber | ProductNumber | RatioNumber | PlusMinus => na,
+            MergeFirst => unreachable!("handled above"),
+        };
+        if !self.demand[s as usize].full {
+            let f = self.binary_first(op, a, b);
+            self.set(s, len, None, Some(f));
+            return;
+        }
+        match op {
+            PlusLong | MinusLong | ProductLong | RatioLong => self.translate_long(s, op, a, b),
+            PlusShort | MinusShort | ProductShort | RatioShort => {
+                let mut dest = self.dest(s, self.known(&[a, b]));
+                self.emit_range(&mut dest, Len::Const(0), len, &[a, b], |t, i| {
+                    let (x, y) = (t.elem(a, i), t.elem(b, i));
+                    t.arith(op, x, y)
+                });
+                self.finish(s, dest, len);
+            }
+            PlusNumber | MinusNumber | ProductNumber | RatioNumber | PlusMinus => {
+                self.translate_number(s, op, a, b)
+            }
+            MergeVectors => self.translate_merge_vectors(s, a, b),
+            MergeFirst => unreachable!("handled above"),
+        }
+    }
+
+    /// `first()` of a binary op's result, from the arguments' firsts and lengths only.
+    fn binary_first(&mut self, op: BinaryOp, a: Slot, b: Slot) -> Value {
+        use BinaryOp::*;
+        let (na, nb) = (self.len(a), self.len(b));
+        let (fa, fb) = (self.first(a), self.first(b));
+        let zero = self.fconst(0.0);
+        match op {
+            PlusLong | MinusLong | ProductLong | RatioLong => {
+                let both = self.arith(op, fa, fb);
+                let only_b = if op == MinusLong {
+                    self.b.ins().fneg(fb)
+                } else {
+                    fb
+                };
+                let no_a = self.if_nonempty(nb, only_b, zero);
+                let with_a = self.if_nonempty(nb, both, fa);
+                self.if_nonempty(na, with_a, no_a)
+            }
+            PlusShort | MinusShort | ProductShort | RatioShort => {
+                let both = self.arith(op, fa, fb);
+                let with_a = self.if_nonempty(nb, both, zero);
+                self.if_nonempty(na, with_a, zero)
+            }
+            PlusNumber | MinusNumber | ProductNumber | RatioNumber | PlusMinus => {
+                let number = if op == PlusMinus { PlusNumber } else { op };
+                let r = self.arith(number, fa, fb);
+                self.if_nonempty(na, r, zero)
+            }
+            MergeVectors => self.if_nonempty(na, fa, fb),
+            MergeFirst => fa,
+        }
+    }
+
+    /// The Long ops: the common prefix combined, then the longer argument's tail (negated
+    /// for minusLong's `b`, as `ops::binary` does: a sign flip, not `0 − b`).
+    fn translate_long(&mut self, s: Slot, op: BinaryOp, a: Slot, b: Slot) {
+        let (na, nb) = (self.len(a), self.len(b));
+        let common = self.len_min(na, nb);
+        let len = self.len_max(na, nb);
+        let mut dest = self.dest(s, self.known(&[a, b]));
+        self.emit_range(&mut dest, Len::Const(0), common, &[a, b], |t, i| {
+            let (x, y) = (t.elem(a, i), t.elem(b, i));
+            t.arith(op, x, y)
+        });
+        // At most one tail is non-empty; with runtime lengths both loops are emitted and one
+        // runs zero times.
+        self.emit_range(&mut dest, common, na, &[a], |t, i| t.elem(a, i));
+        self.emit_range(&mut dest, common, nb, &[b], |t, i| {
+            let y = t.elem(b, i);
+            if op == BinaryOp::MinusLong {
+                t.b.ins().fneg(y)
+            } else {
+                y
+            }
+        });
+        self.finish(s, dest, len);
+    }
+
+    /// The Number ops and plusMinus: every element of `a` with `first(b)`.
+    fn translate_number(&mut self, s: Slot, op: BinaryOp, a: Slot, b: Slot) {
+        let na = self.len(a);
+        let b1 = self.first(b);
+        let mut dest = self.dest(s, self.known(&[a]));
+        self.emit_range(&mut dest, Len::Const(0), na, &[a], |t, i| {
+            let x = t.elem(a, i);
+            if op != BinaryOp::PlusMinus {
+                return t.arith(op, x, b1);
+            }
+            match i {
+                // 1-based odd positions (0-based even) add, the others subtract.
+                Idx::Const(k) if k % 2 == 0 => t.b.ins().fadd(x, b1),
+                Idx::Const(_) => t.b.ins().fsub(x, b1),
+                Idx::Dyn(i) => {
+                    let plus = t.b.ins().fadd(x, b1);
+                    let minus = t.b.ins().fsub(x, b1);
+                    let odd = t.b.ins().band_imm_u(i, 1);
+                    t.b.ins().select(odd, minus, plus)
+                }
+            }
+        });
+        self.finish(s, dest, na);
+    }
+
+    fn translate_merge_vectors(&mut self, s: Slot, a: Slot, b: Slot) {
+        let (na, nb) = (self.len(a), self.len(b));
+        let len = self.len_add(na, nb);
+        let mut dest = self.dest(s, self.known(&[a, b]));
+        self.emit_range(&mut dest, Len::Const(0), na, &[a], |t, i| t.elem(a, i));
+        self.emit_range(&mut dest, na, len, &[b], |t, i| {
+            let j = match (i, na) {
+                (Idx::Const(k), Len::Const(n)) => Idx::Const(k - n),
+                _ => {
+                    let i = match i {
+                        Idx::Const(k) => t.iconst(k),
+                        Idx::Dyn(i) => i,
+                    };
+                    let n = t.len_value(na);
+                    Idx::Dyn(t.b.ins().isub(i, n))
+                }
+            };
+            t.elem(b, j)
+        });
+        self.finish(s, dest, len);
+    }
+
+    /// The ifGreater test `first(a) > first(b)` (false when either is NaN).
+    fn greater(&mut self, a: Slot, b: Slot) -> Value {
+        let (fa, fb) = (self.first(a), self.first(b));
+        self.b.ins().fcmp(FloatCC::GreaterThan, fa, fb)
+    }
+
+    fn translate_if_greater(&mut self, s: Slot, a: Slot, b: Slot, c: Slot, d: Slot) {
+        let cond = self.greater(a, b);
+        self.choose(s, cond, c, d);
+    }
+
+    /// ifGrDelay: [`crate::interp::ops::delay_step`] on the timer in the caller's state block, branch-free.
+    fn translate_if_gr_delay(&mut self, s: Slot, [a, b, c, d, e]: [Slot; 5], state: u32) {
+        let off = (state * 8) as i32;
+        let hold = self.b.ins().load(types::F64, flags(), self.state, off);
+        let zero = self.fconst(0.0);
+        // `hold > 0.0` is false for a NaN hold, so its negation is "unordered or ≤".
+        let holding = self.b.ins().fcmp(FloatCC::GreaterThan, hold, zero);
+        let idle = self
+            .b
+            .ins()
+            .fcmp(FloatCC::UnorderedOrLessThanOrEqual, hold, zero);
+        let test = self.greater(a, b);
+        let d1 = self.first(d);
+        let counted = self.b.ins().fsub(hold, self.dt);
+        let started = self.b.ins().fsub(d1, self.dt);
+        let idle_hold = self.b.ins().select(test, hold, started);
+        let next = self.b.ins().select(holding, counted, idle_hold);
+        self.b.ins().store(flags(), next, self.state, off);
+        let cond = self.b.ins().band(idle, test);
+        if self.demand[s as usize].any() {
+            self.choose(s, cond, c, e);
+        }
+    }
+
+    /// The value of ifGreater/ifGrDelay: `c` when `cond`, else `d`, without copying either.
+    fn choose(&mut self, s: Slot, cond: Value, c: Slot, d: Slot) {
+        let (lc, ld) = (self.len(c), self.len(d));
+        let len = match (lc, ld) {
+            (Len::Const(x), Len::Const(y)) if x == y => lc,
+            _ => {
+                let (x, y) = (self.len_value(lc), self.len_value(ld));
+                Len::Dyn(self.b.ins().select(cond, x, y))
+            }
+        };
+        if !self.demand[s as usize].full {
+            let (fc, fd) = (self.first(c), self.first(d));
+            let f = self.b.ins().select(cond, fc, fd);
+            self.set(s, len, None, Some(f));
+            return;
+        }
+        let vec = match len {
+            Len::Const(n) if n <= UNROLL => {
+                let r = (0..n)
+                    .map(|k| {
+                        let (x, y) = (self.elem(c, Idx::Const(k)), self.elem(d, Idx::Const(k)));
+                        self.b.ins().select(cond, x, y)
+                    })
+                    .collect();
+                Vector::Regs(r)
+            }
+            _ => {
+                let (mc, md) = (self.mem_of(c), self.mem_of(d));
+                let (pc, pd) = (self.addr(mc), self.addr(md));
+                let base = self.b.ins().select(cond, pc, pd);
+                Vector::Mem(Mem { base, off: 0, len })
+            }
+        };
+        self.set(s, len, Some(vec), None);
+    }
+
+    /// Copies the output slot to the caller's `out` buffer; returns its length.
+    fn translate_output(&mut self) -> Value {
+        let o = self.program.output;
+        let len = self.len(o);
+        let mut dest = Dest::Mem {
+            base: self.out,
+            off: 0,
+        };
+        self.emit_range(&mut dest, Len::Const(0), len, &[o], |t, i| t.elem(o, i));
+        self.len_value(len)
+    }
+}

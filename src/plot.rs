@@ -1,0 +1,213 @@
+//! The fitness plot of a run (best and mean per generation, like the thesis's Figs. 7, 8,
+//! 13, 14), as SVG and PNG.
+
+use crate::fitness::FitnessFn;
+use crate::gp::ga::GenStats;
+use std::fmt::Write as _;
+
+const W: f64 = 720.0;
+const H: f64 = 420.0;
+const LEFT: f64 = 70.0;
+const RIGHT: f64 = 20.0;
+const TOP: f64 = 40.0;
+const BOTTOM: f64 = 50.0;
+
+struct Frame {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Frame {
+    fn of(stats: &[GenStats]) -> Frame {
+        let vals = stats
+            .iter()
+            .flat_map(|s| [s.best, s.mean, s.best_so_far])
+            .filter(|v| v.is_finite());
+        let (mut y0, mut y1) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        if !y0.is_finite() {
+            (y0, y1) = (0.0, 1.0);
+        }
+        if y1 - y0 < 1e-9 {
+            y0 -= 0.5;
+            y1 += 0.5;
+        }
+        let pad = 0.05 * (y1 - y0);
+        let x1 = stats.last().map_or(1.0, |s| s.generation as f64).max(1.0);
+        Frame {
+            x0: 0.0,
+            x1,
+            y0: y0 - pad,
+            y1: y1 + pad,
+        }
+    }
+    fn px(&self, x: f64) -> f64 {
+        LEFT + (x - self.x0) / (self.x1 - self.x0) * (W - LEFT - RIGHT)
+    }
+    fn py(&self, y: f64) -> f64 {
+        H - BOTTOM - (y - self.y0) / (self.y1 - self.y0) * (H - TOP - BOTTOM)
+    }
+}
+
+/// Round tick positions covering `[a, b]`.
+fn ticks(a: f64, b: f64, n: usize) -> Vec<f64> {
+    let raw = (b - a) / n as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let mut t = (a / step).ceil() * step;
+    let mut out = Vec::new();
+    while t <= b + 1e-9 * step {
+        out.push(t);
+        t += step;
+    }
+    out
+}
+
+fn series(stats: &[GenStats], f: &Frame, pick: impl Fn(&GenStats) -> f64) -> Vec<(f64, f64)> {
+    stats
+        .iter()
+        .filter(|s| pick(s).is_finite())
+        .map(|s| (f.px(s.generation as f64), f.py(pick(s))))
+        .collect()
+}
+
+/// The plot as SVG.
+pub fn fitness_svg(stats: &[GenStats], title: &str, fitness: FitnessFn) -> String {
+    let f = Frame::of(stats);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="Helvetica, Arial, sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
+    let dir = if fitness.maximise() { "maximised" } else { "minimised" };
+    let _ = writeln!(
+        s,
+        r#"<text x="{LEFT}" y="22" font-size="15">{} — fitness {} ({dir})</text>"#,
+        esc(title),
+        fitness.name()
+    );
+    for t in ticks(f.y0, f.y1, 6) {
+        let y = f.py(t);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{LEFT}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e4e4e4"/><text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"##,
+            W - RIGHT,
+            LEFT - 6.0,
+            y + 4.0,
+            fmt_tick(t)
+        );
+    }
+    for t in ticks(f.x0, f.x1, 8) {
+        let x = f.px(t);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{x:.1}" y1="{TOP}" x2="{x:.1}" y2="{:.1}" stroke="#f0f0f0"/><text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"##,
+            H - BOTTOM,
+            H - BOTTOM + 16.0,
+            fmt_tick(t)
+        );
+    }
+    let _ = writeln!(
+        s,
+        r##"<rect x="{LEFT}" y="{TOP}" width="{:.1}" height="{:.1}" fill="none" stroke="#444"/>"##,
+        W - LEFT - RIGHT,
+        H - TOP - BOTTOM
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">generation</text>"#,
+        (LEFT + W - RIGHT) / 2.0,
+        H - 12.0
+    );
+    for (pick, colour, name, dash) in [
+        (&(|s: &GenStats| s.mean) as &dyn Fn(&GenStats) -> f64, "#7a9cc6", "mean", "4 3"),
+        (&|s: &GenStats| s.best, "#d9541e", "best of generation", ""),
+        (&|s: &GenStats| s.best_so_far, "#2a7d2a", "best so far", ""),
+    ] {
+        let pts = series(stats, &f, pick);
+        let d: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="1.8" stroke-dasharray="{dash}"/>"#,
+            d.join(" ")
+        );
+        let _ = name;
+    }
+    let mut ly = TOP + 16.0;
+    for (colour, name) in [("#2a7d2a", "best so far"), ("#d9541e", "best of generation"), ("#7a9cc6", "mean")] {
+        let lx = W - RIGHT - 150.0;
+        let _ = writeln!(
+            s,
+            r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{colour}" stroke-width="2"/><text x="{}" y="{}">{name}</text>"#,
+            lx + 22.0,
+            lx + 28.0,
+            ly + 4.0
+        );
+        ly += 16.0;
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+fn fmt_tick(t: f64) -> String {
+    if t.abs() >= 1000.0 || (t.fract().abs() < 1e-9) {
+        format!("{t:.0}")
+    } else if (t * 10.0).fract().abs() < 1e-6 {
+        format!("{t:.1}")
+    } else {
+        format!("{t:.2}")
+    }
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// The plot as PNG (lines and grid; the SVG carries the labels).
+pub fn fitness_png(stats: &[GenStats], fitness: FitnessFn) -> Vec<u8> {
+    use tiny_skia::{Color, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
+    let _ = fitness;
+    let f = Frame::of(stats);
+    let mut pm = Pixmap::new(W as u32, H as u32).expect("non-zero size");
+    pm.fill(Color::WHITE);
+    let line = |pm: &mut Pixmap, pts: &[(f64, f64)], rgb: (u8, u8, u8), width: f32, dash: bool| {
+        if pts.len() < 2 {
+            return;
+        }
+        let mut pb = PathBuilder::new();
+        pb.move_to(pts[0].0 as f32, pts[0].1 as f32);
+        for p in &pts[1..] {
+            pb.line_to(p.0 as f32, p.1 as f32);
+        }
+        let Some(path) = pb.finish() else { return };
+        let mut paint = Paint::default();
+        paint.set_color_rgba8(rgb.0, rgb.1, rgb.2, 255);
+        paint.anti_alias = true;
+        let stroke = Stroke {
+            width,
+            dash: if dash { StrokeDash::new(vec![4.0, 3.0], 0.0) } else { None },
+            ..Stroke::default()
+        };
+        pm.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+    };
+    for t in ticks(f.y0, f.y1, 6) {
+        let y = f.py(t);
+        line(&mut pm, &[(LEFT, y), (W - RIGHT, y)], (228, 228, 228), 1.0, false);
+    }
+    for t in ticks(f.x0, f.x1, 8) {
+        let x = f.px(t);
+        line(&mut pm, &[(x, TOP), (x, H - BOTTOM)], (240, 240, 240), 1.0, false);
+    }
+    let frame = [(LEFT, TOP), (W - RIGHT, TOP), (W - RIGHT, H - BOTTOM), (LEFT, H - BOTTOM), (LEFT, TOP)];
+    line(&mut pm, &frame, (68, 68, 68), 1.0, false);
+    line(&mut pm, &series(stats, &f, |s| s.mean), (122, 156, 198), 1.8, true);
+    line(&mut pm, &series(stats, &f, |s| s.best), (217, 84, 30), 1.8, false);
+    line(&mut pm, &series(stats, &f, |s| s.best_so_far), (42, 125, 42), 1.8, false);
+    pm.encode_png().unwrap_or_default()
+}

@@ -1,0 +1,530 @@
+//! Episodes: the control loop at 10 Hz (sense → controller → output rule → motion), the episode
+//! metrics, traces (and their CSV), and two built-in controllers for tests and pictures.
+
+use super::geom::{Geometry, P2};
+use super::laser::{sensor_position, Laser};
+use super::map::{write_atomic, Map, MapError};
+use super::motion::{centre_distance, step, MotionScratch, Pose, CONTACT_EPS};
+use super::{wheels_from_output, RobotParams};
+use crate::inputs::{self, INPUT_LEN, LASER_RANGE, SCAN, SCAN_BEAMS, WHEELS};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A robot controller: called once per control period with the Table 3 input buffer.
+pub trait Controller {
+    /// Resets internal state (delays, memories) before an episode.
+    fn reset(&mut self);
+    /// One control step: raw output vector (any length; the output rule maps it to wheels).
+    fn step(&mut self, inputs: &[f64], dt: f64) -> &[f64];
+    /// Beams the controller can ever read; default all.
+    fn beams_needed(&self) -> Option<&[bool]> {
+        None
+    }
+}
+
+/// Episode settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EpisodeConfig {
+    /// Simulated duration (s); the episode ends earlier at the goal.
+    pub time_limit: f64,
+    /// Control period (s).
+    pub dt: f64,
+    /// Record a per-step trace.
+    pub trace: bool,
+    /// Cast all 680 beams every step (so the laser metrics see the whole scan) even when the
+    /// controller needs fewer; when false only the needed beams are cast and the laser metrics
+    /// are over those beams.
+    pub scan_all: bool,
+}
+
+impl Default for EpisodeConfig {
+    fn default() -> Self {
+        EpisodeConfig {
+            time_limit: 30.0,
+            dt: 0.1,
+            trace: false,
+            scan_all: true,
+        }
+    }
+}
+
+/// One row of a trace: the state at the start of a control step (the last row is the final
+/// state), with the wheel speeds commanded in that step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TraceRow {
+    /// Time (s).
+    pub t: f64,
+    /// x (m).
+    pub x: f64,
+    /// y (m).
+    pub y: f64,
+    /// Heading (rad).
+    pub theta: f64,
+    /// Left wheel speed commanded at this step (rad/s).
+    pub wheel_l: f64,
+    /// Right wheel speed commanded at this step (rad/s).
+    pub wheel_r: f64,
+    /// Laser minimum at this pose (m).
+    pub laser_min: f64,
+    /// Distance from the robot's centre to the goal (m).
+    pub goal_dist: f64,
+    /// Whether this step's motion ended in contact.
+    pub contact: bool,
+}
+
+/// The result of one episode; see `docs/sim.md` for each metric's definition.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Episode {
+    /// The robot's centre came within the goal radius.
+    pub reached: bool,
+    /// Time at which it did (end of that control period), if it did.
+    pub time_to_goal: Option<f64>,
+    /// Distance from the centre to the goal at the end.
+    pub final_distance: f64,
+    /// Distance from the goal to the farthest corner of the map's bounds.
+    pub d_max: f64,
+    /// Transitions from not in contact to in contact.
+    pub collisions: u32,
+    /// Control steps whose motion ended in contact.
+    pub contact_steps: u32,
+    /// Control steps whose laser minimum was < 0.2 m.
+    pub laser_under_020: u32,
+    /// … < 0.3 m.
+    pub laser_under_030: u32,
+    /// … < 0.45 m.
+    pub laser_under_045: u32,
+    /// Smallest per-step laser minimum.
+    pub laser_min_min: f64,
+    /// Mean per-step laser minimum.
+    pub laser_min_mean: f64,
+    /// Length of the centre's path (m).
+    pub path_length: f64,
+    /// Smallest true clearance (centre distance to the nearest obstacle minus body radius), over
+    /// the start pose and every step's end pose.
+    pub min_clearance: f64,
+    /// Control steps whose sensing pose had true clearance < 0.2 m.
+    pub clearance_under_020: u32,
+    /// Control steps run.
+    pub steps: u32,
+    /// Σ dS: sum over steps of (goal distance after − before) = final − initial distance.
+    pub sum_ds: f64,
+    /// Sum of the per-step decreases of the goal distance (progress, ≥ 0).
+    pub progress: f64,
+    /// Sum of the per-step increases of the goal distance (≥ 0).
+    pub regress: f64,
+    /// Final pose.
+    pub final_pose: Pose,
+    /// Robot centre at each collision event.
+    pub collision_points: Vec<P2>,
+    /// Per-step trace, if asked for.
+    pub trace: Option<Vec<TraceRow>>,
+}
+
+/// A simulator for one map and robot, with all buffers preallocated; reuse it for many episodes.
+#[derive(Debug, Clone)]
+pub struct Sim {
+    /// The map's obstacle primitives.
+    pub geom: Geometry,
+    /// Robot parameters.
+    pub params: RobotParams,
+    start: Pose,
+    goal: P2,
+    goal_radius: f64,
+    d_max: f64,
+    laser: Laser,
+    buf: Vec<f64>,
+    motion: MotionScratch,
+    mask: Vec<bool>,
+}
+
+impl Sim {
+    /// Prepares a simulator for `map` with robot `params`.
+    pub fn new(map: &Map, params: &RobotParams) -> Sim {
+        Sim {
+            geom: map.geometry(),
+            params: *params,
+            start: map.start,
+            goal: map.goal,
+            goal_radius: map.goal_radius,
+            d_max: map.d_max(),
+            laser: Laser::new(),
+            buf: inputs::new_buffer(),
+            motion: MotionScratch::default(),
+            mask: vec![true; SCAN_BEAMS],
+        }
+    }
+
+    /// Fills the Table 3 input buffer `buf` for a robot at `pose` with current wheel speeds
+    /// `wheels`; casts the beams in `mask` (all if `None`). Returns the laser minimum.
+    pub fn sense(
+        &mut self,
+        pose: Pose,
+        wheels: [f64; 2],
+        mask: Option<&[bool]>,
+        buf: &mut [f64],
+    ) -> f64 {
+        fill_inputs(
+            &self.geom,
+            &mut self.laser,
+            &self.params,
+            self.goal,
+            pose,
+            wheels,
+            mask,
+            buf,
+        )
+    }
+
+    /// Runs one episode from the map's start.
+    pub fn run(&mut self, controller: &mut dyn Controller, cfg: &EpisodeConfig) -> Episode {
+        controller.reset();
+        let use_mask = !cfg.scan_all && controller.beams_needed().is_some();
+        if use_mask {
+            let need = controller.beams_needed().unwrap_or(&[]);
+            for (i, m) in self.mask.iter_mut().enumerate() {
+                *m = need.get(i).copied().unwrap_or(false);
+            }
+        }
+        let n_steps = if cfg.dt > 0.0 && cfg.time_limit > 0.0 {
+            (cfg.time_limit / cfg.dt - 1e-9).ceil() as usize
+        } else {
+            0
+        };
+        let mut trace = cfg.trace.then(|| Vec::with_capacity(n_steps + 1));
+        let r_body = self.params.body_radius;
+        let goal = self.goal;
+        let gdist = |p: Pose| (goal[0] - p.x).hypot(goal[1] - p.y);
+        let mut pose = self.start;
+        let mut wheels = [0.0; 2];
+        let mut d_prev = gdist(pose);
+        let mut ep = Episode {
+            reached: false,
+            time_to_goal: None,
+            final_distance: d_prev,
+            d_max: self.d_max,
+            collisions: 0,
+            contact_steps: 0,
+            laser_under_020: 0,
+            laser_under_030: 0,
+            laser_under_045: 0,
+            laser_min_min: LASER_RANGE,
+            laser_min_mean: 0.0,
+            path_length: 0.0,
+            min_clearance: f64::INFINITY,
+            clearance_under_020: 0,
+            steps: 0,
+            sum_ds: 0.0,
+            progress: 0.0,
+            regress: 0.0,
+            final_pose: pose,
+            collision_points: Vec::new(),
+            trace: None,
+        };
+        let mut clearance = centre_distance(&self.geom, pose.pos()) - r_body;
+        ep.min_clearance = clearance;
+        let mut in_contact = clearance <= CONTACT_EPS;
+        let mut laser_sum = 0.0;
+        let mut buf = std::mem::take(&mut self.buf);
+        if d_prev <= self.goal_radius {
+            ep.reached = true;
+            ep.time_to_goal = Some(0.0);
+        }
+        let mut k = 0;
+        while !ep.reached && k < n_steps {
+            let mask = use_mask.then_some(&self.mask[..]);
+            let lmin = fill_inputs(
+                &self.geom,
+                &mut self.laser,
+                &self.params,
+                self.goal,
+                pose,
+                wheels,
+                mask,
+                &mut buf,
+            );
+            laser_sum += lmin;
+            ep.laser_min_min = ep.laser_min_min.min(lmin);
+            ep.laser_under_020 += (lmin < 0.2) as u32;
+            ep.laser_under_030 += (lmin < 0.3) as u32;
+            ep.laser_under_045 += (lmin < 0.45) as u32;
+            ep.clearance_under_020 += (clearance < 0.2) as u32;
+            let out = controller.step(&buf, cfg.dt);
+            wheels = wheels_from_output(out, self.params.max_wheel_speed);
+            let res = step(&self.geom, &self.params, pose, wheels, cfg.dt, &mut self.motion);
+            let row_pose = pose;
+            pose = res.pose;
+            ep.path_length += res.path;
+            clearance = centre_distance(&self.geom, pose.pos()) - r_body;
+            ep.min_clearance = ep.min_clearance.min(clearance);
+            let contact = res.hit || clearance <= CONTACT_EPS;
+            if contact {
+                ep.contact_steps += 1;
+                if !in_contact {
+                    ep.collisions += 1;
+                    ep.collision_points.push(pose.pos());
+                }
+            }
+            in_contact = contact;
+            let d = gdist(pose);
+            let ds = d - d_prev;
+            ep.sum_ds += ds;
+            if ds < 0.0 {
+                ep.progress -= ds;
+            } else {
+                ep.regress += ds;
+            }
+            if let Some(t) = trace.as_mut() {
+                t.push(TraceRow {
+                    t: k as f64 * cfg.dt,
+                    x: row_pose.x,
+                    y: row_pose.y,
+                    theta: row_pose.theta,
+                    wheel_l: wheels[0],
+                    wheel_r: wheels[1],
+                    laser_min: lmin,
+                    goal_dist: d_prev,
+                    contact,
+                });
+            }
+            d_prev = d;
+            k += 1;
+            if d <= self.goal_radius {
+                ep.reached = true;
+                ep.time_to_goal = Some(k as f64 * cfg.dt);
+            }
+        }
+        if let Some(t) = trace.as_mut() {
+            // Final state row.
+            let lmin = self.sense(pose, wheels, None, &mut buf);
+            t.push(TraceRow {
+                t: k as f64 * cfg.dt,
+                x: pose.x,
+                y: pose.y,
+                theta: pose.theta,
+                wheel_l: wheels[0],
+                wheel_r: wheels[1],
+                laser_min: lmin,
+                goal_dist: d_prev,
+                contact: in_contact,
+            });
+        }
+        self.buf = buf;
+        ep.steps = k as u32;
+        ep.laser_min_mean = if k > 0 {
+            laser_sum / k as f64
+        } else {
+            LASER_RANGE
+        };
+        ep.final_distance = d_prev;
+        ep.final_pose = pose;
+        ep.trace = trace;
+        ep
+    }
+}
+
+/// Fills the Table 3 inputs for `pose`: in1 wheels, in2..in4 goal, in9 scan. Returns the laser
+/// minimum over the cast beams.
+#[allow(clippy::too_many_arguments)]
+pub fn fill_inputs(
+    geom: &Geometry,
+    laser: &mut Laser,
+    params: &RobotParams,
+    goal: P2,
+    pose: Pose,
+    wheels: [f64; 2],
+    mask: Option<&[bool]>,
+    buf: &mut [f64],
+) -> f64 {
+    assert!(buf.len() >= INPUT_LEN, "input buffer too short");
+    buf[WHEELS] = wheels[0];
+    buf[WHEELS + 1] = wheels[1];
+    let (s, c) = pose.theta.sin_cos();
+    let dx = goal[0] - pose.x;
+    let dy = goal[1] - pose.y;
+    inputs::fill_goal(buf, c * dx + s * dy, -s * dx + c * dy);
+    let o = sensor_position(pose.x, pose.y, pose.theta, params.laser_offset);
+    laser.scan(geom, o, pose.theta, mask, &mut buf[SCAN..SCAN + SCAN_BEAMS])
+}
+
+/// Runs one episode of `controller` on `map` with robot `params`.
+pub fn run_episode(
+    map: &Map,
+    params: &RobotParams,
+    controller: &mut dyn Controller,
+    cfg: &EpisodeConfig,
+) -> Episode {
+    Sim::new(map, params).run(controller, cfg)
+}
+
+/// Writes a trace as CSV (header `t,x,y,theta,wheel_l,wheel_r,laser_min,goal_dist,contact`),
+/// atomically.
+pub fn write_trace_csv(path: &Path, trace: &[TraceRow]) -> Result<(), MapError> {
+    write_atomic(path, trace_csv(trace).as_bytes())
+}
+
+/// A trace as CSV text.
+pub fn trace_csv(trace: &[TraceRow]) -> String {
+    let mut s = String::with_capacity(64 * (trace.len() + 1));
+    s.push_str("t,x,y,theta,wheel_l,wheel_r,laser_min,goal_dist,contact\n");
+    for r in trace {
+        let _ = writeln!(
+            s,
+            "{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
+            r.t,
+            r.x,
+            r.y,
+            r.theta,
+            r.wheel_l,
+            r.wheel_r,
+            r.laser_min,
+            r.goal_dist,
+            r.contact as u8
+        );
+    }
+    s
+}
+
+/// Drives constant wheel speeds `[left, right]` (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantController(pub [f64; 2]);
+
+impl Controller for ConstantController {
+    fn reset(&mut self) {}
+    fn step(&mut self, _inputs: &[f64], _dt: f64) -> &[f64] {
+        &self.0
+    }
+}
+
+/// A hand-written reactive controller: drives toward the goal along the free laser direction
+/// closest to it (a direction is free when every beam within the robot's angular width of it
+/// reads farther than a look-ahead distance), slows down near obstacles, turns in place when the
+/// goal is behind. Solves the shipped maps; used in tests and pictures.
+#[derive(Debug, Clone)]
+pub struct BraitenbergController {
+    params: RobotParams,
+    out: [f64; 2],
+    /// Look-ahead distance (m) a direction must be free for.
+    pub look: f64,
+    /// Extra clearance (m) beyond the body radius.
+    pub margin: f64,
+    turn_sign: f64,
+    prev_dir: Option<f64>,
+    commit: u32,
+    pts: Vec<P2>,
+}
+
+impl BraitenbergController {
+    /// A controller for a robot with `params`.
+    pub fn new(params: &RobotParams) -> Self {
+        BraitenbergController {
+            params: *params,
+            out: [0.0; 2],
+            look: 1.2,
+            margin: 0.06,
+            turn_sign: 0.0,
+            prev_dir: None,
+            commit: 0,
+            pts: vec![[0.0; 2]; SCAN_BEAMS],
+        }
+    }
+}
+
+impl Controller for BraitenbergController {
+    fn reset(&mut self) {
+        self.out = [0.0; 2];
+        self.turn_sign = 0.0;
+        self.prev_dir = None;
+        self.commit = 0;
+    }
+
+    fn step(&mut self, inputs: &[f64], dt: f64) -> &[f64] {
+        use super::laser::beam_angle;
+        let scan = &inputs[SCAN..SCAN + SCAN_BEAMS];
+        let gx = inputs[inputs::GOAL_XYZ];
+        let gy = inputs[inputs::GOAL_XYZ + 1];
+        let gd = inputs[inputs::GOAL_DIST];
+        let ga = gy.atan2(gx);
+        let r = self.params.body_radius + self.margin;
+        let look = self.look.min(gd + r).max(r + 0.05);
+        // Obstacle points seen by the laser (robot frame).
+        for (j, p) in self.pts.iter_mut().enumerate() {
+            let (sn, cs) = beam_angle(j).sin_cos();
+            *p = if scan[j] < LASER_RANGE {
+                [scan[j] * cs, scan[j] * sn]
+            } else {
+                [f64::NAN, f64::NAN]
+            };
+        }
+        // A direction is free if no obstacle point lies in the body-wide corridor of length
+        // `look` along it.
+        // Previous choice, rotated by the turn commanded since (in1 holds that command).
+        let dth = self.params.wheel_radius * (inputs[WHEELS + 1] - inputs[WHEELS])
+            / self.params.axle_length
+            * dt;
+        let prev = self.prev_dir.map(|p| p - dth);
+        let mut best: Option<(f64, f64)> = None; // (cost, angle)
+        let mut i = 0;
+        while i < SCAN_BEAMS {
+            let a = beam_angle(i);
+            let (sa, ca) = a.sin_cos();
+            let free = self.pts.iter().all(|p| {
+                let lon = p[0] * ca + p[1] * sa;
+                let lat = -p[0] * sa + p[1] * ca;
+                !(lon > -0.02 && lon < look && lat.abs() < r)
+            });
+            if free {
+                // Goal attraction plus hysteresis toward the previous choice (no dithering).
+                let cost = (a - ga).abs()
+                    + prev.map_or(0.0, |p| 0.8 * (a - p).abs());
+                if best.is_none_or(|b| cost < b.0) {
+                    best = Some((cost, a));
+                }
+            }
+            i += 4;
+        }
+        self.prev_dir = best.map(|b| b.1);
+        let front = scan[SCAN_BEAMS / 2 - 60..SCAN_BEAMS / 2 + 60]
+            .iter()
+            .copied()
+            .fold(LASER_RANGE, f64::min);
+        let vmax = self.params.max_linear_speed() * 0.8;
+        let spin = 2.0;
+        let (v, w) = match best {
+            _ if self.commit > 0 => {
+                // Committed turn in place (avoids dithering between two escape directions).
+                self.commit -= 1;
+                (0.0, spin * self.turn_sign)
+            }
+            Some((_, a)) if a.abs() < 1.3 => {
+                let slow = ((front - self.params.body_radius) / 0.5).clamp(0.15, 1.0);
+                let v = vmax * a.cos().powi(2) * slow * (gd / 0.3).clamp(0.3, 1.0);
+                (v, 2.5 * a)
+            }
+            Some((_, a)) => {
+                self.turn_sign = a.signum();
+                self.commit = 6;
+                (0.0, spin * self.turn_sign)
+            }
+            None => {
+                let left: f64 = scan[..SCAN_BEAMS / 2].iter().sum();
+                let right: f64 = scan[SCAN_BEAMS / 2..].iter().sum();
+                self.turn_sign = if left >= right { 1.0 } else { -1.0 };
+                self.commit = 6;
+                (0.0, spin * self.turn_sign)
+            }
+        };
+        let half_axle = 0.5 * self.params.axle_length;
+        let mut wl = (v - w * half_axle) / self.params.wheel_radius;
+        let mut wr = (v + w * half_axle) / self.params.wheel_radius;
+        let m = wl.abs().max(wr.abs());
+        if m > self.params.max_wheel_speed {
+            let k = self.params.max_wheel_speed / m;
+            wl *= k;
+            wr *= k;
+        }
+        self.out = [wl, wr];
+        &self.out
+    }
+}

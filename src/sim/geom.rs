@@ -1,0 +1,269 @@
+//! Obstacle geometry: maps flattened into segments and circles, exact distance and ray queries.
+
+use serde::{Deserialize, Serialize};
+
+/// A 2D point or vector.
+pub type P2 = [f64; 2];
+
+/// A line segment obstacle primitive (an edge of a box or polygon, a wall piece).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Segment {
+    /// First end point.
+    pub a: P2,
+    /// Second end point.
+    pub b: P2,
+}
+
+/// A circular (disc) obstacle primitive.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Circle {
+    /// Centre.
+    pub c: P2,
+    /// Radius (> 0).
+    pub r: f64,
+}
+
+/// All obstacles of a map as primitives; the solid polygons are kept for inside tests.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Geometry {
+    /// Every straight edge (box and polygon edges, walls, border walls).
+    pub segments: Vec<Segment>,
+    /// Every disc.
+    pub circles: Vec<Circle>,
+    /// Closed solid polygons (boxes and polygons), for "is this point inside an obstacle".
+    pub solids: Vec<Vec<P2>>,
+}
+
+#[inline]
+pub(crate) fn sub(a: P2, b: P2) -> P2 {
+    [a[0] - b[0], a[1] - b[1]]
+}
+#[inline]
+pub(crate) fn dot(a: P2, b: P2) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+#[inline]
+pub(crate) fn cross(a: P2, b: P2) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+#[inline]
+pub(crate) fn norm(a: P2) -> f64 {
+    a[0].hypot(a[1])
+}
+
+/// Distance from point `p` to segment `s`.
+#[inline]
+pub fn point_segment_distance(p: P2, s: &Segment) -> f64 {
+    let e = sub(s.b, s.a);
+    let w = sub(p, s.a);
+    let ee = dot(e, e);
+    let t = if ee > 0.0 {
+        (dot(w, e) / ee).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let q = [s.a[0] + t * e[0], s.a[1] + t * e[1]];
+    norm(sub(p, q))
+}
+
+/// Distance from point `p` to the disc `c` (0 inside).
+#[inline]
+pub fn point_circle_distance(p: P2, c: &Circle) -> f64 {
+    (norm(sub(p, c.c)) - c.r).max(0.0)
+}
+
+/// Exact ray–segment intersection: distance along the unit direction `d` from `o`, if it hits.
+#[inline]
+pub fn ray_segment(o: P2, d: P2, s: &Segment) -> Option<f64> {
+    let e = sub(s.b, s.a);
+    let den = cross(d, e);
+    let w = sub(s.a, o);
+    if den == 0.0 {
+        // Parallel: only a collinear overlap hits; the nearest point of the segment ahead.
+        if cross(w, d) != 0.0 {
+            return None;
+        }
+        let ta = dot(w, d);
+        let tb = dot(sub(s.b, o), d);
+        let (lo, hi) = if ta < tb { (ta, tb) } else { (tb, ta) };
+        if hi < 0.0 {
+            return None;
+        }
+        return Some(lo.max(0.0));
+    }
+    let t = cross(w, e) / den;
+    let u = cross(w, d) / den;
+    if t >= 0.0 && (0.0..=1.0).contains(&u) {
+        Some(t)
+    } else {
+        None
+    }
+}
+
+/// Exact ray–disc intersection; a ray starting inside the disc returns 0.
+#[inline]
+pub fn ray_circle(o: P2, d: P2, c: &Circle) -> Option<f64> {
+    let w = sub(c.c, o);
+    let b = dot(w, d);
+    let cc = dot(w, w) - c.r * c.r;
+    if cc <= 0.0 {
+        return Some(0.0);
+    }
+    if b <= 0.0 {
+        return None;
+    }
+    let disc = b * b - cc;
+    if disc < 0.0 {
+        return None;
+    }
+    // Stable smaller root: cc / (b + sqrt(disc)).
+    Some(cc / (b + disc.sqrt()))
+}
+
+/// Is `p` inside the closed polygon `poly` (even–odd rule)?
+pub fn point_in_polygon(p: P2, poly: &[P2]) -> bool {
+    let mut inside = false;
+    let n = poly.len();
+    let mut j = n.wrapping_sub(1);
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[j]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+            if p[0] < x {
+                inside = !inside;
+            }
+        }
+        j = i;
+    }
+    inside
+}
+
+/// Signed area of a polygon (positive counter-clockwise).
+pub fn polygon_area(poly: &[P2]) -> f64 {
+    let n = poly.len();
+    let mut a = 0.0;
+    for i in 0..n {
+        a += cross(poly[i], poly[(i + 1) % n]);
+    }
+    0.5 * a
+}
+
+/// The four corners of a rotated box, counter-clockwise.
+pub fn box_corners(center: P2, size: P2, angle: f64) -> [P2; 4] {
+    let (s, c) = angle.sin_cos();
+    let hx = 0.5 * size[0];
+    let hy = 0.5 * size[1];
+    let mut out = [[0.0; 2]; 4];
+    for (k, (sx, sy)) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let lx = sx * hx;
+        let ly = sy * hy;
+        out[k] = [center[0] + c * lx - s * ly, center[1] + s * lx + c * ly];
+    }
+    out
+}
+
+impl Geometry {
+    /// Adds a closed solid polygon: its edges and its solid shape.
+    pub fn add_polygon(&mut self, pts: &[P2]) {
+        let n = pts.len();
+        for i in 0..n {
+            self.segments.push(Segment {
+                a: pts[i],
+                b: pts[(i + 1) % n],
+            });
+        }
+        self.solids.push(pts.to_vec());
+    }
+
+    /// Adds an open polyline (a thin wall).
+    pub fn add_polyline(&mut self, pts: &[P2]) {
+        for w in pts.windows(2) {
+            self.segments.push(Segment { a: w[0], b: w[1] });
+        }
+    }
+
+    /// Distance from `p` to the nearest obstacle surface (0 inside a solid or a disc);
+    /// `f64::INFINITY` for an empty world.
+    pub fn distance(&self, p: P2) -> f64 {
+        let mut d = f64::INFINITY;
+        for s in &self.segments {
+            d = d.min(point_segment_distance(p, s));
+        }
+        for c in &self.circles {
+            d = d.min(point_circle_distance(p, c));
+        }
+        if d > 0.0 && self.inside_solid(p) {
+            return 0.0;
+        }
+        d
+    }
+
+    /// Is `p` strictly inside a solid polygon or a disc?
+    pub fn inside_solid(&self, p: P2) -> bool {
+        self.circles.iter().any(|c| norm(sub(p, c.c)) < c.r)
+            || self.solids.iter().any(|poly| point_in_polygon(p, poly))
+    }
+
+    /// Reference ray cast: brute force over every primitive, exact in f64; `max` if no return.
+    pub fn ray_cast(&self, o: P2, d: P2, max: f64) -> f64 {
+        let mut best = max;
+        for s in &self.segments {
+            if let Some(t) = ray_segment(o, d, s) {
+                best = best.min(t);
+            }
+        }
+        for c in &self.circles {
+            if let Some(t) = ray_circle(o, d, c) {
+                best = best.min(t);
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ray_segment_basic() {
+        let s = Segment {
+            a: [2.0, -1.0],
+            b: [2.0, 1.0],
+        };
+        assert_eq!(ray_segment([0.0, 0.0], [1.0, 0.0], &s), Some(2.0));
+        assert_eq!(ray_segment([0.0, 0.0], [-1.0, 0.0], &s), None);
+        // Grazing the end point exactly.
+        let d = [2.0 / 5f64.sqrt(), 1.0 / 5f64.sqrt()];
+        let t = ray_segment([0.0, 0.0], d, &s).unwrap();
+        assert!((t - 5f64.sqrt()).abs() < 1e-12);
+        // Collinear.
+        let s2 = Segment {
+            a: [3.0, 0.0],
+            b: [5.0, 0.0],
+        };
+        assert_eq!(ray_segment([0.0, 0.0], [1.0, 0.0], &s2), Some(3.0));
+    }
+
+    #[test]
+    fn ray_circle_basic() {
+        let c = Circle {
+            c: [3.0, 0.0],
+            r: 1.0,
+        };
+        assert!((ray_circle([0.0, 0.0], [1.0, 0.0], &c).unwrap() - 2.0).abs() < 1e-15);
+        assert_eq!(ray_circle([0.0, 0.0], [0.0, 1.0], &c), None);
+        assert_eq!(ray_circle([3.0, 0.5], [0.0, 1.0], &c), Some(0.0));
+    }
+
+    #[test]
+    fn polygon_tests() {
+        let sq = box_corners([0.0, 0.0], [2.0, 2.0], 0.0);
+        assert!(point_in_polygon([0.5, 0.5], &sq));
+        assert!(!point_in_polygon([1.5, 0.5], &sq));
+        assert!((polygon_area(&sq) - 4.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,776 @@
+//! Maps: the TOML map format (parse, validate with positioned errors, write atomically), BARN
+//! JSON worlds, dispatch to the ROS map_server loader, and the obstacle geometry of a map.
+
+use super::geom::{box_corners, polygon_area, Circle, Geometry, P2};
+use super::motion::{centre_distance, Pose};
+use super::RobotParams;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// Default goal radius (m) when a map does not give one.
+pub const DEFAULT_GOAL_RADIUS: f64 = 0.25;
+
+/// A rotated rectangular obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxObs {
+    /// Centre (m).
+    pub center: P2,
+    /// Full extent along its own x and y axes (m).
+    pub size: P2,
+    /// Rotation (rad, counter-clockwise).
+    #[serde(default)]
+    pub angle: f64,
+}
+
+/// A disc obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleObs {
+    /// Centre (m).
+    pub center: P2,
+    /// Radius (m).
+    pub radius: f64,
+}
+
+/// A map: world bounds, start, goal, robot parameters and obstacles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Map {
+    /// Map name.
+    pub name: String,
+    /// `[xmin, ymin, xmax, ymax]` (m).
+    pub bounds: [f64; 4],
+    /// Solid walls on the border.
+    pub walls: bool,
+    /// Robot start pose.
+    pub start: Pose,
+    /// Goal position (m).
+    pub goal: P2,
+    /// The goal is reached when the robot's centre is this close (m).
+    pub goal_radius: f64,
+    /// Robot parameters (defaults overridden by the map's `[robot]` table).
+    pub robot: RobotParams,
+    /// Rectangular obstacles.
+    pub boxes: Vec<BoxObs>,
+    /// Disc obstacles.
+    pub circles: Vec<CircleObs>,
+    /// Solid polygons (counter-clockwise or clockwise, simple).
+    pub polygons: Vec<Vec<P2>>,
+    /// Thin walls: open polylines.
+    pub wall_lines: Vec<Vec<P2>>,
+    /// File the map came from, if any.
+    pub source: Option<PathBuf>,
+}
+
+/// Errors from loading, validating or writing maps; the display names file, line and column.
+#[derive(Debug, thiserror::Error)]
+pub enum MapError {
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A syntax or type error, or a semantic error in a specific place of a text file.
+    #[error("error: {message}\n --> {path}:{line}:{col}\n{snippet}")]
+    At {
+        /// The file.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        col: usize,
+        /// The field concerned (dotted path like `box[2].size`), empty if unknown.
+        field: String,
+        /// What is wrong.
+        message: String,
+        /// The source line with a caret under the column (pest-like).
+        snippet: String,
+    },
+    /// A semantic error without a position (e.g. a programmatically built map).
+    #[error("error: {path}: {field}: {message}")]
+    Invalid {
+        /// The file, or `<map NAME>`.
+        path: String,
+        /// The field concerned.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file with an unsupported extension.
+    #[error("error: {path}: unknown map format (expected .toml, .yaml/.yml or .json)")]
+    UnknownFormat {
+        /// The file.
+        path: String,
+    },
+    /// Map generation found no solvable map.
+    #[error("error: map generation failed: {0}")]
+    Generation(String),
+}
+
+impl MapError {
+    /// Line and column (1-based) of a positioned error.
+    pub fn position(&self) -> Option<(usize, usize)> {
+        match self {
+            MapError::At { line, col, .. } => Some((*line, *col)),
+            _ => None,
+        }
+    }
+
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> MapError {
+        MapError::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+
+    /// A positioned error at byte offset `at` of `src`.
+    pub(crate) fn at(path: &str, src: &str, at: usize, field: &str, message: String) -> MapError {
+        let (line, col) = line_col(src, at);
+        let text = src.lines().nth(line - 1).unwrap_or("");
+        let num = line.to_string();
+        let pad = " ".repeat(num.len());
+        let caret_pad: String = text
+            .chars()
+            .take(col - 1)
+            .map(|c| if c == '\t' { '\t' } else { ' ' })
+            .collect();
+        let snippet = format!("{pad} |\n{num} | {text}\n{pad} | {caret_pad}^");
+        let message = if field.is_empty() {
+            message
+        } else {
+            format!("{field}: {message}")
+        };
+        MapError::At {
+            path: path.to_string(),
+            line,
+            col,
+            field: field.to_string(),
+            message,
+            snippet,
+        }
+    }
+}
+
+/// 1-based line and column (in characters) of byte offset `at` in `src`.
+pub fn line_col(src: &str, at: usize) -> (usize, usize) {
+    let at = at.min(src.len());
+    let before = &src[..at];
+    let line = before.matches('\n').count() + 1;
+    let start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, src[start..at].chars().count() + 1)
+}
+
+// ---------------------------------------------------------------------------------------------
+// TOML file structure.
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MapFile {
+    name: Option<String>,
+    world: Spanned<WorldFile>,
+    robot: Option<Spanned<RobotSection>>,
+    goal: Spanned<GoalFile>,
+    #[serde(default, rename = "box")]
+    boxes: Vec<Spanned<BoxObs>>,
+    #[serde(default, rename = "circle")]
+    circles: Vec<Spanned<CircleObs>>,
+    #[serde(default, rename = "polygon")]
+    polygons: Vec<Spanned<PointsFile>>,
+    #[serde(default, rename = "wall")]
+    walls: Vec<Spanned<PointsFile>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WorldFile {
+    size: Option<[f64; 2]>,
+    bounds: Option<[f64; 4]>,
+    #[serde(default)]
+    walls: bool,
+}
+
+/// The `[robot]` table of a map or side file: the start pose plus any `RobotParams` field.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RobotSection {
+    pub start: Option<[f64; 3]>,
+    wheel_radius: Option<f64>,
+    axle_length: Option<f64>,
+    body_radius: Option<f64>,
+    max_wheel_speed: Option<f64>,
+    laser_offset: Option<[f64; 2]>,
+}
+
+impl RobotSection {
+    pub(crate) fn params(&self) -> RobotParams {
+        let d = RobotParams::default();
+        RobotParams {
+            wheel_radius: self.wheel_radius.unwrap_or(d.wheel_radius),
+            axle_length: self.axle_length.unwrap_or(d.axle_length),
+            body_radius: self.body_radius.unwrap_or(d.body_radius),
+            max_wheel_speed: self.max_wheel_speed.unwrap_or(d.max_wheel_speed),
+            laser_offset: self.laser_offset.unwrap_or(d.laser_offset),
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct GoalFile {
+    pub at: [f64; 2],
+    pub radius: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointsFile {
+    points: Vec<[f64; 2]>,
+}
+
+/// Side file of a ROS map: `[robot]` (start and overrides) and `[goal]`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SideFile {
+    pub name: Option<String>,
+    pub robot: Option<Spanned<RobotSection>>,
+    pub goal: Option<Spanned<GoalFile>>,
+    pub ros: Option<RosSide>,
+}
+
+/// `[ros]` table of a ROS map's side file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RosSide {
+    /// `"occupied"` (default) or `"free"`.
+    pub unknown: Option<String>,
+}
+
+/// Namespace for loading any supported map file.
+pub struct World;
+
+impl World {
+    /// Loads a map, dispatching on the extension: `.toml` (gpc format), `.yaml`/`.yml` (ROS
+    /// map_server, with a `<name>.toml` side file for start and goal) or `.json` (BARN).
+    pub fn load(path: impl AsRef<Path>) -> Result<Map, MapError> {
+        let path = path.as_ref();
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("toml") => Map::from_toml_file(path),
+            Some("yaml") | Some("yml") => super::ros::load_ros_map(path, None),
+            Some("json") => Map::from_barn_file(path),
+            _ => Err(MapError::UnknownFormat {
+                path: path.display().to_string(),
+            }),
+        }
+    }
+}
+
+fn finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+impl Map {
+    /// Loads any supported map file (see [`World::load`]).
+    pub fn load(path: impl AsRef<Path>) -> Result<Map, MapError> {
+        World::load(path)
+    }
+
+    /// Reads and parses a TOML map file.
+    pub fn from_toml_file(path: &Path) -> Result<Map, MapError> {
+        let src = std::fs::read_to_string(path).map_err(|e| MapError::io(path, e))?;
+        let mut m = Map::from_toml_str(&src, &path.display().to_string())?;
+        m.source = Some(path.to_path_buf());
+        Ok(m)
+    }
+
+    /// Parses a TOML map; `path` is only used in error messages.
+    pub fn from_toml_str(src: &str, path: &str) -> Result<Map, MapError> {
+        let f: MapFile = toml::from_str(src).map_err(|e| {
+            let at = e.span().map_or(0, |s| s.start);
+            MapError::at(path, src, at, "", e.message().trim().to_string())
+        })?;
+        let err = |span: std::ops::Range<usize>, field: &str, msg: String| {
+            MapError::at(path, src, span.start, field, msg)
+        };
+        let wspan = f.world.span();
+        let world = f.world.into_inner();
+        let bounds = match (world.size, world.bounds) {
+            (Some(s), None) => [0.0, 0.0, s[0], s[1]],
+            (None, Some(b)) => b,
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    wspan,
+                    "world",
+                    "give either `size` or `bounds`, not both".into(),
+                ))
+            }
+            (None, None) => {
+                return Err(err(
+                    wspan,
+                    "world",
+                    "missing `size = [w, h]` or `bounds = [xmin, ymin, xmax, ymax]`".into(),
+                ))
+            }
+        };
+        if !finite(&bounds) || bounds[2] <= bounds[0] || bounds[3] <= bounds[1] {
+            return Err(err(
+                wspan,
+                "world",
+                format!("the world must have positive finite size, got bounds {bounds:?}"),
+            ));
+        }
+        let (rspan, robot) = match f.robot {
+            Some(r) => (Some(r.span()), r.into_inner()),
+            None => (None, RobotSection::default()),
+        };
+        let params = robot.params();
+        let rerr = |field: &str, msg: String| match &rspan {
+            Some(s) => err(s.clone(), field, msg),
+            None => MapError::Invalid {
+                path: path.into(),
+                field: field.into(),
+                message: msg,
+            },
+        };
+        params.validate().map_err(|m| rerr("robot", m))?;
+        let start = robot
+            .start
+            .ok_or_else(|| rerr("robot.start", "missing `start = [x, y, heading]`".into()))?;
+        let gspan = f.goal.span();
+        let goal = f.goal.into_inner();
+        let mut m = Map {
+            name: f.name.unwrap_or_else(|| {
+                Path::new(path)
+                    .file_stem()
+                    .map_or("map".into(), |s| s.to_string_lossy().into_owned())
+            }),
+            bounds,
+            walls: world.walls,
+            start: Pose::from_array(start),
+            goal: goal.at,
+            goal_radius: goal.radius.unwrap_or(DEFAULT_GOAL_RADIUS),
+            robot: params,
+            boxes: Vec::new(),
+            circles: Vec::new(),
+            polygons: Vec::new(),
+            wall_lines: Vec::new(),
+            source: None,
+        };
+        for (i, b) in f.boxes.iter().enumerate() {
+            let v = b.get_ref();
+            if !finite(&v.center) || !finite(&v.size) || !v.angle.is_finite() {
+                return Err(err(b.span(), &format!("box[{i}]"), "non-finite value".into()));
+            }
+            if v.size[0] <= 0.0 || v.size[1] <= 0.0 {
+                return Err(err(
+                    b.span(),
+                    &format!("box[{i}].size"),
+                    format!("sizes must be > 0, got {:?}", v.size),
+                ));
+            }
+            m.boxes.push(*v);
+        }
+        for (i, c) in f.circles.iter().enumerate() {
+            let v = c.get_ref();
+            if !finite(&v.center) || !(v.radius.is_finite() && v.radius > 0.0) {
+                return Err(err(
+                    c.span(),
+                    &format!("circle[{i}].radius"),
+                    format!("radius must be finite and > 0, got {}", v.radius),
+                ));
+            }
+            m.circles.push(*v);
+        }
+        for (i, p) in f.polygons.iter().enumerate() {
+            let pts = &p.get_ref().points;
+            if let Some(msg) = polygon_problem(pts) {
+                return Err(err(p.span(), &format!("polygon[{i}]"), msg));
+            }
+            m.polygons.push(pts.clone());
+        }
+        for (i, w) in f.walls.iter().enumerate() {
+            let pts = &w.get_ref().points;
+            if pts.len() < 2 || !pts.iter().all(|p| finite(p)) {
+                return Err(err(
+                    w.span(),
+                    &format!("wall[{i}].points"),
+                    "a wall needs at least 2 finite points".into(),
+                ));
+            }
+            m.wall_lines.push(pts.clone());
+        }
+        // Semantic checks with positions.
+        m.check_semantics().map_err(|(field, msg)| {
+            let span = if field.starts_with("goal") {
+                Some(gspan.clone())
+            } else if field.starts_with("robot") {
+                rspan.clone()
+            } else {
+                None
+            };
+            match span {
+                Some(s) => err(s, &field, msg),
+                None => MapError::Invalid {
+                    path: path.into(),
+                    field,
+                    message: msg,
+                },
+            }
+        })?;
+        Ok(m)
+    }
+
+    /// Checks a map's consistency: start and goal inside the world and free, goal radius > 0,
+    /// robot parameters valid, obstacles well formed.
+    pub fn validate(&self) -> Result<(), MapError> {
+        self.check_semantics()
+            .map_err(|(field, message)| MapError::Invalid {
+                path: self
+                    .source
+                    .as_ref()
+                    .map_or(format!("<map {}>", self.name), |p| p.display().to_string()),
+                field,
+                message,
+            })
+    }
+
+    fn check_semantics(&self) -> Result<(), (String, String)> {
+        let b = self.bounds;
+        self.robot.validate().map_err(|m| ("robot".to_string(), m))?;
+        let inside = |p: P2| p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3];
+        if !(self.goal_radius.is_finite() && self.goal_radius > 0.0) {
+            return Err((
+                "goal.radius".into(),
+                format!("must be finite and > 0, got {}", self.goal_radius),
+            ));
+        }
+        if !finite(&self.goal) || !inside(self.goal) {
+            return Err((
+                "goal.at".into(),
+                format!("goal {:?} is outside the world {:?}", self.goal, b),
+            ));
+        }
+        let s = [self.start.x, self.start.y, self.start.theta];
+        if !finite(&s) || !inside(self.start.pos()) {
+            return Err((
+                "robot.start".into(),
+                format!("start {:?} is outside the world {:?}", s, b),
+            ));
+        }
+        for (i, c) in self.circles.iter().enumerate() {
+            if !(c.radius.is_finite() && c.radius > 0.0) {
+                return Err((format!("circle[{i}].radius"), "must be > 0".into()));
+            }
+        }
+        for (i, bx) in self.boxes.iter().enumerate() {
+            if !(bx.size[0] > 0.0 && bx.size[1] > 0.0) {
+                return Err((format!("box[{i}].size"), "must be > 0".into()));
+            }
+        }
+        for (i, p) in self.polygons.iter().enumerate() {
+            if let Some(msg) = polygon_problem(p) {
+                return Err((format!("polygon[{i}]"), msg));
+            }
+        }
+        let g = self.geometry();
+        let r = self.robot.body_radius;
+        if g.inside_solid(self.start.pos()) {
+            return Err((
+                "robot.start".into(),
+                format!("start {:?} is inside an obstacle", self.start.pos()),
+            ));
+        }
+        let d = centre_distance(&g, self.start.pos());
+        if d < r {
+            return Err((
+                "robot.start".into(),
+                format!(
+                    "the robot body (radius {r} m) at {:?} overlaps an obstacle (clearance {:.4} m)",
+                    self.start.pos(),
+                    d - r
+                ),
+            ));
+        }
+        if g.inside_solid(self.goal) {
+            return Err((
+                "goal.at".into(),
+                format!("goal {:?} is inside an obstacle", self.goal),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The obstacles as primitives: box and polygon edges, thin walls, border walls, discs.
+    pub fn geometry(&self) -> Geometry {
+        let mut g = Geometry::default();
+        for b in &self.boxes {
+            g.add_polygon(&box_corners(b.center, b.size, b.angle));
+        }
+        for p in &self.polygons {
+            g.add_polygon(p);
+        }
+        for w in &self.wall_lines {
+            g.add_polyline(w);
+        }
+        if self.walls {
+            let [x0, y0, x1, y1] = self.bounds;
+            g.add_polyline(&[[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]]);
+        }
+        for c in &self.circles {
+            g.circles.push(Circle {
+                c: c.center,
+                r: c.radius,
+            });
+        }
+        g
+    }
+
+    /// D_max: the largest distance from the goal to any point of the map, i.e. to the farthest
+    /// corner of the bounds.
+    pub fn d_max(&self) -> f64 {
+        let [x0, y0, x1, y1] = self.bounds;
+        [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+            .iter()
+            .map(|c| (c[0] - self.goal[0]).hypot(c[1] - self.goal[1]))
+            .fold(0.0, f64::max)
+    }
+
+    /// World width and height (m).
+    pub fn size(&self) -> P2 {
+        [
+            self.bounds[2] - self.bounds[0],
+            self.bounds[3] - self.bounds[1],
+        ]
+    }
+
+    /// The map in the TOML map format (round-trips through [`Map::from_toml_str`]).
+    pub fn to_toml(&self) -> String {
+        let mut s = String::new();
+        let f = |x: f64| format!("{x:?}");
+        let p2 = |p: P2| format!("[{}, {}]", f(p[0]), f(p[1]));
+        let _ = writeln!(s, "name = {}", toml_str(&self.name));
+        let [x0, y0, x1, y1] = self.bounds;
+        let _ = writeln!(s, "\n[world]");
+        if x0 == 0.0 && y0 == 0.0 {
+            let _ = writeln!(s, "size = [{}, {}]", f(x1), f(y1));
+        } else {
+            let _ = writeln!(s, "bounds = [{}, {}, {}, {}]", f(x0), f(y0), f(x1), f(y1));
+        }
+        let _ = writeln!(s, "walls = {}", self.walls);
+        let _ = writeln!(s, "\n[robot]");
+        let _ = writeln!(
+            s,
+            "start = [{}, {}, {}]",
+            f(self.start.x),
+            f(self.start.y),
+            f(self.start.theta)
+        );
+        let d = RobotParams::default();
+        let r = &self.robot;
+        for (name, v, dv) in [
+            ("wheel_radius", r.wheel_radius, d.wheel_radius),
+            ("axle_length", r.axle_length, d.axle_length),
+            ("body_radius", r.body_radius, d.body_radius),
+            ("max_wheel_speed", r.max_wheel_speed, d.max_wheel_speed),
+        ] {
+            if v != dv {
+                let _ = writeln!(s, "{name} = {}", f(v));
+            }
+        }
+        if r.laser_offset != d.laser_offset {
+            let _ = writeln!(s, "laser_offset = {}", p2(r.laser_offset));
+        }
+        let _ = writeln!(s, "\n[goal]\nat = {}", p2(self.goal));
+        let _ = writeln!(s, "radius = {}", f(self.goal_radius));
+        for b in &self.boxes {
+            let _ = writeln!(
+                s,
+                "\n[[box]]\ncenter = {}\nsize = {}\nangle = {}",
+                p2(b.center),
+                p2(b.size),
+                f(b.angle)
+            );
+        }
+        for c in &self.circles {
+            let _ = writeln!(
+                s,
+                "\n[[circle]]\ncenter = {}\nradius = {}",
+                p2(c.center),
+                f(c.radius)
+            );
+        }
+        for (kind, list) in [("polygon", &self.polygons), ("wall", &self.wall_lines)] {
+            for p in list {
+                let pts: Vec<String> = p.iter().map(|q| p2(*q)).collect();
+                let _ = writeln!(s, "\n[[{kind}]]\npoints = [{}]", pts.join(", "));
+            }
+        }
+        s
+    }
+
+    /// Writes [`Map::to_toml`] to `path` atomically (temporary file, then rename).
+    pub fn save_toml(&self, path: &Path) -> Result<(), MapError> {
+        write_atomic(path, self.to_toml().as_bytes())
+    }
+
+    /// Loads a BARN world converted to JSON (`bounds`, `start`, `goal`, `goal_radius`,
+    /// `circles: [[x, y, r], ...]`); BARN worlds have no walls.
+    pub fn from_barn_file(path: &Path) -> Result<Map, MapError> {
+        #[derive(Deserialize)]
+        struct Barn {
+            name: Option<String>,
+            bounds: [f64; 4],
+            start: [f64; 3],
+            goal: [f64; 2],
+            goal_radius: Option<f64>,
+            circles: Vec<[f64; 3]>,
+        }
+        let src = std::fs::read_to_string(path).map_err(|e| MapError::io(path, e))?;
+        let pstr = path.display().to_string();
+        let b: Barn = serde_json::from_str(&src).map_err(|e| {
+            // serde_json reports 1-based line and column.
+            let at = src
+                .split_inclusive('\n')
+                .take(e.line().saturating_sub(1))
+                .map(str::len)
+                .sum::<usize>()
+                + e.column().saturating_sub(1);
+            MapError::at(&pstr, &src, at, "", e.to_string())
+        })?;
+        let m = Map {
+            name: b.name.unwrap_or_else(|| {
+                path.file_stem()
+                    .map_or("barn".into(), |s| s.to_string_lossy().into_owned())
+            }),
+            bounds: b.bounds,
+            walls: false,
+            start: Pose::from_array(b.start),
+            goal: b.goal,
+            goal_radius: b.goal_radius.unwrap_or(1.0),
+            robot: RobotParams::default(),
+            boxes: Vec::new(),
+            circles: b
+                .circles
+                .iter()
+                .map(|c| CircleObs {
+                    center: [c[0], c[1]],
+                    radius: c[2],
+                })
+                .collect(),
+            polygons: Vec::new(),
+            wall_lines: Vec::new(),
+            source: Some(path.to_path_buf()),
+        };
+        m.validate()?;
+        Ok(m)
+    }
+}
+
+fn polygon_problem(pts: &[P2]) -> Option<String> {
+    if pts.len() < 3 {
+        return Some(format!("a polygon needs at least 3 points, got {}", pts.len()));
+    }
+    if !pts.iter().all(|p| finite(p)) {
+        return Some("non-finite point".into());
+    }
+    if polygon_area(pts).abs() < 1e-9 {
+        return Some("degenerate polygon (zero area)".into());
+    }
+    // Simple (non-self-intersecting) check: no two non-adjacent edges cross.
+    let n = pts.len();
+    for i in 0..n {
+        for j in i + 1..n {
+            if j == i + 1 || (i == 0 && j == n - 1) {
+                continue;
+            }
+            if segments_cross(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]) {
+                return Some(format!("self-intersecting polygon (edges {i} and {j} cross)"));
+            }
+        }
+    }
+    None
+}
+
+fn segments_cross(a: P2, b: P2, c: P2, d: P2) -> bool {
+    use super::geom::{cross, sub};
+    let d1 = cross(sub(b, a), sub(c, a));
+    let d2 = cross(sub(b, a), sub(d, a));
+    let d3 = cross(sub(d, c), sub(a, c));
+    let d4 = cross(sub(d, c), sub(b, c));
+    (d1 > 0.0) != (d2 > 0.0) && (d3 > 0.0) != (d4 > 0.0) && d1 != 0.0 && d2 != 0.0
+}
+
+fn toml_str(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MapError> {
+    use std::io::Write;
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map_or("out".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let res = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res.map_err(|e| MapError::io(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = r#"
+name = "t"
+[world]
+size = [6.0, 6.0]
+walls = true
+[robot]
+start = [0.5, 0.5, 0.785]
+[goal]
+at = [5.5, 5.5]
+radius = 0.25
+[[box]]
+center = [2.0, 3.0]
+size = [0.8, 0.4]
+[[circle]]
+center = [4.0, 2.0]
+radius = 0.3
+[[polygon]]
+points = [[1.0, 1.0], [2.0, 1.0], [1.5, 2.0]]
+[[wall]]
+points = [[3.0, 4.0], [3.0, 5.0]]
+"#;
+
+    #[test]
+    fn parse_and_roundtrip() {
+        let m = Map::from_toml_str(OK, "t.toml").unwrap();
+        assert_eq!(m.boxes.len(), 1);
+        assert_eq!(m.geometry().segments.len(), 4 + 3 + 1 + 4);
+        let back = Map::from_toml_str(&m.to_toml(), "t2.toml").unwrap();
+        assert_eq!(back, m);
+        assert!((m.d_max() - (5.5f64.hypot(5.5))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn line_col_works() {
+        assert_eq!(line_col("ab\ncd", 4), (2, 2));
+        assert_eq!(line_col("ab\ncd", 0), (1, 1));
+    }
+}

@@ -1,0 +1,166 @@
+//! The deterministic 2D simulator: robot model, output rule, and the sub-modules (geometry, laser,
+//! motion, maps, episodes, map generation, rendering).
+//!
+//! See `docs/sim.md` for the exact semantics (robot defaults, laser geometry, collision rule,
+//! episode metrics).
+
+pub mod episode;
+pub mod geom;
+pub mod laser;
+pub mod map;
+pub mod mapgen;
+pub mod motion;
+pub mod render;
+pub mod ros;
+
+pub use episode::{
+    run_episode, trace_csv, write_trace_csv, BraitenbergController, ConstantController, Controller, Episode,
+    EpisodeConfig, Sim, TraceRow,
+};
+pub use geom::Geometry;
+pub use laser::{beam_angle, Laser};
+pub use map::{Map, MapError, World};
+pub use motion::{Pose, StepResult};
+pub use ros::{load_ros_map, RosStartGoal};
+
+use serde::{Deserialize, Serialize};
+
+/// Physical parameters of the differential-drive robot (modelled on V-REP's dr12) and its laser.
+///
+/// Every field has a default (see `docs/sim.md`); a `[robot]` table in a map or experiment file
+/// overrides single fields.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotParams {
+    /// Wheel radius in metres.
+    pub wheel_radius: f64,
+    /// Distance between the two wheels' contact points in metres.
+    pub axle_length: f64,
+    /// Radius of the round body in metres (the collision shape, centred on the axle midpoint).
+    pub body_radius: f64,
+    /// Largest wheel speed magnitude in rad/s; the output rule clamps to ±this.
+    pub max_wheel_speed: f64,
+    /// Laser position in the robot frame `[forward, left]`, metres.
+    pub laser_offset: [f64; 2],
+}
+
+/// dr12 wheel radius (m).
+pub const DEFAULT_WHEEL_RADIUS: f64 = 0.043;
+/// dr12 wheel separation (m).
+pub const DEFAULT_AXLE_LENGTH: f64 = 0.154;
+/// dr12 body radius (m).
+pub const DEFAULT_BODY_RADIUS: f64 = 0.1;
+/// The V-REP scene's cruise speed, 200°/s per wheel, in rad/s.
+pub const CRUISE_WHEEL_SPEED: f64 = 200.0 * std::f64::consts::PI / 180.0;
+/// Default maximum wheel speed: twice the cruise speed (400°/s ≈ 6.98 rad/s ≈ 0.30 m/s).
+pub const DEFAULT_MAX_WHEEL_SPEED: f64 = 2.0 * CRUISE_WHEEL_SPEED;
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        RobotParams {
+            wheel_radius: DEFAULT_WHEEL_RADIUS,
+            axle_length: DEFAULT_AXLE_LENGTH,
+            body_radius: DEFAULT_BODY_RADIUS,
+            max_wheel_speed: DEFAULT_MAX_WHEEL_SPEED,
+            laser_offset: [0.0, 0.0],
+        }
+    }
+}
+
+impl RobotParams {
+    /// Checks that every parameter is finite and positive where it must be.
+    pub fn validate(&self) -> Result<(), String> {
+        let pos = [
+            ("wheel_radius", self.wheel_radius),
+            ("axle_length", self.axle_length),
+            ("body_radius", self.body_radius),
+            ("max_wheel_speed", self.max_wheel_speed),
+        ];
+        for (name, v) in pos {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("robot.{name} must be finite and > 0, got {v}"));
+            }
+        }
+        if !self.laser_offset.iter().all(|v| v.is_finite()) {
+            return Err("robot.laser_offset must be finite".into());
+        }
+        Ok(())
+    }
+
+    /// Forward speed (m/s) and yaw rate (rad/s) for wheel speeds `[left, right]` in rad/s.
+    #[inline]
+    pub fn body_velocity(&self, wheels: [f64; 2]) -> (f64, f64) {
+        let v = self.wheel_radius * 0.5 * (wheels[0] + wheels[1]);
+        let w = self.wheel_radius * (wheels[1] - wheels[0]) / self.axle_length;
+        (v, w)
+    }
+
+    /// Largest forward speed in m/s.
+    pub fn max_linear_speed(&self) -> f64 {
+        self.wheel_radius * self.max_wheel_speed
+    }
+}
+
+/// The output rule: maps a controller's raw output vector to wheel speeds `[left, right]` (rad/s).
+///
+/// `v[0]` is the left wheel, `v[1]` the right; a length-1 vector drives both wheels with `v[0]`;
+/// an empty vector stops; extra elements are ignored. NaN becomes 0, everything else (±inf
+/// included) is clamped to `[-max_speed, max_speed]`.
+#[inline]
+pub fn wheels_from_output(v: &[f64], max_speed: f64) -> [f64; 2] {
+    #[inline]
+    fn clean(x: f64, m: f64) -> f64 {
+        if x.is_nan() {
+            0.0
+        } else {
+            x.clamp(-m, m)
+        }
+    }
+    match v {
+        [] => [0.0, 0.0],
+        [a] => {
+            let a = clean(*a, max_speed);
+            [a, a]
+        }
+        [a, b, ..] => [clean(*a, max_speed), clean(*b, max_speed)],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn output_rule() {
+        let m = 7.0;
+        assert_eq!(wheels_from_output(&[], m), [0.0, 0.0]);
+        assert_eq!(wheels_from_output(&[1.5], m), [1.5, 1.5]);
+        assert_eq!(wheels_from_output(&[1.0, -2.0, 99.0], m), [1.0, -2.0]);
+        assert_eq!(wheels_from_output(&[f64::NAN, 3.0], m), [0.0, 3.0]);
+        assert_eq!(wheels_from_output(&[f64::NAN], m), [0.0, 0.0]);
+        assert_eq!(
+            wheels_from_output(&[f64::INFINITY, f64::NEG_INFINITY], m),
+            [7.0, -7.0]
+        );
+        assert_eq!(wheels_from_output(&[100.0, -100.0], m), [7.0, -7.0]);
+        assert_eq!(wheels_from_output(&[-0.0, 7.0], m), [-0.0, 7.0]);
+    }
+
+    #[test]
+    fn defaults_are_valid_and_cruise_is_half_max() {
+        let p = RobotParams::default();
+        p.validate().unwrap();
+        assert!((p.max_wheel_speed - 2.0 * CRUISE_WHEEL_SPEED).abs() < 1e-12);
+        let (v, w) = p.body_velocity([CRUISE_WHEEL_SPEED; 2]);
+        assert!((v - 0.043 * CRUISE_WHEEL_SPEED).abs() < 1e-12);
+        assert_eq!(w, 0.0);
+    }
+
+    #[test]
+    fn robot_table_overrides_single_fields() {
+        let p: RobotParams = toml::from_str("body_radius = 0.2").unwrap();
+        assert_eq!(p.body_radius, 0.2);
+        assert_eq!(p.wheel_radius, DEFAULT_WHEEL_RADIUS);
+        assert!(toml::from_str::<RobotParams>("bogus = 1").is_err());
+    }
+}

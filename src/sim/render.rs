@@ -1,0 +1,513 @@
+//! Pictures of maps and episodes: one scene of shapes, written as hand-made SVG or rasterised to
+//! PNG with tiny-skia (with a small built-in bitmap font for the captions).
+
+use super::episode::TraceRow;
+use super::geom::{box_corners, P2};
+use super::map::{write_atomic, Map, MapError};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One map (and optionally an episode on it) to draw.
+#[derive(Debug, Clone, Copy)]
+pub struct Panel<'a> {
+    /// The map.
+    pub map: &'a Map,
+    /// The episode's trace, if any.
+    pub trace: Option<&'a [TraceRow]>,
+    /// Title above the panel.
+    pub title: &'a str,
+}
+
+impl<'a> Panel<'a> {
+    /// A panel showing `map` only, titled with the map's name.
+    pub fn map(map: &'a Map) -> Self {
+        Panel {
+            map,
+            trace: None,
+            title: &map.name,
+        }
+    }
+}
+
+type Rgb = (u8, u8, u8);
+const OBST_FILL: Rgb = (168, 216, 240);
+const OBST_EDGE: Rgb = (43, 111, 151);
+const PATH: Rgb = (214, 64, 42);
+const GOAL_FILL: Rgb = (255, 212, 0);
+const GOAL_EDGE: Rgb = (150, 120, 0);
+const GREY: Rgb = (90, 90, 90);
+const DARK: Rgb = (30, 30, 30);
+const START: Rgb = (30, 140, 60);
+const RED: Rgb = (220, 0, 0);
+
+enum Shape {
+    Poly {
+        pts: Vec<P2>,
+        closed: bool,
+        fill: Option<Rgb>,
+        stroke: Option<(Rgb, f64)>,
+    },
+    Circle {
+        c: P2,
+        r: f64,
+        fill: Option<Rgb>,
+        stroke: Option<(Rgb, f64)>,
+    },
+    Text {
+        at: P2,
+        size: f64,
+        text: String,
+        color: Rgb,
+    },
+}
+
+struct Scene {
+    w: f64,
+    h: f64,
+    shapes: Vec<Shape>,
+}
+
+const PAD: f64 = 16.0;
+const TITLE_H: f64 = 30.0;
+const FOOT_H: f64 = 44.0;
+const TEXT: f64 = 14.0;
+
+fn outcome(map: &Map, trace: &[TraceRow]) -> (String, Vec<P2>) {
+    let mut hits = Vec::new();
+    let mut prev = false;
+    for w in trace.windows(2) {
+        if w[0].contact && !prev {
+            hits.push([w[1].x, w[1].y]);
+        }
+        prev = w[0].contact;
+    }
+    let last = trace.last();
+    let t = last.map_or(0.0, |r| r.t);
+    let d = last.map_or(f64::NAN, |r| r.goal_dist);
+    let reached = d <= map.goal_radius;
+    let c = hits.len();
+    let s = if reached {
+        format!("goal reached at {t:.1} s, {c} collisions")
+    } else {
+        format!("not reached: {d:.2} m from goal at {t:.1} s, {c} collisions")
+    };
+    (s, hits)
+}
+
+fn build(panels: &[Panel]) -> Scene {
+    let hmax = panels
+        .iter()
+        .map(|p| p.map.size()[1])
+        .fold(1.0, f64::max);
+    let ppm = (520.0 / hmax).clamp(25.0, 110.0);
+    let mut shapes = Vec::new();
+    let mut x_off = 0.0;
+    let mut height: f64 = 0.0;
+    for p in panels {
+        let m = p.map;
+        let [x0, _y0, _x1, y1] = m.bounds;
+        let [w, h] = m.size();
+        let ox = x_off + PAD;
+        let oy = PAD + TITLE_H;
+        let tr = move |q: P2| [ox + (q[0] - x0) * ppm, oy + (y1 - q[1]) * ppm];
+        let pw = w * ppm;
+        let ph = h * ppm;
+        shapes.push(Shape::Text {
+            at: [ox, PAD + TEXT + 2.0],
+            size: TEXT + 2.0,
+            text: p.title.to_string(),
+            color: DARK,
+        });
+        let rect = vec![[ox, oy], [ox + pw, oy], [ox + pw, oy + ph], [ox, oy + ph]];
+        shapes.push(Shape::Poly {
+            pts: rect.clone(),
+            closed: true,
+            fill: Some((255, 255, 255)),
+            stroke: Some(((170, 170, 170), 1.0)),
+        });
+        let obst = |pts: Vec<P2>| Shape::Poly {
+            pts,
+            closed: true,
+            fill: Some(OBST_FILL),
+            stroke: Some((OBST_EDGE, 1.2)),
+        };
+        for b in &m.boxes {
+            shapes.push(obst(box_corners(b.center, b.size, b.angle).map(tr).to_vec()));
+        }
+        for poly in &m.polygons {
+            shapes.push(obst(poly.iter().map(|&q| tr(q)).collect()));
+        }
+        for c in &m.circles {
+            shapes.push(Shape::Circle {
+                c: tr(c.center),
+                r: c.radius * ppm,
+                fill: Some(OBST_FILL),
+                stroke: Some((OBST_EDGE, 1.2)),
+            });
+        }
+        for wl in &m.wall_lines {
+            shapes.push(Shape::Poly {
+                pts: wl.iter().map(|&q| tr(q)).collect(),
+                closed: false,
+                fill: None,
+                stroke: Some((OBST_EDGE, 3.0)),
+            });
+        }
+        if m.walls {
+            shapes.push(Shape::Poly {
+                pts: rect,
+                closed: true,
+                fill: None,
+                stroke: Some((DARK, 3.0)),
+            });
+        }
+        // Goal.
+        let g = tr(m.goal);
+        shapes.push(Shape::Circle {
+            c: g,
+            r: m.goal_radius * ppm,
+            fill: Some(GOAL_FILL),
+            stroke: Some((GOAL_EDGE, 1.5)),
+        });
+        for d in [[-4.0, 0.0, 4.0, 0.0], [0.0, -4.0, 0.0, 4.0]] {
+            shapes.push(Shape::Poly {
+                pts: vec![[g[0] + d[0], g[1] + d[1]], [g[0] + d[2], g[1] + d[3]]],
+                closed: false,
+                fill: None,
+                stroke: Some((GOAL_EDGE, 1.5)),
+            });
+        }
+        let rr = m.robot.body_radius * ppm;
+        let robot = |shapes: &mut Vec<Shape>, x: f64, y: f64, th: f64, col: Rgb, wd: f64| {
+            let c = tr([x, y]);
+            shapes.push(Shape::Circle {
+                c,
+                r: rr,
+                fill: None,
+                stroke: Some((col, wd)),
+            });
+            shapes.push(Shape::Poly {
+                pts: vec![c, [c[0] + rr * th.cos(), c[1] - rr * th.sin()]],
+                closed: false,
+                fill: None,
+                stroke: Some((col, wd)),
+            });
+        };
+        robot(&mut shapes, m.start.x, m.start.y, m.start.theta, START, 2.0);
+        let caption = if let Some(t) = p.trace.filter(|t| !t.is_empty()) {
+            shapes.push(Shape::Poly {
+                pts: t.iter().map(|r| tr([r.x, r.y])).collect(),
+                closed: false,
+                fill: None,
+                stroke: Some((PATH, 2.0)),
+            });
+            let mut next = 1.0;
+            for r in t {
+                if r.t + 1e-9 >= next {
+                    robot(&mut shapes, r.x, r.y, r.theta, GREY, 1.0);
+                    next += 1.0;
+                }
+            }
+            let l = t[t.len() - 1];
+            robot(&mut shapes, l.x, l.y, l.theta, DARK, 2.0);
+            let (s, hits) = outcome(m, t);
+            for h in hits {
+                let c = tr(h);
+                for d in [[-5.0, -5.0, 5.0, 5.0], [-5.0, 5.0, 5.0, -5.0]] {
+                    shapes.push(Shape::Poly {
+                        pts: vec![[c[0] + d[0], c[1] + d[1]], [c[0] + d[2], c[1] + d[3]]],
+                        closed: false,
+                        fill: None,
+                        stroke: Some((RED, 2.5)),
+                    });
+                }
+            }
+            s
+        } else {
+            format!("{:.1} x {:.1} m", w, h)
+        };
+        // Scale bar and caption.
+        let by = oy + ph + 14.0;
+        shapes.push(Shape::Poly {
+            pts: vec![[ox, by - 5.0], [ox, by], [ox + ppm, by], [ox + ppm, by - 5.0]],
+            closed: false,
+            fill: None,
+            stroke: Some((DARK, 2.0)),
+        });
+        shapes.push(Shape::Text {
+            at: [ox + ppm + 6.0, by + 4.0],
+            size: TEXT - 2.0,
+            text: "1 m".into(),
+            color: DARK,
+        });
+        shapes.push(Shape::Text {
+            at: [ox, by + 26.0],
+            size: TEXT,
+            text: caption,
+            color: DARK,
+        });
+        x_off += pw + 2.0 * PAD;
+        height = height.max(oy + ph + FOOT_H + PAD);
+    }
+    Scene {
+        w: x_off.max(1.0),
+        h: height.max(1.0),
+        shapes,
+    }
+}
+
+fn hex(c: Rgb) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// An SVG picture of the panels side by side.
+pub fn render_svg(panels: &[Panel]) -> String {
+    let sc = build(panels);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{:.0}" height="{:.0}" viewBox="0 0 {:.1} {:.1}" font-family="Helvetica, Arial, sans-serif">"#,
+        sc.w, sc.h, sc.w, sc.h
+    );
+    let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#f4f4f4"/>"##);
+    let style = |fill: Option<Rgb>, stroke: Option<(Rgb, f64)>| {
+        let f = fill.map_or("none".to_string(), hex);
+        match stroke {
+            Some((c, w)) => format!(
+                r#"fill="{f}" stroke="{}" stroke-width="{w}" stroke-linejoin="round" stroke-linecap="round""#,
+                hex(c)
+            ),
+            None => format!(r#"fill="{f}""#),
+        }
+    };
+    for sh in &sc.shapes {
+        match sh {
+            Shape::Poly {
+                pts,
+                closed,
+                fill,
+                stroke,
+            } => {
+                let p: Vec<String> = pts.iter().map(|q| format!("{:.2},{:.2}", q[0], q[1])).collect();
+                let tag = if *closed { "polygon" } else { "polyline" };
+                let _ = writeln!(
+                    s,
+                    r#"<{tag} points="{}" {}/>"#,
+                    p.join(" "),
+                    style(*fill, *stroke)
+                );
+            }
+            Shape::Circle { c, r, fill, stroke } => {
+                let _ = writeln!(
+                    s,
+                    r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" {}/>"#,
+                    c[0],
+                    c[1],
+                    r,
+                    style(*fill, *stroke)
+                );
+            }
+            Shape::Text {
+                at,
+                size,
+                text,
+                color,
+            } => {
+                let _ = writeln!(
+                    s,
+                    r#"<text x="{:.1}" y="{:.1}" font-size="{size}" fill="{}">{}</text>"#,
+                    at[0],
+                    at[1],
+                    hex(*color),
+                    esc(text)
+                );
+            }
+        }
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// A PNG picture of the panels side by side (same drawing as [`render_svg`]).
+pub fn render_png(panels: &[Panel]) -> Vec<u8> {
+    use tiny_skia::{FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
+    let sc = build(panels);
+    let mut pm = Pixmap::new(sc.w.ceil() as u32, sc.h.ceil() as u32).expect("non-empty picture");
+    pm.fill(tiny_skia::Color::from_rgba8(244, 244, 244, 255));
+    let paint = |c: Rgb| {
+        let mut p = Paint::default();
+        p.set_color_rgba8(c.0, c.1, c.2, 255);
+        p.anti_alias = true;
+        p
+    };
+    let id = Transform::identity();
+    let draw = |pm: &mut Pixmap, path: Option<tiny_skia::Path>, fill: Option<Rgb>, stroke: Option<(Rgb, f64)>| {
+        let Some(path) = path else { return };
+        if let Some(f) = fill {
+            pm.fill_path(&path, &paint(f), FillRule::Winding, id, None);
+        }
+        if let Some((c, w)) = stroke {
+            let st = Stroke {
+                width: w as f32,
+                line_join: tiny_skia::LineJoin::Round,
+                line_cap: tiny_skia::LineCap::Round,
+                ..Stroke::default()
+            };
+            pm.stroke_path(&path, &paint(c), &st, id, None);
+        }
+    };
+    for sh in &sc.shapes {
+        match sh {
+            Shape::Poly {
+                pts,
+                closed,
+                fill,
+                stroke,
+            } => {
+                let mut pb = PathBuilder::new();
+                for (i, q) in pts.iter().enumerate() {
+                    if i == 0 {
+                        pb.move_to(q[0] as f32, q[1] as f32);
+                    } else {
+                        pb.line_to(q[0] as f32, q[1] as f32);
+                    }
+                }
+                if *closed {
+                    pb.close();
+                }
+                draw(&mut pm, pb.finish(), *fill, *stroke);
+            }
+            Shape::Circle { c, r, fill, stroke } => {
+                let path = PathBuilder::from_circle(c[0] as f32, c[1] as f32, r.max(0.5) as f32);
+                draw(&mut pm, path, *fill, *stroke);
+            }
+            Shape::Text {
+                at,
+                size,
+                text,
+                color,
+            } => {
+                // Bitmap font: 5×7 glyphs, scaled so the cap height is ~0.7 size.
+                let k = (size / 10.0).max(1.0).round() as f32;
+                let p = paint(*color);
+                let mut x = at[0] as f32;
+                let top = at[1] as f32 - 7.0 * k;
+                for ch in text.chars() {
+                    let g = glyph(ch);
+                    for (row, bits) in g.iter().enumerate() {
+                        for col in 0..5 {
+                            if bits & (0x10 >> col) != 0 {
+                                if let Some(r) = Rect::from_xywh(
+                                    x + col as f32 * k,
+                                    top + row as f32 * k,
+                                    k,
+                                    k,
+                                ) {
+                                    pm.fill_rect(r, &p, id, None);
+                                }
+                            }
+                        }
+                    }
+                    x += 6.0 * k;
+                }
+            }
+        }
+    }
+    pm.encode_png().expect("PNG encoding")
+}
+
+/// Writes [`render_svg`] to `path` atomically.
+pub fn write_svg(path: &Path, panels: &[Panel]) -> Result<(), MapError> {
+    write_atomic(path, render_svg(panels).as_bytes())
+}
+
+/// Writes [`render_png`] to `path` atomically.
+pub fn write_png(path: &Path, panels: &[Panel]) -> Result<(), MapError> {
+    write_atomic(path, &render_png(panels))
+}
+
+fn glyph(c: char) -> [u8; 7] {
+    let rows: [&str; 7] = match c.to_ascii_uppercase() {
+        '0' => [".###.", "#...#", "#..##", "#.#.#", "##..#", "#...#", ".###."],
+        '1' => ["..#..", ".##..", "..#..", "..#..", "..#..", "..#..", ".###."],
+        '2' => [".###.", "#...#", "....#", "...#.", "..#..", ".#...", "#####"],
+        '3' => ["#####", "...#.", "..#..", "...#.", "....#", "#...#", ".###."],
+        '4' => ["...#.", "..##.", ".#.#.", "#..#.", "#####", "...#.", "...#."],
+        '5' => ["#####", "#....", "####.", "....#", "....#", "#...#", ".###."],
+        '6' => ["..##.", ".#...", "#....", "####.", "#...#", "#...#", ".###."],
+        '7' => ["#####", "....#", "...#.", "..#..", ".#...", ".#...", ".#..."],
+        '8' => [".###.", "#...#", "#...#", ".###.", "#...#", "#...#", ".###."],
+        '9' => [".###.", "#...#", "#...#", ".####", "....#", "...#.", ".##.."],
+        'A' => [".###.", "#...#", "#...#", "#####", "#...#", "#...#", "#...#"],
+        'B' => ["####.", "#...#", "#...#", "####.", "#...#", "#...#", "####."],
+        'C' => [".###.", "#...#", "#....", "#....", "#....", "#...#", ".###."],
+        'D' => ["###..", "#..#.", "#...#", "#...#", "#...#", "#..#.", "###.."],
+        'E' => ["#####", "#....", "#....", "####.", "#....", "#....", "#####"],
+        'F' => ["#####", "#....", "#....", "####.", "#....", "#....", "#...."],
+        'G' => [".###.", "#...#", "#....", "#.###", "#...#", "#...#", ".####"],
+        'H' => ["#...#", "#...#", "#...#", "#####", "#...#", "#...#", "#...#"],
+        'I' => [".###.", "..#..", "..#..", "..#..", "..#..", "..#..", ".###."],
+        'J' => ["..###", "...#.", "...#.", "...#.", "...#.", "#..#.", ".##.."],
+        'K' => ["#...#", "#..#.", "#.#..", "##...", "#.#..", "#..#.", "#...#"],
+        'L' => ["#....", "#....", "#....", "#....", "#....", "#....", "#####"],
+        'M' => ["#...#", "##.##", "#.#.#", "#.#.#", "#...#", "#...#", "#...#"],
+        'N' => ["#...#", "#...#", "##..#", "#.#.#", "#..##", "#...#", "#...#"],
+        'O' => [".###.", "#...#", "#...#", "#...#", "#...#", "#...#", ".###."],
+        'P' => ["####.", "#...#", "#...#", "####.", "#....", "#....", "#...."],
+        'Q' => [".###.", "#...#", "#...#", "#...#", "#.#.#", "#..#.", ".##.#"],
+        'R' => ["####.", "#...#", "#...#", "####.", "#.#..", "#..#.", "#...#"],
+        'S' => [".####", "#....", "#....", ".###.", "....#", "....#", "####."],
+        'T' => ["#####", "..#..", "..#..", "..#..", "..#..", "..#..", "..#.."],
+        'U' => ["#...#", "#...#", "#...#", "#...#", "#...#", "#...#", ".###."],
+        'V' => ["#...#", "#...#", "#...#", "#...#", "#...#", ".#.#.", "..#.."],
+        'W' => ["#...#", "#...#", "#...#", "#.#.#", "#.#.#", "#.#.#", ".#.#."],
+        'X' => ["#...#", "#...#", ".#.#.", "..#..", ".#.#.", "#...#", "#...#"],
+        'Y' => ["#...#", "#...#", ".#.#.", "..#..", "..#..", "..#..", "..#.."],
+        'Z' => ["#####", "....#", "...#.", "..#..", ".#...", "#....", "#####"],
+        '.' => [".....", ".....", ".....", ".....", ".....", ".##..", ".##.."],
+        ',' => [".....", ".....", ".....", ".....", ".##..", "..#..", ".#..."],
+        ':' => [".....", ".##..", ".##..", ".....", ".##..", ".##..", "....."],
+        '-' => [".....", ".....", ".....", "#####", ".....", ".....", "....."],
+        '(' => ["...#.", "..#..", ".#...", ".#...", ".#...", "..#..", "...#."],
+        ')' => [".#...", "..#..", "...#.", "...#.", "...#.", "..#..", ".#..."],
+        '/' => [".....", "....#", "...#.", "..#..", ".#...", "#....", "....."],
+        '%' => ["##...", "##..#", "...#.", "..#..", ".#...", "#..##", "...##"],
+        '=' => [".....", ".....", "#####", ".....", "#####", ".....", "....."],
+        '_' => [".....", ".....", ".....", ".....", ".....", ".....", "#####"],
+        '+' => [".....", "..#..", "..#..", "#####", "..#..", "..#..", "....."],
+        '[' => [".###.", ".#...", ".#...", ".#...", ".#...", ".#...", ".###."],
+        ']' => [".###.", "...#.", "...#.", "...#.", "...#.", "...#.", ".###."],
+        ' ' => [".....", ".....", ".....", ".....", ".....", ".....", "....."],
+        _ => ["#####", "#...#", "#...#", "#...#", "#...#", "#...#", "#####"],
+    };
+    let mut g = [0u8; 7];
+    for (i, r) in rows.iter().enumerate() {
+        for (j, ch) in r.bytes().enumerate() {
+            if ch == b'#' {
+                g[i] |= 0x10 >> j;
+            }
+        }
+    }
+    g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::mapgen::{generate, MapKind};
+    use super::*;
+
+    #[test]
+    fn svg_and_png() {
+        let m = generate(3, [5.0, 4.0], 6, MapKind::Boxes).unwrap();
+        let svg = render_svg(&[Panel::map(&m), Panel::map(&m)]);
+        assert!(svg.starts_with("<svg") && svg.contains("polygon") && svg.contains("1 m"));
+        let png = render_png(&[Panel::map(&m)]);
+        assert_eq!(&png[1..4], b"PNG");
+    }
+}

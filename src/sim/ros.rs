@@ -1,0 +1,445 @@
+//! ROS map_server maps: the YAML description (parsed by hand), PGM (P2/P5) and PNG images,
+//! trinary thresholding, and merging occupied cells into a few boxes.
+
+use super::map::{BoxObs, GoalFile, Map, MapError, SideFile, DEFAULT_GOAL_RADIUS};
+use super::motion::Pose;
+use super::RobotParams;
+use std::path::Path;
+
+/// Start and goal given programmatically for a ROS map (instead of a side file).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RosStartGoal {
+    /// Start pose.
+    pub start: Pose,
+    /// Goal position.
+    pub goal: [f64; 2],
+    /// Goal radius.
+    pub goal_radius: f64,
+    /// Treat unknown cells (between the thresholds) as occupied (the default) or free.
+    pub unknown_occupied: bool,
+}
+
+/// The fields of a map_server YAML file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RosMapYaml {
+    /// Image file, relative to the YAML file.
+    pub image: String,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// `[x, y, yaw]` of the lower-left pixel's corner.
+    pub origin: [f64; 3],
+    /// Invert the image's meaning.
+    pub negate: bool,
+    /// Occupancy probability above which a cell is occupied.
+    pub occupied_thresh: f64,
+    /// Occupancy probability below which a cell is free.
+    pub free_thresh: f64,
+    /// `trinary` (default), `scale` or `raw`.
+    pub mode: String,
+}
+
+fn bad(path: &Path, src: &str, at: usize, field: &str, msg: String) -> MapError {
+    MapError::at(&path.display().to_string(), src, at, field, msg)
+}
+
+/// Parses the flat `key: value` YAML of map_server.
+pub fn parse_ros_yaml(src: &str, path: &Path) -> Result<RosMapYaml, MapError> {
+    let mut image = None;
+    let mut resolution = None;
+    let mut origin = None;
+    let mut negate = false;
+    let mut occ = 0.65;
+    let mut free = 0.196;
+    let mut mode = "trinary".to_string();
+    let mut offset = 0;
+    for line in src.split_inclusive('\n') {
+        let at = offset;
+        offset += line.len();
+        let body = line.split('#').next().unwrap_or("").trim();
+        if body.is_empty() {
+            continue;
+        }
+        let Some((k, v)) = body.split_once(':') else {
+            return Err(bad(path, src, at, "", "expected `key: value`".into()));
+        };
+        let k = k.trim();
+        let v = v.trim().trim_matches('"').trim_matches('\'');
+        let vat = at + line.find(v).unwrap_or(0);
+        let num = |s: &str| -> Result<f64, MapError> {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| bad(path, src, vat, k, format!("expected a number, got `{s}`")))
+        };
+        match k {
+            "image" => image = Some(v.to_string()),
+            "resolution" => resolution = Some(num(v)?),
+            "origin" => {
+                let inner = v.trim_start_matches('[').trim_end_matches(']');
+                let parts: Vec<&str> = inner.split(',').collect();
+                if parts.len() != 3 {
+                    return Err(bad(path, src, vat, k, "expected [x, y, yaw]".into()));
+                }
+                origin = Some([num(parts[0])?, num(parts[1])?, num(parts[2])?]);
+            }
+            "negate" => {
+                negate = match v {
+                    "0" | "false" | "False" => false,
+                    "1" | "true" | "True" => true,
+                    _ => return Err(bad(path, src, vat, k, format!("expected 0 or 1, got `{v}`"))),
+                }
+            }
+            "occupied_thresh" => occ = num(v)?,
+            "free_thresh" => free = num(v)?,
+            "mode" => mode = v.to_string(),
+            _ => {} // map_server ignores unknown keys too
+        }
+    }
+    let need = |f: &str| bad(path, src, 0, f, format!("missing `{f}`"));
+    let y = RosMapYaml {
+        image: image.ok_or_else(|| need("image"))?,
+        resolution: resolution.ok_or_else(|| need("resolution"))?,
+        origin: origin.ok_or_else(|| need("origin"))?,
+        negate,
+        occupied_thresh: occ,
+        free_thresh: free,
+        mode,
+    };
+    if !(y.resolution.is_finite() && y.resolution > 0.0) {
+        return Err(need("resolution").with_msg("resolution must be > 0"));
+    }
+    if !matches!(y.mode.as_str(), "trinary" | "scale" | "raw") {
+        return Err(need("mode").with_msg("mode must be trinary, scale or raw"));
+    }
+    Ok(y)
+}
+
+impl MapError {
+    fn with_msg(self, m: &str) -> MapError {
+        match self {
+            MapError::At {
+                path,
+                line,
+                col,
+                field,
+                snippet,
+                ..
+            } => MapError::At {
+                path,
+                line,
+                col,
+                message: format!("{field}: {m}"),
+                field,
+                snippet,
+            },
+            e => e,
+        }
+    }
+}
+
+/// A greyscale image, row 0 at the top.
+struct Grey {
+    w: usize,
+    h: usize,
+    max: u32,
+    px: Vec<u32>,
+}
+
+fn parse_pgm(bytes: &[u8]) -> Result<Grey, String> {
+    let mut pos = 0;
+    let token = |pos: &mut usize| -> Option<String> {
+        loop {
+            while *pos < bytes.len() && bytes[*pos].is_ascii_whitespace() {
+                *pos += 1;
+            }
+            if *pos < bytes.len() && bytes[*pos] == b'#' {
+                while *pos < bytes.len() && bytes[*pos] != b'\n' {
+                    *pos += 1;
+                }
+                continue;
+            }
+            break;
+        }
+        let st = *pos;
+        while *pos < bytes.len() && !bytes[*pos].is_ascii_whitespace() {
+            *pos += 1;
+        }
+        (st < *pos).then(|| String::from_utf8_lossy(&bytes[st..*pos]).into_owned())
+    };
+    let magic = token(&mut pos).ok_or("empty image")?;
+    let num = |t: Option<String>| -> Result<u32, String> {
+        t.ok_or("truncated PGM header")?
+            .parse::<u32>()
+            .map_err(|e| format!("bad PGM header number: {e}"))
+    };
+    let w = num(token(&mut pos))? as usize;
+    let h = num(token(&mut pos))? as usize;
+    let max = num(token(&mut pos))?;
+    if w == 0 || h == 0 || max == 0 || max > 65535 {
+        return Err(format!("bad PGM size {w}x{h} or maxval {max}"));
+    }
+    let n = w * h;
+    let px = match magic.as_str() {
+        "P2" => {
+            let mut v = Vec::with_capacity(n);
+            for _ in 0..n {
+                v.push(num(token(&mut pos))?.min(max));
+            }
+            v
+        }
+        "P5" => {
+            pos += 1; // single whitespace after maxval
+            let bpp = if max > 255 { 2 } else { 1 };
+            let data = bytes.get(pos..pos + n * bpp).ok_or("truncated PGM pixel data")?;
+            if bpp == 1 {
+                data.iter().map(|&b| b as u32).collect()
+            } else {
+                data.chunks(2)
+                    .map(|c| ((c[0] as u32) << 8) | c[1] as u32)
+                    .collect()
+            }
+        }
+        m => return Err(format!("unsupported image type `{m}` (expected P2 or P5 PGM, or PNG)")),
+    };
+    Ok(Grey { w, h, max, px })
+}
+
+fn parse_png(bytes: &[u8]) -> Result<Grey, String> {
+    let pm = tiny_skia::Pixmap::decode_png(bytes).map_err(|e| format!("PNG: {e}"))?;
+    let px = pm
+        .pixels()
+        .iter()
+        .map(|p| {
+            let c = p.demultiply();
+            // map_server averages the colour channels.
+            (c.red() as u32 + c.green() as u32 + c.blue() as u32) / 3
+        })
+        .collect();
+    Ok(Grey {
+        w: pm.width() as usize,
+        h: pm.height() as usize,
+        max: 255,
+        px,
+    })
+}
+
+/// Merges the occupied cells of a `w×h` grid (row 0 at the top) into rectangles: runs of cells
+/// in a row, extended downwards while the next row has exactly the same run.
+/// Returns `(col0, row0, cols, rows)` per rectangle.
+pub fn merge_cells(w: usize, h: usize, occ: &[bool]) -> Vec<(usize, usize, usize, usize)> {
+    let mut done = Vec::new();
+    // Open rectangles: (c0, c1, r0, rows).
+    let mut open: Vec<(usize, usize, usize, usize)> = Vec::new();
+    for r in 0..h {
+        let row = &occ[r * w..(r + 1) * w];
+        let mut runs = Vec::new();
+        let mut c = 0;
+        while c < w {
+            if row[c] {
+                let s = c;
+                while c < w && row[c] {
+                    c += 1;
+                }
+                runs.push((s, c));
+            } else {
+                c += 1;
+            }
+        }
+        let mut next = Vec::with_capacity(runs.len());
+        for (s, e) in runs {
+            if let Some(i) = open.iter().position(|o| o.0 == s && o.1 == e) {
+                let mut o = open.swap_remove(i);
+                o.3 += 1;
+                next.push(o);
+            } else {
+                next.push((s, e, r, 1));
+            }
+        }
+        done.extend(open.drain(..).map(|o| (o.0, o.2, o.1 - o.0, o.3)));
+        open = next;
+    }
+    done.extend(open.into_iter().map(|o| (o.0, o.2, o.1 - o.0, o.3)));
+    done
+}
+
+/// Loads a map_server map: YAML, its image, and start/goal from `start_goal` or from the side
+/// file `<stem>.toml` next to the YAML (`[robot] start`, optional robot overrides, `[goal]`).
+/// Occupied cells become merged boxes; unknown cells (between the thresholds) are treated as
+/// occupied. The world is the image's extent, without border walls.
+pub fn load_ros_map(yaml: &Path, start_goal: Option<RosStartGoal>) -> Result<Map, MapError> {
+    let src = std::fs::read_to_string(yaml).map_err(|e| MapError::io(yaml, e))?;
+    let y = parse_ros_yaml(&src, yaml)?;
+    let dir = yaml.parent().unwrap_or(Path::new("."));
+    let img_path = dir.join(&y.image);
+    let bytes = std::fs::read(&img_path).map_err(|e| MapError::io(&img_path, e))?;
+    let mut robot = RobotParams::default();
+    let mut name = yaml
+        .file_stem()
+        .map_or("ros".into(), |s| s.to_string_lossy().into_owned());
+    let img = if bytes.starts_with(b"\x89PNG") {
+        parse_png(&bytes)
+    } else {
+        parse_pgm(&bytes)
+    }
+    .map_err(|m| MapError::Invalid {
+        path: img_path.display().to_string(),
+        field: "image".into(),
+        message: m,
+    })?;
+    let dir_side = yaml.with_extension("toml");
+    let sg = match start_goal {
+        Some(sg) => sg,
+        None => side_file(&dir_side, &mut robot, &mut name)?,
+    };
+    let occ: Vec<bool> = img
+        .px
+        .iter()
+        .map(|&v| {
+            let v = v as f64 / img.max as f64;
+            if y.mode == "raw" {
+                // Raw: the value is the occupancy in percent.
+                let pct = v * img.max as f64;
+                return pct > y.occupied_thresh * 100.0 || pct > 100.0;
+            }
+            let p = if y.negate { v } else { 1.0 - v };
+            // Occupied above occupied_thresh, free below free_thresh, unknown between.
+            p > y.occupied_thresh || (sg.unknown_occupied && p >= y.free_thresh)
+        })
+        .collect();
+    let res = y.resolution;
+    let [ox, oy, yaw] = y.origin;
+    let (sy, cy) = yaw.sin_cos();
+    let rot = |x: f64, yy: f64| [ox + cy * x - sy * yy, oy + sy * x + cy * yy];
+    let mut boxes = Vec::new();
+    for (c0, r0, nc, nr) in merge_cells(img.w, img.h, &occ) {
+        let x = (c0 as f64 + nc as f64 / 2.0) * res;
+        let yy = ((img.h - r0) as f64 - nr as f64 / 2.0) * res;
+        boxes.push(BoxObs {
+            center: rot(x, yy),
+            size: [nc as f64 * res, nr as f64 * res],
+            angle: yaw,
+        });
+    }
+    let (wm, hm) = (img.w as f64 * res, img.h as f64 * res);
+    let corners = [rot(0.0, 0.0), rot(wm, 0.0), rot(wm, hm), rot(0.0, hm)];
+    let bounds = [
+        corners.iter().map(|c| c[0]).fold(f64::INFINITY, f64::min),
+        corners.iter().map(|c| c[1]).fold(f64::INFINITY, f64::min),
+        corners.iter().map(|c| c[0]).fold(f64::NEG_INFINITY, f64::max),
+        corners.iter().map(|c| c[1]).fold(f64::NEG_INFINITY, f64::max),
+    ];
+    let m = Map {
+        name,
+        bounds,
+        walls: false,
+        start: sg.start,
+        goal: sg.goal,
+        goal_radius: sg.goal_radius,
+        robot,
+        boxes,
+        circles: Vec::new(),
+        polygons: Vec::new(),
+        wall_lines: Vec::new(),
+        source: Some(yaml.to_path_buf()),
+    };
+    m.validate()?;
+    Ok(m)
+}
+
+fn side_file(
+    side: &Path,
+    robot: &mut RobotParams,
+    name: &mut String,
+) -> Result<RosStartGoal, MapError> {
+    {
+        {
+            let ssrc = std::fs::read_to_string(side).map_err(|e| MapError::Invalid {
+                path: side.display().to_string(),
+                field: "start/goal".into(),
+                message: format!(
+                    "a ROS map needs start and goal: give them programmatically or in this side file ({e})"
+                ),
+            })?;
+            let sp = side.display().to_string();
+            let f: SideFile = toml::from_str(&ssrc).map_err(|e| {
+                MapError::at(
+                    &sp,
+                    &ssrc,
+                    e.span().map_or(0, |s| s.start),
+                    "",
+                    e.message().trim().into(),
+                )
+            })?;
+            if let Some(n) = f.name {
+                *name = n;
+            }
+            let r = f.robot.ok_or_else(|| MapError::Invalid {
+                path: sp.clone(),
+                field: "robot.start".into(),
+                message: "missing [robot] start".into(),
+            })?;
+            let rs = r.span();
+            let r = r.into_inner();
+            *robot = r.params();
+            let start = r
+                .start
+                .ok_or_else(|| MapError::at(&sp, &ssrc, rs.start, "robot.start", "missing".into()))?;
+            let g: GoalFile = f
+                .goal
+                .ok_or_else(|| MapError::Invalid {
+                    path: sp.clone(),
+                    field: "goal".into(),
+                    message: "missing [goal]".into(),
+                })?
+                .into_inner();
+            let unknown_occupied = match f.ros.as_ref().and_then(|r| r.unknown.as_deref()) {
+                None | Some("occupied") => true,
+                Some("free") => false,
+                Some(o) => {
+                    return Err(MapError::Invalid {
+                        path: sp,
+                        field: "ros.unknown".into(),
+                        message: format!("expected \"occupied\" or \"free\", got {o:?}"),
+                    })
+                }
+            };
+            Ok(RosStartGoal {
+                start: Pose::from_array(start),
+                goal: g.at,
+                goal_radius: g.radius.unwrap_or(DEFAULT_GOAL_RADIUS),
+                unknown_occupied,
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn merge_rectangles() {
+        // 4x3: a 2x2 block and a single cell.
+        #[rustfmt::skip]
+        let occ = [
+            true, true, false, false,
+            true, true, false, true,
+            false, false, false, false,
+        ];
+        let mut r = merge_cells(4, 3, &occ);
+        r.sort();
+        assert_eq!(r, vec![(0, 0, 2, 2), (3, 1, 1, 1)]);
+    }
+
+    #[test]
+    fn yaml_parse() {
+        let y = parse_ros_yaml(
+            "image: m.pgm\nresolution: 0.05 # m\norigin: [-1.0, -2.0, 0.0]\nnegate: 1\n",
+            Path::new("m.yaml"),
+        )
+        .unwrap();
+        assert_eq!(y.origin, [-1.0, -2.0, 0.0]);
+        assert!(y.negate);
+        let e = parse_ros_yaml("image: m.pgm\nresolution: x\n", Path::new("m.yaml")).unwrap_err();
+        assert_eq!(e.position(), Some((2, 13)));
+    }
+}

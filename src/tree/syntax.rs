@@ -1,0 +1,385 @@
+//! Expressions as written in templates and `.tree` files, and their resolution against a
+//! grammar: from `min(centralThird(scan_mid))` to the alternatives of a derivation tree.
+
+use crate::grammar::diag::Collector;
+use crate::grammar::{AltId, CfgParser, Diagnostics, Grammar, NtId, Rhs, PestRule as Rule, Span, TemplateNode};
+use crate::ir::Operation;
+use pest::iterators::Pair;
+use pest::Parser;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+/// An expression as written, before it is matched to the grammar.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SynExpr {
+    pub kind: SynKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SynKind {
+    Call {
+        name: String,
+        name_span: Span,
+        args: Vec<SynExpr>,
+    },
+    Name(String),
+    Const(Vec<f64>),
+    Hole(String),
+    Include(String),
+    /// `{...}`: a frozen part, as `gpc show` marks it.
+    Frozen(Box<SynExpr>),
+}
+
+/// Parses a number literal (`0.5`, `-inf`, `NaN`, `1e-3`).
+pub fn parse_number(s: &str) -> Result<f64, String> {
+    s.parse::<f64>()
+        .map_err(|_| format!("`{s}` is not a number"))
+}
+
+pub fn parse_vector(p: &Pair<'_, Rule>) -> Result<Vec<f64>, String> {
+    p.clone()
+        .into_inner()
+        .map(|n| parse_number(n.as_str()))
+        .collect()
+}
+
+impl SynExpr {
+    pub fn from_pair(p: Pair<'_, Rule>) -> SynExpr {
+        let span = Span::of(&p.as_span());
+        let inner = match p.as_rule() {
+            Rule::expr => p.into_inner().next().expect("expr has one child"),
+            _ => p,
+        };
+        let kind = match inner.as_rule() {
+            Rule::call => {
+                let mut it = inner.into_inner();
+                let head = it.next().expect("call name");
+                // `{op}(args)` marks a frozen node; which nodes are frozen comes from the
+                // template, so the mark is read past.
+                let name_pair = match head.as_rule() {
+                    Rule::frozen_op => head.into_inner().next().expect("ident"),
+                    _ => head,
+                };
+                SynKind::Call {
+                    name: name_pair.as_str().to_string(),
+                    name_span: Span::of(&name_pair.as_span()),
+                    args: it
+                        .filter(|p| p.as_rule() == Rule::expr)
+                        .map(SynExpr::from_pair)
+                        .collect(),
+                }
+            }
+            Rule::name => SynKind::Name(inner.as_str().to_string()),
+            Rule::number => match parse_number(inner.as_str()) {
+                Ok(x) => SynKind::Const(vec![x]),
+                Err(_) => SynKind::Const(vec![f64::NAN]),
+            },
+            Rule::vector => SynKind::Const(parse_vector(&inner).unwrap_or_default()),
+            Rule::hole => SynKind::Hole(inner.into_inner().next().expect("ident").as_str().into()),
+            Rule::include => {
+                let s = inner.into_inner().next().expect("string");
+                SynKind::Include(s.into_inner().next().map_or("", |b| b.as_str()).to_string())
+            }
+            Rule::frozen => SynKind::Frozen(Box::new(SynExpr::from_pair(
+                inner.into_inner().next().expect("frozen expr"),
+            ))),
+            r => unreachable!("unexpected expression rule {r:?}"),
+        };
+        SynExpr { kind, span }
+    }
+}
+
+/// What a resolution may contain.
+#[derive(Clone, Debug)]
+struct Allowed {
+    holes: bool,
+    includes: bool,
+    consts: bool,
+}
+
+/// Matches expressions to a grammar, type-directed from an expected non-terminal. Chain
+/// productions (`S → R`) are not printed, so they are found again by the shortest chain.
+pub struct Resolver<'g> {
+    grammar: &'g Grammar,
+    base_dir: PathBuf,
+    allowed: Allowed,
+    /// Replaces the path of every `include(...)` (the command line's `--include`).
+    include_override: Option<PathBuf>,
+    depth: usize,
+    included: Vec<PathBuf>,
+}
+
+/// A resolved node with the span of the text it came from.
+pub type Resolved = Vec<(TemplateNode, Span)>;
+
+impl<'g> Resolver<'g> {
+    pub fn for_template(grammar: &'g Grammar, path: &Path) -> Resolver<'g> {
+        Resolver {
+            grammar,
+            base_dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
+            allowed: Allowed {
+                holes: true,
+                includes: true,
+                consts: true,
+            },
+            include_override: None,
+            depth: 0,
+            included: Vec::new(),
+        }
+    }
+
+    pub fn with_include_override(mut self, path: Option<PathBuf>) -> Self {
+        self.include_override = path;
+        self
+    }
+
+    /// The files `include(...)` read so far.
+    pub fn included(&self) -> &[PathBuf] {
+        &self.included
+    }
+
+    /// For `.tree` files: no holes or includes; literal constants only where a template has
+    /// them (checked when the tree is matched to its template).
+    pub fn for_tree(grammar: &'g Grammar) -> Resolver<'g> {
+        Resolver {
+            grammar,
+            base_dir: PathBuf::new(),
+            allowed: Allowed {
+                holes: false,
+                includes: false,
+                consts: true,
+            },
+            include_override: None,
+            depth: 0,
+            included: Vec::new(),
+        }
+    }
+
+    /// Resolves `e` as a derivation of `nt`, reporting every mismatch to `diag`.
+    pub fn resolve(
+        &mut self,
+        e: &SynExpr,
+        nt: NtId,
+        diag: &mut Collector<'_>,
+    ) -> Option<Vec<TemplateNode>> {
+        self.resolve_spanned(e, nt, diag)
+            .map(|v| v.into_iter().map(|(n, _)| n).collect())
+    }
+
+    pub fn resolve_spanned(
+        &mut self,
+        e: &SynExpr,
+        nt: NtId,
+        diag: &mut Collector<'_>,
+    ) -> Option<Resolved> {
+        let mut out = Vec::new();
+        let before = diag_len(diag);
+        self.walk(e, nt, diag, &mut out);
+        (diag_len(diag) == before).then_some(out)
+    }
+
+    fn walk(&mut self, e: &SynExpr, nt: NtId, diag: &mut Collector<'_>, out: &mut Resolved) {
+        let g = self.grammar;
+        let nt_name = &g.nonterminals[nt];
+        match &e.kind {
+            SynKind::Frozen(inner) => self.walk(inner, nt, diag, out),
+            SynKind::Call {
+                name,
+                name_span,
+                args,
+            } => {
+                let Some(op) = Operation::from_name(name) else {
+                    let hint = if g.input(name).is_some() {
+                        format!("`{name}` is an input, not an operation: drop the parentheses")
+                    } else {
+                        format!("unknown operation `{name}`")
+                    };
+                    diag.error(*name_span, hint);
+                    return;
+                };
+                if op.arity() != args.len() {
+                    diag.error(
+                        *name_span,
+                        format!(
+                            "`{name}` takes {} argument{}, not {}",
+                            op.arity(),
+                            if op.arity() == 1 { "" } else { "s" },
+                            args.len()
+                        ),
+                    );
+                    return;
+                }
+                let found = self.find(nt, |rhs| matches!(rhs, Rhs::Op { op: o, .. } if *o == op));
+                let Some(path) = found else {
+                    diag.error(
+                        *name_span,
+                        format!("no production of `{nt_name}` applies `{name}` here"),
+                    );
+                    return;
+                };
+                let last = *path.last().expect("non-empty path");
+                for &a in &path {
+                    out.push((TemplateNode::Alt(a), e.span));
+                }
+                let Rhs::Op { args: arg_nts, .. } = &g.alts[last].rhs else {
+                    unreachable!("found an op alternative")
+                };
+                for (arg, &ant) in args.iter().zip(arg_nts) {
+                    self.walk(arg, ant, diag, out);
+                }
+            }
+            SynKind::Name(name) => {
+                let Some(input) = g.input(name) else {
+                    let msg = if Operation::from_name(name).is_some() {
+                        format!("operation `{name}` needs its arguments: `{name}(...)`")
+                    } else {
+                        format!("unknown input `{name}`")
+                    };
+                    diag.error(e.span, msg);
+                    return;
+                };
+                match self.find(nt, |rhs| *rhs == Rhs::Input(input)) {
+                    Some(path) => out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span))),
+                    None => diag.error(
+                        e.span,
+                        format!("no production of `{nt_name}` gives the input `{name}`"),
+                    ),
+                }
+            }
+            SynKind::Const(v) => {
+                if !self.allowed.consts {
+                    diag.error(e.span, "literal constants are only allowed in templates");
+                    return;
+                }
+                out.push((TemplateNode::Const(v.clone()), e.span));
+            }
+            SynKind::Hole(name) => {
+                if !self.allowed.holes {
+                    diag.error(e.span, "holes `?R` are only allowed in templates");
+                    return;
+                }
+                let Some(hole_nt) = g.nt(name) else {
+                    diag.error(e.span, format!("undefined non-terminal `{name}`"));
+                    return;
+                };
+                if hole_nt == nt {
+                    out.push((TemplateNode::Hole(nt), e.span));
+                } else {
+                    match self.find(nt, |rhs| *rhs == Rhs::Chain(hole_nt)) {
+                        Some(path) => {
+                            out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span)));
+                            out.push((TemplateNode::Hole(hole_nt), e.span));
+                        }
+                        None => diag.error(
+                            e.span,
+                            format!("a `{name}` cannot stand where a `{nt_name}` is expected"),
+                        ),
+                    }
+                }
+            }
+            SynKind::Include(file) => {
+                if !self.allowed.includes {
+                    diag.error(e.span, "include(...) is only allowed in templates");
+                    return;
+                }
+                if self.depth > 8 {
+                    diag.error(e.span, "includes nested too deeply (a cycle?)");
+                    return;
+                }
+                let path = match &self.include_override {
+                    Some(p) => p.clone(),
+                    None => self.base_dir.join(file),
+                };
+                self.included.push(path.clone());
+                match self.include(&path, nt) {
+                    Ok(nodes) => out.extend(nodes.into_iter().map(|n| (n, e.span))),
+                    Err(msg) => diag.error(e.span, msg),
+                }
+            }
+        }
+    }
+
+    /// Reads a `.tree` file and resolves its expression as a `nt`.
+    fn include(&mut self, path: &Path, nt: NtId) -> Result<Vec<TemplateNode>, String> {
+        let source = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot include {}: {e}", path.display()))?;
+        let mut inner = Diagnostics::collector(&source, path);
+        let expr = match CfgParser::parse(Rule::tree_file, &source) {
+            Ok(mut p) => p
+                .next()
+                .expect("tree_file")
+                .into_inner()
+                .find(|x| x.as_rule() == Rule::expr)
+                .expect("tree expr"),
+            Err(e) => {
+                inner.syntax(e);
+                return Err(format!(
+                    "in the included tree:\n{}",
+                    inner.finish().unwrap_err()
+                ));
+            }
+        };
+        let syn = SynExpr::from_pair(expr);
+        let mut nested = Resolver {
+            grammar: self.grammar,
+            base_dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
+            allowed: Allowed {
+                holes: false,
+                includes: true,
+                consts: true,
+            },
+            include_override: None,
+            depth: self.depth + 1,
+            included: Vec::new(),
+        };
+        // An included tree is a whole program: its own start chain (`S → R`) is skipped so
+        // that it fits below an `R`.
+        let syn = strip_frozen(&syn);
+        match nested.resolve(&syn, nt, &mut inner) {
+            Some(nodes) => Ok(nodes),
+            None => Err(format!(
+                "the included tree does not fit here:\n{}",
+                inner.finish().unwrap_err()
+            )),
+        }
+    }
+
+    /// The shortest chain of alternatives from `nt` to one whose right side satisfies `want`:
+    /// `[chain..., target]`. Ties go to the alternative declared first.
+    fn find(&self, nt: NtId, want: impl Fn(&Rhs) -> bool) -> Option<Vec<AltId>> {
+        let g = self.grammar;
+        let mut queue: VecDeque<(NtId, Vec<AltId>)> = VecDeque::from([(nt, vec![])]);
+        let mut seen = vec![false; g.nonterminals.len()];
+        seen[nt] = true;
+        while let Some((cur, path)) = queue.pop_front() {
+            if let Some(a) = g.alts.iter().position(|a| a.lhs == cur && want(&a.rhs)) {
+                let mut p = path;
+                p.push(a);
+                return Some(p);
+            }
+            for (i, a) in g.alts.iter().enumerate() {
+                if let (true, Rhs::Chain(next)) = (a.lhs == cur, &a.rhs) {
+                    if !seen[*next] {
+                        seen[*next] = true;
+                        let mut p = path.clone();
+                        p.push(i);
+                        queue.push_back((*next, p));
+                    }
+                }
+            }
+        }
+        None
+    }
+}
+
+fn strip_frozen(e: &SynExpr) -> SynExpr {
+    match &e.kind {
+        SynKind::Frozen(inner) => strip_frozen(inner),
+        _ => e.clone(),
+    }
+}
+
+fn diag_len(d: &Collector<'_>) -> usize {
+    d.len()
+}

@@ -1,0 +1,153 @@
+//! Malformed grammar and tree files through the real binary: each gets its message, its
+//! `path:line:col`, and exit code 2.
+
+use std::process::Command;
+
+fn gpc(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_gpc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("gpc runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Runs `gpc check` on a bad grammar and checks the message and each expected position.
+fn bad_grammar(file: &str, positions: &[&str], message: &str) {
+    let path = format!("tests/data/bad/{file}");
+    let (code, _, err) = gpc(&["check", &path]);
+    assert_eq!(code, 2, "exit code for {file}: {err}");
+    assert!(err.contains(message), "{file}: wanted {message:?} in:\n{err}");
+    for p in positions {
+        let at = format!("--> {path}:{p}");
+        assert!(err.contains(&at), "{file}: wanted {at:?} in:\n{err}");
+    }
+    assert!(err.contains('^'), "{file}: a caret marks the place:\n{err}");
+}
+
+#[test]
+fn grammar_syntax_error() {
+    bad_grammar("syntax.cfg", &["6:5"], "expected a name, `|`, or `;`");
+}
+
+#[test]
+fn grammar_undefined_nonterminal() {
+    bad_grammar("undefined_nt.cfg", &["6:13"], "undefined non-terminal `Q`");
+}
+
+#[test]
+fn grammar_unreachable() {
+    bad_grammar("unreachable.cfg", &["7:3"], "non-terminal `Q` is unreachable from the start symbol `S`");
+}
+
+#[test]
+fn grammar_unproductive() {
+    bad_grammar("unproductive.cfg", &["7:3"], "non-terminal `Q` is unproductive");
+}
+
+#[test]
+fn grammar_unknown_operation() {
+    bad_grammar("unknown_op.cfg", &["6:9"], "unknown operation `plus`");
+}
+
+#[test]
+fn grammar_wrong_arity() {
+    bad_grammar("arity.cfg", &["6:9"], "`min` takes 1 argument, not 2");
+}
+
+#[test]
+fn grammar_duplicate_production() {
+    bad_grammar("duplicate.cfg", &["9:9"], "duplicate production (first given on line 6)");
+}
+
+#[test]
+fn grammar_unknown_input() {
+    bad_grammar("unknown_input.cfg", &["6:23"], "undefined non-terminal or input `in4`");
+}
+
+#[test]
+fn grammar_unknown_terminal() {
+    bad_grammar("unknown_terminal.cfg", &["3:26"], "unknown input terminal `in15`");
+}
+
+#[test]
+fn grammar_wrong_input_length() {
+    bad_grammar("wrong_length.cfg", &["3:37"], "in9 has 680 values in the simulator, not 600");
+}
+
+#[test]
+fn grammar_template_matching_no_production() {
+    bad_grammar("template_nomatch.cfg", &["8:14"], "no production of `S` applies `ifGrDelay` here");
+}
+
+#[test]
+fn grammar_bad_selection() {
+    bad_grammar("bad_select.cfg", &["3:8"], "no rules are in subset 4");
+}
+
+#[test]
+fn grammar_reports_every_error_at_once() {
+    bad_grammar("many.cfg", &["6:23", "7:9", "8:3"], "3 errors");
+}
+
+fn bad_tree(file: &str, position: &str, message: &str) {
+    let path = format!("tests/data/trees/{file}");
+    let (code, _, err) = gpc(&["show", &path, "--grammar", "grammars/nav.cfg"]);
+    assert_eq!(code, 2, "exit code for {file}: {err}");
+    assert!(err.contains(message), "{file}: wanted {message:?} in:\n{err}");
+    let at = format!("--> {path}:{position}");
+    assert!(err.contains(&at), "{file}: wanted {at:?} in:\n{err}");
+}
+
+#[test]
+fn tree_syntax_error() {
+    bad_tree("syntax.tree", "6:1", "expected `,` or `)`");
+}
+
+#[test]
+fn tree_unknown_operation() {
+    bad_tree("unknown_op.tree", "5:1", "unknown operation `minimum`");
+}
+
+#[test]
+fn tree_wrong_arity() {
+    bad_tree("arity.tree", "5:1", "`plusLong` takes 2 arguments, not 1");
+    bad_tree("arity2.tree", "5:1", "`ifGreater` takes 4 arguments, not 3");
+}
+
+#[test]
+fn tree_unknown_input() {
+    bad_tree("unknown_input.tree", "5:5", "unknown input `lidar`");
+}
+
+#[test]
+fn tree_header_errors() {
+    bad_tree("header_key.tree", "3:1", "unknown header key `fitnes`");
+    bad_tree("header_value.tree", "3:11", "`fitness` must be a number");
+}
+
+#[test]
+fn tree_for_another_grammar() {
+    bad_tree("wrong_grammar.tree", "2:11", "this tree is for grammar `goal`");
+}
+
+#[test]
+fn tree_literal_outside_template() {
+    bad_tree("literal.tree", "5:18", "a literal constant is only allowed in a template's frozen part");
+}
+
+#[test]
+fn tree_trailing_text() {
+    bad_tree("trailing.tree", "5:11", "expected");
+}
+
+#[test]
+fn missing_file_is_exit_2() {
+    let (code, _, err) = gpc(&["check", "no/such.cfg"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no/such.cfg"), "{err}");
+}
