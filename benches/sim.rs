@@ -27,7 +27,10 @@ fn maps() -> Vec<Map> {
         if (c[0] - 0.5).hypot(c[1] - 0.5) < 0.6 || (c[0] - 7.5).hypot(c[1] - 7.5) < 0.6 {
             continue;
         }
-        m.circles.push(gpc::sim::map::CircleObs { center: c, radius: rng.random_range(0.05..0.12) });
+        m.circles.push(gpc::sim::map::CircleObs {
+            center: c,
+            radius: rng.random_range(0.05..0.12),
+        });
     }
     m.validate().unwrap();
     v.push(m);
@@ -40,9 +43,15 @@ fn poses(m: &Map, n: usize) -> Vec<([f64; 2], f64)> {
     let [x0, y0, x1, y1] = m.bounds;
     let mut v = Vec::new();
     while v.len() < n {
-        let p: [f64; 2] = [rng.random_range(x0 + 0.2..x1 - 0.2), rng.random_range(y0 + 0.2..y1 - 0.2)];
+        let p: [f64; 2] = [
+            rng.random_range(x0 + 0.2..x1 - 0.2),
+            rng.random_range(y0 + 0.2..y1 - 0.2),
+        ];
         if g.distance(p) > 0.1 {
-            v.push((p, rng.random_range(-3.14..3.14)));
+            v.push((
+                p,
+                rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            ));
         }
     }
     v

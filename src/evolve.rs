@@ -289,6 +289,9 @@ impl SimEvaluator {
             episode: EpisodeConfig {
                 time_limit: t_sim,
                 dt,
+                // Laser-read proximity needs every beam; with true clearance only the beams
+                // the controller reads are cast.
+                scan_all: proximity == Proximity::Laser,
                 ..EpisodeConfig::default()
             },
             engine,
@@ -320,7 +323,7 @@ impl SimEvaluator {
     pub fn summarize(&self, e: &Episode, map: &Map) -> EpisodeSummary {
         let (n2, n3, n45) = match self.proximity {
             Proximity::Laser => (e.laser_under_020, e.laser_under_030, e.laser_under_045),
-            Proximity::Clearance => (e.clearance_under_020, e.clearance_under_020, e.clearance_under_020), // FIXME
+            Proximity::Clearance => (e.clearance_under_020, e.clearance_under_030, e.clearance_under_045),
         };
         EpisodeSummary {
             reached: e.reached,

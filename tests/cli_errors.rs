@@ -31,7 +31,7 @@ fn bad_grammar(file: &str, positions: &[&str], message: &str) {
 
 #[test]
 fn grammar_syntax_error() {
-    bad_grammar("syntax.cfg", &["6:5"], "expected a name, `|`, or `;`");
+    bad_grammar("syntax.cfg", &["6:5"], "expected `|`, `;`, or a name");
 }
 
 #[test]

@@ -8,7 +8,7 @@ mod jit_support;
 
 use gpc::interp::Interpreter;
 use gpc::ir::Program;
-use gpc::jit::{CompiledController, JitEngine};
+use gpc::jit::{CompiledController, JitEngine, JitOptions};
 use jit_support::*;
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -76,7 +76,11 @@ fn jit_matches_interpreter_on_random_programs() {
     let seed = env_or("GPC_JIT_SEED", 0x6770_6321);
     let programs = env_or("GPC_JIT_PROGRAMS", 20_000);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut engine = JitEngine::with_verifier(true).expect("host supported");
+    let options = JitOptions {
+        verify: true,
+        ..JitOptions::default()
+    };
+    let mut engine = JitEngine::with_options(options).expect("host supported");
     let (mut pairs, mut with_timer, mut dynamic) = (0, 0, 0);
     let start = std::time::Instant::now();
     for n in 0..programs {

@@ -32,7 +32,9 @@ fn compile_and_drop_keeps_rss_flat() {
     let inputs = gpc::inputs::new_buffer();
     let mut round = |n: usize| {
         for i in 0..n {
-            let mut c = engine.compile(&programs[i % programs.len()]).expect("compiles");
+            let mut c = engine
+                .compile(&programs[i % programs.len()])
+                .expect("compiles");
             std::hint::black_box(c.step(&inputs, 0.1));
         }
     };

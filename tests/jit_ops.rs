@@ -126,12 +126,18 @@ fn long_and_short() {
     check(bin(MinusLong, &a, &b), &[-9.0, 2.0, 3.0]);
     check(bin(MinusLong, &b, &a), &[9.0, -2.0, -3.0]);
     // The negated tail is a sign flip: −(+0.0) is −0.0 (0 − 0.0 would be +0.0).
-    check(bin(MinusLong, &[], &[0.0, f64::INFINITY]), &[-0.0, f64::NEG_INFINITY]);
+    check(
+        bin(MinusLong, &[], &[0.0, f64::INFINITY]),
+        &[-0.0, f64::NEG_INFINITY],
+    );
     check(bin(ProductLong, &b, &a), &[10.0, 2.0, 3.0]);
     check(bin(RatioLong, &b, &a), &[10.0, 2.0, 3.0]);
     check(bin(RatioLong, &a, &b), &[0.1, 2.0, 3.0]);
     check(bin(MinusShort, &b, &a), &[9.0]);
-    check(bin(RatioShort, &[1.0, 1.0], &[0.0, -0.0]), &[f64::INFINITY, f64::NEG_INFINITY]);
+    check(
+        bin(RatioShort, &[1.0, 1.0], &[0.0, -0.0]),
+        &[f64::INFINITY, f64::NEG_INFINITY],
+    );
     check(bin(MinusLong, &[1.0, 2.0], &[3.0, 5.0]), &[-2.0, -3.0]);
     check(bin(PlusShort, &a, &[]), &[]);
     // Long vectors: loops for the common part and the tail.
@@ -151,7 +157,10 @@ fn long_and_short() {
 #[test]
 fn number_ops_and_merges() {
     check(bin(PlusNumber, &[1.0, 2.0], &[10.0, 20.0]), &[11.0, 12.0]);
-    check(bin(RatioNumber, &[1.0, 2.0], &[]), &[f64::INFINITY, f64::INFINITY]);
+    check(
+        bin(RatioNumber, &[1.0, 2.0], &[]),
+        &[f64::INFINITY, f64::INFINITY],
+    );
     check(bin(MinusNumber, &[1.0], &[f64::NAN]), &[f64::NAN]);
     check(bin(ProductNumber, &[], &[3.0]), &[]);
     check(bin(MergeVectors, &[1.0], &[2.0, 3.0]), &[1.0, 2.0, 3.0]);
@@ -160,7 +169,9 @@ fn number_ops_and_merges() {
     check(bin(PlusMinus, &[1.0, 1.0, 1.0], &[0.5]), &[1.5, 0.5, 1.5]);
     check(bin(PlusMinus, &[1.0, 1.0], &[0.5, 9.0]), &[1.5, 0.5]);
     let long = vec![1.0; 41];
-    let want: Vec<f64> = (0..41).map(|i| if i % 2 == 0 { 3.0 } else { -1.0 }).collect();
+    let want: Vec<f64> = (0..41)
+        .map(|i| if i % 2 == 0 { 3.0 } else { -1.0 })
+        .collect();
     check(bin(PlusMinus, &long, &[2.0]), &want);
     let merged: Vec<f64> = long.iter().chain(&want).copied().collect();
     check(bin(MergeVectors, &long, &want), &merged);
@@ -196,7 +207,13 @@ fn runtime_lengths() {
             c: 0,
             d: 1,
         });
-        let picked = run(ops.clone(), &[a1, 7.0, 8.0], &[0.0, 1.0, 2.0, 3.0, 4.0], 0.1, 1);
+        let picked = run(
+            ops.clone(),
+            &[a1, 7.0, 8.0],
+            &[0.0, 1.0, 2.0, 3.0, 4.0],
+            0.1,
+            1,
+        );
         assert_eq!(picked[0].len(), want_len);
         ops.push(Op::Unary {
             op: CentralThird,
@@ -229,11 +246,11 @@ fn runtime_lengths() {
 #[test]
 fn if_gr_delay_holds_for_d_seconds() {
     let ops = vec![
-        Op::Input { offset: 0, len: 1 },    // a: the test's left side
-        Op::Input { offset: B, len: 1 },    // b
-        Op::Const(vec![1.0, 1.0].into()),   // c
-        Op::Const(vec![0.35].into()),       // d
-        Op::Const(vec![-1.0].into()),       // e (shorter: a runtime length)
+        Op::Input { offset: 0, len: 1 },  // a: the test's left side
+        Op::Input { offset: B, len: 1 },  // b
+        Op::Const(vec![1.0, 1.0].into()), // c
+        Op::Const(vec![0.35].into()),     // d
+        Op::Const(vec![-1.0].into()),     // e (shorter: a runtime length)
         Op::IfGrDelay {
             a: 0,
             b: 1,
@@ -254,8 +271,19 @@ fn if_gr_delay_holds_for_d_seconds() {
     }
     let e = vec![-1.0];
     let c = vec![1.0, 1.0];
-    assert_eq!(outs, vec![e.clone(), e.clone(), e.clone(), e, c.clone(), c.clone(), c]);
+    assert_eq!(
+        outs,
+        vec![e.clone(), e.clone(), e.clone(), e, c.clone(), c.clone(), c]
+    );
     assert!(jit.state()[0] <= 0.0);
     jit.reset();
     assert_eq!(jit.state(), &[0.0]);
+}
+
+/// Controllers move between threads (a population evaluated with rayon).
+#[test]
+fn controllers_are_send() {
+    fn is_send<T: Send>() {}
+    is_send::<CompiledController>();
+    is_send::<gpc::jit::JitEngine>();
 }

@@ -21,7 +21,11 @@ fn wall_at_known_distance_and_angle() {
     let r = scan(&g, [0.0, 0.0], th);
     for (i, &ri) in r.iter().enumerate() {
         let c = (th + beam_angle(i)).cos();
-        let expect = if c > 0.0 { (3.0 / c).min(LASER_RANGE) } else { LASER_RANGE };
+        let expect = if c > 0.0 {
+            (3.0 / c).min(LASER_RANGE)
+        } else {
+            LASER_RANGE
+        };
         assert!((ri - expect).abs() < 1e-6, "beam {i}: {ri} vs {expect}");
     }
 }
@@ -29,17 +33,29 @@ fn wall_at_known_distance_and_angle() {
 #[test]
 fn circle_ahead() {
     let mut g = Geometry::default();
-    g.circles.push(Circle { c: [2.0, 0.0], r: 0.5 });
+    g.circles.push(Circle {
+        c: [2.0, 0.0],
+        r: 0.5,
+    });
     let r = scan(&g, [0.0, 0.0], 0.0);
     for (i, &ri) in r.iter().enumerate() {
         let a = beam_angle(i);
         // Ray (cos a, sin a) vs circle: t = 2 cos a - sqrt(0.25 - 4 sin² a).
         let disc = 0.25 - 4.0 * a.sin().powi(2);
-        let expect = if disc >= 0.0 && a.cos() > 0.0 { 2.0 * a.cos() - disc.sqrt() } else { LASER_RANGE };
+        let expect = if disc >= 0.0 && a.cos() > 0.0 {
+            2.0 * a.cos() - disc.sqrt()
+        } else {
+            LASER_RANGE
+        };
         assert!((ri - expect).abs() < 1e-6, "beam {i}: {ri} vs {expect}");
     }
     // The two middle beams (339, 340) straddle straight ahead.
-    assert!((r[339] - (2.0 * beam_angle(339).cos() - (0.25 - 4.0 * beam_angle(339).sin().powi(2)).sqrt())).abs() < 1e-12);
+    assert!(
+        (r[339]
+            - (2.0 * beam_angle(339).cos() - (0.25 - 4.0 * beam_angle(339).sin().powi(2)).sqrt()))
+        .abs()
+            < 1e-12
+    );
 }
 
 #[test]
@@ -56,8 +72,12 @@ fn corner_and_no_return() {
         let ty = if s > 0.0 { 1.0 / s } else { f64::INFINITY };
         // Hits x = 1 only where y <= 1 there, and y = 1 only where x <= 1.
         let mut expect = LASER_RANGE;
-        if tx.is_finite() && tx * s <= 1.0 { expect = expect.min(tx); }
-        if ty.is_finite() && ty * c <= 1.0 { expect = expect.min(ty); }
+        if tx.is_finite() && tx * s <= 1.0 {
+            expect = expect.min(tx);
+        }
+        if ty.is_finite() && ty * c <= 1.0 {
+            expect = expect.min(ty);
+        }
         assert!((ri - expect).abs() < 1e-6, "beam {i}");
     }
     let empty = scan(&Geometry::default(), [0.0, 0.0], 1.0);
@@ -78,7 +98,9 @@ fn grazing_an_edge() {
     // Something just beyond the range reads no return.
     let mut far = Geometry::default();
     far.add_polyline(&[[5.6 + 1e-6, -1.0], [5.6 + 1e-6, 1.0]]);
-    assert!(scan(&far, [0.0, 0.0], 0.0).iter().all(|&x| x == LASER_RANGE));
+    assert!(scan(&far, [0.0, 0.0], 0.0)
+        .iter()
+        .all(|&x| x == LASER_RANGE));
 }
 
 #[test]
@@ -96,7 +118,9 @@ fn mask_skips_beams() {
     let mut g = Geometry::default();
     g.add_polyline(&[[1.0, -10.0], [1.0, 10.0]]);
     let mut mask = vec![false; SCAN_BEAMS];
-    for m in mask.iter_mut().skip(272).take(136) { *m = true; }
+    for m in mask.iter_mut().skip(272).take(136) {
+        *m = true;
+    }
     let mut out = vec![0.0; SCAN_BEAMS];
     let min = Laser::new().scan(&g, [0.0, 0.0], 0.0, Some(&mask), &mut out);
     assert_eq!(out[0], LASER_RANGE);

@@ -4,9 +4,7 @@
 use gpc::inputs::SCAN_BEAMS;
 use gpc::sim::mapgen::{bfs_path, generate, MapKind};
 use gpc::sim::render::{write_png, write_svg, Panel};
-use gpc::sim::{
-    run_episode, BraitenbergController, EpisodeConfig, Geometry, Laser, Map, World,
-};
+use gpc::sim::{run_episode, BraitenbergController, EpisodeConfig, Geometry, Laser, Map, World};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use std::path::PathBuf;
@@ -22,22 +20,39 @@ fn shipped() -> Vec<Map> {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     v.sort();
-    v.iter().map(|p| World::load(p).unwrap_or_else(|e| panic!("{e}"))).collect()
+    v.iter()
+        .map(|p| World::load(p).unwrap_or_else(|e| panic!("{e}")))
+        .collect()
 }
 
 const NAMES: [&str; 11] = [
-    "fig4-random", "fig4-rooms", "fig5-random", "fig5-rooms", "fig6-a", "fig6-b",
-    "fig26-ahead", "fig26-left", "fig26-right", "fig26-behind", "testing",
+    "fig4-random",
+    "fig4-rooms",
+    "fig5-random",
+    "fig5-rooms",
+    "fig6-a",
+    "fig6-b",
+    "fig26-ahead",
+    "fig26-left",
+    "fig26-right",
+    "fig26-behind",
+    "testing",
 ];
 
 #[test]
 fn all_shipped_maps_exist_and_are_solvable() {
     let maps = shipped();
     for n in NAMES {
-        let m = maps.iter().find(|m| m.name == n).unwrap_or_else(|| panic!("missing {n}"));
+        let m = maps
+            .iter()
+            .find(|m| m.name == n)
+            .unwrap_or_else(|| panic!("missing {n}"));
         assert!(bfs_path(m, 0.05).is_some(), "{n} not solvable");
         let s = m.size();
-        assert!(s[0] >= 5.0 && s[0] <= 8.0 && s[1] >= 5.0 && s[1] <= 8.0, "{n} size {s:?}");
+        assert!(
+            s[0] >= 5.0 && s[0] <= 8.0 && s[1] >= 5.0 && s[1] <= 8.0,
+            "{n} size {s:?}"
+        );
     }
 }
 
@@ -45,17 +60,34 @@ fn all_shipped_maps_exist_and_are_solvable() {
 fn braitenberg_reaches_every_goal_and_pictures() {
     let dir = std::env::temp_dir().join("sim_pics");
     std::fs::create_dir_all(&dir).unwrap();
-    let cfg = EpisodeConfig { time_limit: 120.0, trace: true, ..Default::default() };
+    let cfg = EpisodeConfig {
+        time_limit: 120.0,
+        trace: true,
+        ..Default::default()
+    };
     for m in shipped() {
         let mut c = BraitenbergController::new(&m.robot);
         let ep = run_episode(&m, &m.robot, &mut c, &cfg);
         let trace = ep.trace.as_deref().unwrap();
         let title = format!("{} (reactive controller)", m.name);
-        let panel = Panel { map: &m, trace: Some(trace), title: &title };
+        let panel = Panel {
+            map: &m,
+            trace: Some(trace),
+            title: &title,
+        };
         write_png(&dir.join(format!("{}.png", m.name)), &[panel]).unwrap();
         write_svg(&dir.join(format!("{}.svg", m.name)), &[panel]).unwrap();
-        assert!(ep.reached, "{}: not reached, final distance {:.2}", m.name, ep.final_distance);
-        assert!(ep.min_clearance >= -1e-9, "{}: penetration {}", m.name, ep.min_clearance);
+        assert!(
+            ep.reached,
+            "{}: not reached, final distance {:.2}",
+            m.name, ep.final_distance
+        );
+        assert!(
+            ep.min_clearance >= -1e-9,
+            "{}: penetration {}",
+            m.name,
+            ep.min_clearance
+        );
     }
 }
 
@@ -83,7 +115,9 @@ fn fast_equals_reference(m: &Map, poses: usize, seed: u64) {
             assert!(
                 (fast[i] - reference[i]).abs() <= 1e-9,
                 "{}: pose {p:?} {th}: beam {i}: fast {} reference {}",
-                m.name, fast[i], reference[i]
+                m.name,
+                fast[i],
+                reference[i]
             );
         }
     }
@@ -98,7 +132,10 @@ fn fast_cast_equals_reference_on_shipped_maps() {
 
 #[test]
 fn fast_cast_equals_reference_on_generated_and_barn_maps() {
-    for (k, kind) in [MapKind::Boxes, MapKind::Circles, MapKind::Rooms].into_iter().enumerate() {
+    for (k, kind) in [MapKind::Boxes, MapKind::Circles, MapKind::Rooms]
+        .into_iter()
+        .enumerate()
+    {
         let m = generate(11 + k as u64, [7.0, 7.0], 40, kind).unwrap();
         fast_equals_reference(&m, 200, k as u64);
     }

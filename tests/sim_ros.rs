@@ -35,7 +35,11 @@ fn yaml(img: &str, negate: u8, occ: f64, free: f64) -> String {
 
 fn sg() -> Option<RosStartGoal> {
     Some(RosStartGoal {
-        start: Pose { x: 0.5, y: -0.25, theta: 0.0 },
+        start: Pose {
+            x: 0.5,
+            y: -0.25,
+            theta: 0.0,
+        },
         goal: [1.5, -0.25],
         goal_radius: 0.2,
         unknown_occupied: true,
@@ -86,11 +90,18 @@ fn thresholds_and_negate() {
     let m = load_ros_map(&d.path().join("m.yaml"), sg()).unwrap();
     assert_eq!(m.boxes.len(), 2);
     // Negate: white is occupied, black free.
-    let inv: Vec<u8> = PIX.iter().map(|&v| if v == 128 { 128 } else { 255 - v }).collect();
+    let inv: Vec<u8> = PIX
+        .iter()
+        .map(|&v| if v == 128 { 128 } else { 255 - v })
+        .collect();
     write(d.path(), "n.pgm", &p5(&inv));
     write(d.path(), "m.yaml", yaml("n.pgm", 1, 0.65, 0.196).as_bytes());
     let mut s2 = s;
-    s2.start = Pose { x: 0.5, y: -0.25, theta: 0.0 };
+    s2.start = Pose {
+        x: 0.5,
+        y: -0.25,
+        theta: 0.0,
+    };
     let m = load_ros_map(&d.path().join("m.yaml"), Some(s2)).unwrap();
     assert_eq!(m.boxes.len(), 2);
 }

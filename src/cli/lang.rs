@@ -71,7 +71,9 @@ pub fn load_tree(path: &Path, grammar: &GrammarArg) -> Result<(Arc<Grammar>, Tre
             }
         }
     };
-    let g = Arc::new(Grammar::load(&gpath)?);
+    // A run directory keeps its template's included tree as include.tree beside grammar.cfg.
+    let include = gpath.parent().map(|d| d.join("include.tree")).filter(|p| p.exists());
+    let g = Arc::new(Grammar::load_with(&gpath, include.as_deref())?);
     let tf = treefile::load(path, &g)?;
     for w in &tf.warnings {
         eprintln!("warning: {w}");
@@ -286,7 +288,7 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     let (g, tf) = load_tree(&a.file, &a.grammar)?;
     let e = Expr::from_tree(&g, &tf.tree);
     let prog = expr::lower(&e);
-    let needed = prog.inputs_read(inputs::INPUT_LEN);
+    let needed = tf.tree.inputs_used(&g);
     let mut interp = Interpreter::new(prog);
     let mut out = std::io::stdout().lock();
     if let Some(p) = &a.inputs {
@@ -343,12 +345,12 @@ fn json_number(v: &serde_json::Value) -> Option<f64> {
 }
 
 /// Fills the flat input buffer from a JSON object keyed by `in<k>` or input names. Sensor
-/// inputs the program reads must be present with their exact length (a scan fifth may come
+/// inputs the tree reads (`needed`, indices of declared inputs) must be present with their exact length (a scan fifth may come
 /// from the whole scan `in9`); constants may be omitted and, if given, must equal the grammar's.
 pub fn inputs_from_json(
     g: &Grammar,
     v: &serde_json::Value,
-    needed: &[bool],
+    needed: &std::collections::BTreeSet<usize>,
 ) -> std::result::Result<(Vec<f64>, f64), String> {
     let obj = v.as_object().ok_or("the inputs must be a JSON object")?;
     let mut buf = inputs::new_buffer();
@@ -392,11 +394,11 @@ pub fn inputs_from_json(
             }
         }
     }
-    for d in &g.inputs {
+    for &i in needed {
+        let d = &g.inputs[i];
         if let InputKind::Sensor(_) = d.kind {
             let (off, len) = inputs::terminal_slot(d.k).expect("declared inputs are in1..in14");
-            let reads = needed[off..off + len].iter().any(|b| *b);
-            if reads && !given[off..off + len].iter().all(|b| *b) {
+            if !given[off..off + len].iter().all(|b| *b) {
                 return Err(format!("missing input `{}` ({}), {} values", d.name, d.id(), d.len()));
             }
         }

@@ -77,7 +77,11 @@ impl MapCmd {
                 let kind: MapKind = kind.parse().map_err(anyhow::Error::msg)?;
                 let m = generate(seed, size, obstacles, kind)?;
                 m.save_toml(&out)?;
-                println!("wrote {} ({} obstacles)", out.display(), m.boxes.len() + m.circles.len());
+                println!(
+                    "wrote {} ({} obstacles)",
+                    out.display(),
+                    m.boxes.len() + m.circles.len()
+                );
                 Ok(())
             }
             MapSub::Show { file, svg, png } => {

@@ -69,15 +69,23 @@ pub fn summary(g: &Grammar) -> String {
         for r in rows {
             let lhs = &g.nonterminals[r.lhs];
             let first = &g.alts[r.alts[0]];
-            let text = match (&first.rhs, r.alts.len()) {
-                (Rhs::Input(_), n) if n > 1 => {
-                    let last = &g.alts[*r.alts.last().expect("non-empty")];
-                    let (Rhs::Input(a), Rhs::Input(b)) = (&first.rhs, &last.rhs) else {
-                        unreachable!("input ranges hold inputs")
-                    };
-                    format!("{lhs} → {} | … | {}", g.inputs[*a].id(), g.inputs[*b].id())
-                }
-                _ => g.alt_text(r.alts[0]),
+            let all_inputs = r.alts.iter().all(|&a| matches!(g.alts[a].rhs, Rhs::Input(_)));
+            let text = if all_inputs && r.alts.len() > 2 {
+                let last = &g.alts[*r.alts.last().expect("non-empty")];
+                let (Rhs::Input(a), Rhs::Input(b)) = (&first.rhs, &last.rhs) else {
+                    unreachable!("input rows hold inputs")
+                };
+                format!("{lhs} → {} | … | {}", g.inputs[*a].id(), g.inputs[*b].id())
+            } else {
+                let rhs: Vec<String> = r
+                    .alts
+                    .iter()
+                    .map(|&a| {
+                        let t = g.alt_text(a);
+                        t.split_once(" → ").map_or(t.clone(), |(_, r)| r.to_string())
+                    })
+                    .collect();
+                format!("{lhs} → {}", rhs.join(" | "))
             };
             let mins: Vec<u32> = r.alts.iter().filter_map(|&a| d.alt_min[a]).collect();
             let maxs: Vec<MaxDs> = r.alts.iter().filter_map(|&a| d.alt_max[a]).collect();

@@ -98,15 +98,35 @@ mod tests {
     #[test]
     fn tests_read_only_first_and_dead_code_is_skipped() {
         let ops = vec![
-            Op::Input { offset: 13, len: 680 },
-            Op::Unary { op: UnaryOp::Double, a: 0 },
+            Op::Input {
+                offset: 13,
+                len: 680,
+            },
+            Op::Unary {
+                op: UnaryOp::Double,
+                a: 0,
+            },
             Op::Input { offset: 0, len: 2 },
             Op::Input { offset: 2, len: 3 },
-            Op::IfGreater { a: 1, b: 2, c: 2, d: 3 },
-            Op::Unary { op: UnaryOp::Mean, a: 0 },
+            Op::IfGreater {
+                a: 1,
+                b: 2,
+                c: 2,
+                d: 3,
+            },
+            Op::Unary {
+                op: UnaryOp::Mean,
+                a: 0,
+            },
         ];
         let d = analyse(&Program::new(ops, 4));
-        assert_eq!(d[1], Demand { full: false, first: true });
+        assert_eq!(
+            d[1],
+            Demand {
+                full: false,
+                first: true
+            }
+        );
         assert!(d[2].full && d[3].full);
         assert!(!d[5].any());
     }
@@ -115,8 +135,18 @@ mod tests {
     fn timers_run_even_when_dead() {
         let ops = vec![
             Op::Input { offset: 0, len: 2 },
-            Op::Unary { op: UnaryOp::Max, a: 0 },
-            Op::IfGrDelay { a: 1, b: 0, c: 0, d: 0, e: 0, state: 0 },
+            Op::Unary {
+                op: UnaryOp::Max,
+                a: 0,
+            },
+            Op::IfGrDelay {
+                a: 1,
+                b: 0,
+                c: 0,
+                d: 0,
+                e: 0,
+                state: 0,
+            },
             Op::Input { offset: 2, len: 3 },
         ];
         let d = analyse(&Program::new(ops, 3));

@@ -122,7 +122,11 @@ pub fn validate(program: &Program) -> Result<(), JitError> {
     let bad = |m: String| Err(JitError::InvalidProgram(m));
     let n = program.ops.len();
     if n == 0 || program.output as usize >= n || program.lens.len() != n {
-        return bad(format!("{n} ops, {} bounds, output {}", program.lens.len(), program.output));
+        return bad(format!(
+            "{n} ops, {} bounds, output {}",
+            program.lens.len(),
+            program.output
+        ));
     }
     for (i, op) in program.ops.iter().enumerate() {
         if let Some(a) = op.args().into_iter().find(|&a| a as usize >= i) {
@@ -200,12 +204,55 @@ pub fn define_controller_with<M: Module>(
     Ok((id, layout))
 }
 
-/// The host ISA with the settings the JIT uses (`pic` for object files).
-pub fn host_isa(pic: bool, verify: bool) -> Result<OwnedTargetIsa, JitError> {
+/// The Cranelift IR of `program`'s step function, before optimisation (for debugging and for
+/// reading what the translator emits).
+pub fn clif_text(program: &Program) -> Result<String, JitError> {
+    validate(program)?;
+    let isa = host_isa(JitOptions::default())?;
+    let mut module = JITModule::new(JITBuilder::with_isa(isa, default_libcall_names()));
+    let mut ctx = module.make_context();
+    ctx.func.signature = step_signature(&module);
+    let translated = translate::translate(
+        &mut module,
+        &mut ctx,
+        &mut FunctionBuilderContext::new(),
+        program,
+    );
+    let text = ctx.func.display().to_string();
+    // SAFETY: nothing was finalized, so no pointer into the module exists.
+    unsafe { module.free_memory() };
+    translated.map(|_| text)
+}
+
+/// Code generation settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct JitOptions {
+    /// Run Cranelift's IR verifier on every function (slower compiles; for tests).
+    pub verify: bool,
+    /// Cranelift's mid-end optimiser (`opt_level = speed`). Off compiles ~30% faster; the
+    /// translator already folds lengths and constants, so the code is only slightly slower.
+    pub optimize: bool,
+    /// Position-independent code (for object files).
+    pub pic: bool,
+}
+
+impl Default for JitOptions {
+    fn default() -> Self {
+        JitOptions {
+            verify: cfg!(debug_assertions),
+            optimize: true,
+            pic: false,
+        }
+    }
+}
+
+/// The host ISA with `options`.
+pub fn host_isa(options: JitOptions) -> Result<OwnedTargetIsa, JitError> {
+    let yes_no = |b: bool| if b { "true" } else { "false" };
     let mut flags = settings::builder();
-    flags.set("opt_level", "speed")?;
-    flags.set("is_pic", if pic { "true" } else { "false" })?;
-    flags.set("enable_verifier", if verify { "true" } else { "false" })?;
+    flags.set("opt_level", if options.optimize { "speed" } else { "none" })?;
+    flags.set("is_pic", yes_no(options.pic))?;
+    flags.set("enable_verifier", yes_no(options.verify))?;
     let isa = cranelift_native::builder().map_err(|e| JitError::UnsupportedHost(e.into()))?;
     Ok(isa.finish(settings::Flags::new(flags))?)
 }
@@ -218,14 +265,18 @@ pub struct JitEngine {
 }
 
 impl JitEngine {
-    /// An engine for the host; runs Cranelift's IR verifier in debug builds only.
+    /// An engine for the host with [`JitOptions::default`] (the verifier runs in debug
+    /// builds only).
     pub fn new() -> Result<JitEngine, JitError> {
-        Self::with_verifier(cfg!(debug_assertions))
+        Self::with_options(JitOptions::default())
     }
 
-    pub fn with_verifier(verify: bool) -> Result<JitEngine, JitError> {
+    pub fn with_options(options: JitOptions) -> Result<JitEngine, JitError> {
         Ok(JitEngine {
-            isa: host_isa(false, verify)?,
+            isa: host_isa(JitOptions {
+                pic: false,
+                ..options
+            })?,
             ctx: Context::new(),
             fctx: FunctionBuilderContext::new(),
         })

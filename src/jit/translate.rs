@@ -175,10 +175,14 @@ impl<M: Module> Translator<'_, M> {
     /// min/max/mean: one element, or none for an empty argument.
     fn translate_reduction(&mut self, s: Slot, op: UnaryOp, a: Slot) {
         let na = self.len(a);
-        let len = self.len_map(na, |n| n.min(1), |t, n| {
-            let one = t.iconst(1);
-            t.b.ins().umin(n, one)
-        });
+        let len = self.len_map(
+            na,
+            |n| n.min(1),
+            |t, n| {
+                let one = t.iconst(1);
+                t.b.ins().umin(n, one)
+            },
+        );
         let r = self.reduce(op, a);
         match (len, r) {
             (Len::Const(_), None) => {
@@ -270,7 +274,9 @@ impl<M: Module> Translator<'_, M> {
                 let p = t.b.ins().iadd(m.base, scaled);
                 (0..4)
                     .map(|k| {
-                        let x = t.b.ins().load(types::F64X2, vflags, p, m.off + 16 * k as i32);
+                        let x =
+                            t.b.ins()
+                                .load(types::F64X2, vflags, p, m.off + 16 * k as i32);
                         vmin(t, accs[k], x)
                     })
                     .collect()
@@ -305,6 +311,7 @@ impl<M: Module> Translator<'_, M> {
         let two = self.fconst(2.0);
         self.emit_range(&mut dest, Len::Const(0), na, &[a], |t, i| {
             let x = t.elem(a, i);
+            let two = t.broadcast(two, i);
             t.b.ins().fmul(two, x)
         });
         self.finish(s, dest, na);
@@ -343,15 +350,21 @@ impl<M: Module> Translator<'_, M> {
         let end = match op {
             UnaryOp::CutRight => self.len_map(n, |n| n / 2, |t, n| t.b.ins().ushr_imm_u(n, 1)),
             UnaryOp::LeftThird => self.len_map(n, ir::third, third),
-            UnaryOp::CentralThird => self.len_map(n, |n| n - ir::third(n), |t, n| {
-                let th = third(t, n);
-                t.b.ins().isub(n, th)
-            }),
+            UnaryOp::CentralThird => self.len_map(
+                n,
+                |n| n - ir::third(n),
+                |t, n| {
+                    let th = third(t, n);
+                    t.b.ins().isub(n, th)
+                },
+            ),
             _ => n,
         };
         let len = self.len_sub(end, start);
         let vec = match (self.vec(a).clone(), start, len) {
-            (Vector::Regs(r), Len::Const(st), Len::Const(l)) => Vector::Regs(r[st..st + l].to_vec()),
+            (Vector::Regs(r), Len::Const(st), Len::Const(l)) => {
+                Vector::Regs(r[st..st + l].to_vec())
+            }
             (Vector::Regs(_), _, _) => unreachable!("register vectors have known lengths"),
             (Vector::Mem(m), Len::Const(st), _) => Vector::Mem(Mem {
                 off: m.off + 8 * st as i32,
@@ -488,7 +501,8 @@ impl<M: Module> Translator<'_, M> {
         self.emit_range(&mut dest, Len::Const(0), na, &[a], |t, i| {
             let x = t.elem(a, i);
             if op != BinaryOp::PlusMinus {
-                return t.arith(op, x, b1);
+                let y = t.broadcast(b1, i);
+                return t.arith(op, x, y);
             }
             match i {
                 // 1-based odd positions (0-based even) add, the others subtract.
@@ -499,6 +513,13 @@ impl<M: Module> Translator<'_, M> {
                     let minus = t.b.ins().fsub(x, b1);
                     let odd = t.b.ins().band_imm_u(i, 1);
                     t.b.ins().select(odd, minus, plus)
+                }
+                // Pairs start at even positions: (+b1, −b1). IEEE defines x − y as x + (−y).
+                Idx::Pair(_) => {
+                    let splat = t.b.ins().splat(types::F64X2, b1);
+                    let neg = t.b.ins().fneg(b1);
+                    let y = t.b.ins().insertlane(splat, neg, 1);
+                    t.b.ins().fadd(x, y)
                 }
             }
         });
@@ -511,17 +532,7 @@ impl<M: Module> Translator<'_, M> {
         let mut dest = self.dest(s, self.known(&[a, b]));
         self.emit_range(&mut dest, Len::Const(0), na, &[a], |t, i| t.elem(a, i));
         self.emit_range(&mut dest, na, len, &[b], |t, i| {
-            let j = match (i, na) {
-                (Idx::Const(k), Len::Const(n)) => Idx::Const(k - n),
-                _ => {
-                    let i = match i {
-                        Idx::Const(k) => t.iconst(k),
-                        Idx::Dyn(i) => i,
-                    };
-                    let n = t.len_value(na);
-                    Idx::Dyn(t.b.ins().isub(i, n))
-                }
-            };
+            let j = t.idx_sub(i, na);
             t.elem(b, j)
         });
         self.finish(s, dest, len);

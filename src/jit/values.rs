@@ -6,8 +6,8 @@
 //! and at most [`UNROLL`] long: straight-line code, no memory traffic) or a window of memory
 //! (the input buffer, a scratch region, a constant data object), addressed as `base + off`.
 
-use cranelift_codegen::ir::{types, InstBuilder, MemFlagsData, Value};
 use cranelift_codegen::ir::{condcodes::IntCC, BlockArg};
+use cranelift_codegen::ir::{types, InstBuilder, MemFlagsData, Value};
 use cranelift_module::Module;
 
 use super::translate::Translator;
@@ -29,6 +29,9 @@ pub(super) enum Len {
 pub(super) enum Idx {
     Const(usize),
     Dyn(Value),
+    /// Elements `i` and `i + 1` as one `f64x2`: the body of a vectorised loop. Lane-wise IEEE
+    /// arithmetic is bit-identical to the scalar ops, so only the element type changes.
+    Pair(Value),
 }
 
 /// A vector in memory: element `i` is the `f64` at `base + off + 8 i`.
@@ -66,6 +69,11 @@ pub(super) struct SlotVal {
 /// Scratch and input accesses never trap and are 8-byte aligned.
 pub(super) fn flags() -> MemFlagsData {
     MemFlagsData::trusted()
+}
+
+/// `f64x2` accesses are only 8-byte aligned: windows start at any element.
+pub(super) fn vflags() -> MemFlagsData {
+    MemFlagsData::new().with_notrap()
 }
 
 impl<M: Module> Translator<'_, M> {
@@ -199,6 +207,36 @@ impl<M: Module> Translator<'_, M> {
                 let p = self.b.ins().iadd(m.base, scaled);
                 self.b.ins().load(types::F64, flags(), p, m.off)
             }
+            Idx::Pair(i) => {
+                let scaled = self.b.ins().ishl_imm_u(i, 3);
+                let p = self.b.ins().iadd(m.base, scaled);
+                self.b.ins().load(types::F64X2, vflags(), p, m.off)
+            }
+        }
+    }
+
+    /// A scalar used with element `i`: splatted in a vectorised loop.
+    pub(super) fn broadcast(&mut self, x: Value, i: Idx) -> Value {
+        match i {
+            Idx::Pair(_) => self.b.ins().splat(types::F64X2, x),
+            _ => x,
+        }
+    }
+
+    /// `i - n`, for reading the second part of a merge.
+    pub(super) fn idx_sub(&mut self, i: Idx, n: Len) -> Idx {
+        let dynamic = |t: &mut Self, i: Value| {
+            let n = t.len_value(n);
+            t.b.ins().isub(i, n)
+        };
+        match (i, n) {
+            (Idx::Const(k), Len::Const(n)) => Idx::Const(k - n),
+            (Idx::Const(k), _) => {
+                let k = self.iconst(k);
+                Idx::Dyn(dynamic(self, k))
+            }
+            (Idx::Dyn(i), _) => Idx::Dyn(dynamic(self, i)),
+            (Idx::Pair(i), _) => Idx::Pair(dynamic(self, i)),
         }
     }
 
@@ -212,8 +250,10 @@ impl<M: Module> Translator<'_, M> {
                 let m = *m;
                 self.load_mem(m, i)
             }
-            (Some(Vector::Regs(_)), Idx::Dyn(_)) => {
-                let m = sv.spilled.expect("slots indexed in a loop are spilled first");
+            (Some(Vector::Regs(_)), _) => {
+                let m = sv
+                    .spilled
+                    .expect("slots indexed in a loop are spilled first");
                 self.load_mem(m, i)
             }
             (None, _) => unreachable!("slot {s} is read in full but was not computed in full"),
@@ -231,7 +271,9 @@ impl<M: Module> Translator<'_, M> {
         };
         let off = self.alloc(r.len().max(1));
         for (k, v) in r.iter().enumerate() {
-            self.b.ins().store(flags(), *v, self.scratch, off + 8 * k as i32);
+            self.b
+                .ins()
+                .store(flags(), *v, self.scratch, off + 8 * k as i32);
         }
         let m = Mem {
             base: self.scratch,
@@ -288,18 +330,24 @@ impl<M: Module> Translator<'_, M> {
             (Dest::Mem { base, off }, Idx::Const(k)) => {
                 self.b.ins().store(flags(), v, *base, *off + 8 * k as i32);
             }
-            (Dest::Mem { base, off }, Idx::Dyn(i)) => {
+            (Dest::Mem { base, off }, idx @ (Idx::Dyn(i) | Idx::Pair(i))) => {
                 let scaled = self.b.ins().ishl_imm_u(i, 3);
                 let p = self.b.ins().iadd(*base, scaled);
-                self.b.ins().store(flags(), v, p, *off);
+                let fl = if matches!(idx, Idx::Pair(_)) {
+                    vflags()
+                } else {
+                    flags()
+                };
+                self.b.ins().store(fl, v, p, *off);
             }
-            (Dest::Regs(_), Idx::Dyn(_)) => unreachable!("register results have known lengths"),
+            (Dest::Regs(_), _) => unreachable!("register results have known lengths"),
         }
     }
 
     /// Computes `dest[i] = f(i)` for `lo <= i < hi` (nothing when `hi <= lo`): unrolled when
-    /// the range is known and short, a loop otherwise. `reads` lists the slots that `f`
-    /// indexes, so that a loop finds them in memory.
+    /// the range is known and short, otherwise a loop over pairs (`Idx::Pair`) and at most one
+    /// last single element. `reads` lists the slots that `f` indexes, so that a loop finds
+    /// them in memory.
     pub(super) fn emit_range(
         &mut self,
         dest: &mut Dest,
@@ -323,13 +371,41 @@ impl<M: Module> Translator<'_, M> {
         for &s in reads {
             self.ensure_mem(s);
         }
-        let known_nonempty = matches!((lo, hi), (Len::Const(l), Len::Const(h)) if h > l);
-        let (lo, hi) = (self.len_value(lo), self.len_value(hi));
-        self.emit_loop(lo, hi, 1, known_nonempty, &[], |t, i, _| {
-            let v = f(t, Idx::Dyn(i));
-            t.put(dest, Idx::Dyn(i), v);
+        // Segments always have `lo <= hi`, so the pair count is `(hi − lo) / 2`.
+        let (pairs_end, known_pairs, odd) = match (lo, hi) {
+            (Len::Const(l), Len::Const(h)) => {
+                let e = l + ((h - l) & !1);
+                (Len::Const(e), e > l, Some(h > e))
+            }
+            _ => {
+                let (l, h) = (self.len_value(lo), self.len_value(hi));
+                let n = self.b.ins().isub(h, l);
+                let even = self.b.ins().band_imm_s(n, -2);
+                (Len::Dyn(self.b.ins().iadd(l, even)), false, None)
+            }
+        };
+        let (l, e) = (self.len_value(lo), self.len_value(pairs_end));
+        self.emit_loop(l, e, 2, known_pairs, &[], |t, i, _| {
+            let v = f(t, Idx::Pair(i));
+            t.put(dest, Idx::Pair(i), v);
             Vec::new()
         });
+        match (odd, pairs_end) {
+            (Some(false), _) => {}
+            (Some(true), Len::Const(k)) => {
+                let v = f(self, Idx::Const(k));
+                self.put(dest, Idx::Const(k), v);
+            }
+            _ => {
+                // Zero or one element left: a loop that runs at most once.
+                let h = self.len_value(hi);
+                self.emit_loop(e, h, 1, false, &[], |t, i, _| {
+                    let v = f(t, Idx::Dyn(i));
+                    t.put(dest, Idx::Dyn(i), v);
+                    Vec::new()
+                });
+            }
+        }
     }
 
     /// A counted loop `for (i = lo; i < hi; i += step)` carrying `accs` through block
@@ -344,7 +420,10 @@ impl<M: Module> Translator<'_, M> {
         accs: &[Value],
         mut body: impl FnMut(&mut Self, Value, &[Value]) -> Vec<Value>,
     ) -> Vec<Value> {
-        let types: Vec<_> = accs.iter().map(|&v| self.b.func.dfg.value_type(v)).collect();
+        let types: Vec<_> = accs
+            .iter()
+            .map(|&v| self.b.func.dfg.value_type(v))
+            .collect();
         let body_block = self.b.create_block();
         let exit = self.b.create_block();
         self.b.append_block_param(body_block, types::I64);

@@ -106,6 +106,10 @@ pub struct Episode {
     pub min_clearance: f64,
     /// Control steps whose sensing pose had true clearance < 0.2 m.
     pub clearance_under_020: u32,
+    /// … < 0.3 m.
+    pub clearance_under_030: u32,
+    /// … < 0.45 m.
+    pub clearance_under_045: u32,
     /// Control steps run.
     pub steps: u32,
     /// Σ dS: sum over steps of (goal distance after − before) = final − initial distance.
@@ -214,6 +218,8 @@ impl Sim {
             path_length: 0.0,
             min_clearance: f64::INFINITY,
             clearance_under_020: 0,
+            clearance_under_030: 0,
+            clearance_under_045: 0,
             steps: 0,
             sum_ds: 0.0,
             progress: 0.0,
@@ -250,9 +256,18 @@ impl Sim {
             ep.laser_under_030 += (lmin < 0.3) as u32;
             ep.laser_under_045 += (lmin < 0.45) as u32;
             ep.clearance_under_020 += (clearance < 0.2) as u32;
+            ep.clearance_under_030 += (clearance < 0.3) as u32;
+            ep.clearance_under_045 += (clearance < 0.45) as u32;
             let out = controller.step(&buf, cfg.dt);
             wheels = wheels_from_output(out, self.params.max_wheel_speed);
-            let res = step(&self.geom, &self.params, pose, wheels, cfg.dt, &mut self.motion);
+            let res = step(
+                &self.geom,
+                &self.params,
+                pose,
+                wheels,
+                cfg.dt,
+                &mut self.motion,
+            );
             let row_pose = pose;
             pose = res.pose;
             ep.path_length += res.path;
@@ -372,15 +387,7 @@ pub fn trace_csv(trace: &[TraceRow]) -> String {
         let _ = writeln!(
             s,
             "{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
-            r.t,
-            r.x,
-            r.y,
-            r.theta,
-            r.wheel_l,
-            r.wheel_r,
-            r.laser_min,
-            r.goal_dist,
-            r.contact as u8
+            r.t, r.x, r.y, r.theta, r.wheel_l, r.wheel_r, r.laser_min, r.goal_dist, r.contact as u8
         );
     }
     s
@@ -476,8 +483,7 @@ impl Controller for BraitenbergController {
             });
             if free {
                 // Goal attraction plus hysteresis toward the previous choice (no dithering).
-                let cost = (a - ga).abs()
-                    + prev.map_or(0.0, |p| 0.8 * (a - p).abs());
+                let cost = (a - ga).abs() + prev.map_or(0.0, |p| 0.8 * (a - p).abs());
                 if best.is_none_or(|b| cost < b.0) {
                     best = Some((cost, a));
                 }

@@ -36,8 +36,7 @@ pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
     }
     let a = ax.min(ay) / mx;
     let s = a * a;
-    let mut r = ((((-0.011_721_20 * s + 0.052_653_32) * s - 0.116_432_87) * s + 0.193_543_46)
-        * s
+    let mut r = ((((-0.011_721_20 * s + 0.052_653_32) * s - 0.116_432_87) * s + 0.193_543_46) * s
         - 0.332_623_47)
         * s
         * a
@@ -130,7 +129,10 @@ impl Laser {
         match mask {
             None => out.fill(LASER_RANGE),
             Some(m) => {
-                for (r, &need) in out.iter_mut().zip(m.iter().chain(std::iter::repeat(&false))) {
+                for (r, &need) in out
+                    .iter_mut()
+                    .zip(m.iter().chain(std::iter::repeat(&false)))
+                {
                     *r = if need { LASER_RANGE } else { -1.0 };
                 }
             }
@@ -212,6 +214,7 @@ impl Laser {
                     let from = ilo.max(b * BLOCK);
                     let to = ihi.min(b * BLOCK + BLOCK - 1);
                     let mut changed = false;
+                    #[allow(clippy::needless_range_loop)]
                     for i in from..=to {
                         let d = self.dirs[i];
                         let t = match prim {
@@ -252,7 +255,8 @@ impl Laser {
                     }
                     if changed {
                         let end = ((b + 1) * BLOCK).min(SCAN_BEAMS);
-                        self.block_max[b] = out[b * BLOCK..end].iter().copied().fold(-1.0, f64::max);
+                        self.block_max[b] =
+                            out[b * BLOCK..end].iter().copied().fold(-1.0, f64::max);
                     }
                 }
             }
@@ -340,7 +344,11 @@ mod tests {
             } else {
                 LASER_RANGE
             };
-            assert!((out[i] - expect).abs() < 1e-9, "beam {i}: {} vs {expect}", out[i]);
+            assert!(
+                (out[i] - expect).abs() < 1e-9,
+                "beam {i}: {} vs {expect}",
+                out[i]
+            );
             assert!((out[i] - reference[i]).abs() < 1e-12);
         }
         let mut mask = vec![false; SCAN_BEAMS];

@@ -364,7 +364,11 @@ impl Map {
         for (i, b) in f.boxes.iter().enumerate() {
             let v = b.get_ref();
             if !finite(&v.center) || !finite(&v.size) || !v.angle.is_finite() {
-                return Err(err(b.span(), &format!("box[{i}]"), "non-finite value".into()));
+                return Err(err(
+                    b.span(),
+                    &format!("box[{i}]"),
+                    "non-finite value".into(),
+                ));
             }
             if v.size[0] <= 0.0 || v.size[1] <= 0.0 {
                 return Err(err(
@@ -377,7 +381,7 @@ impl Map {
         }
         for (i, c) in f.circles.iter().enumerate() {
             let v = c.get_ref();
-            if !finite(&v.center) || !(v.radius.is_finite() && v.radius > 0.0) {
+            if !(finite(&v.center) && v.radius.is_finite() && v.radius > 0.0) {
                 return Err(err(
                     c.span(),
                     &format!("circle[{i}].radius"),
@@ -441,7 +445,9 @@ impl Map {
 
     fn check_semantics(&self) -> Result<(), (String, String)> {
         let b = self.bounds;
-        self.robot.validate().map_err(|m| ("robot".to_string(), m))?;
+        self.robot
+            .validate()
+            .map_err(|m| ("robot".to_string(), m))?;
         let inside = |p: P2| p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3];
         if !(self.goal_radius.is_finite() && self.goal_radius > 0.0) {
             return Err((
@@ -673,7 +679,10 @@ impl Map {
 
 fn polygon_problem(pts: &[P2]) -> Option<String> {
     if pts.len() < 3 {
-        return Some(format!("a polygon needs at least 3 points, got {}", pts.len()));
+        return Some(format!(
+            "a polygon needs at least 3 points, got {}",
+            pts.len()
+        ));
     }
     if !pts.iter().all(|p| finite(p)) {
         return Some("non-finite point".into());
@@ -689,7 +698,9 @@ fn polygon_problem(pts: &[P2]) -> Option<String> {
                 continue;
             }
             if segments_cross(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]) {
-                return Some(format!("self-intersecting polygon (edges {i} and {j} cross)"));
+                return Some(format!(
+                    "self-intersecting polygon (edges {i} and {j} cross)"
+                ));
             }
         }
     }

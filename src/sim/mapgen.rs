@@ -95,12 +95,16 @@ fn candidate(rng: &mut ChaCha8Rng, seed: u64, size: P2, n: usize, kind: MapKind)
         let dy = rng.random_range(0.2..(rh - door - 0.2).max(0.21));
         // Room A (lower-left): top wall with a door, right wall with a door.
         m.wall_lines.push(vec![[0.0, rh], [dx, rh]]);
-        m.wall_lines.push(vec![[dx + door, rh], [rw, rh], [rw, dy + door]]);
+        m.wall_lines
+            .push(vec![[dx + door, rh], [rw, rh], [rw, dy + door]]);
         m.wall_lines.push(vec![[rw, dy], [rw, 0.0]]);
         // Room B (upper-right), mirrored.
         m.wall_lines.push(vec![[w, h - rh], [w - dx, h - rh]]);
-        m.wall_lines
-            .push(vec![[w - dx - door, h - rh], [w - rw, h - rh], [w - rw, h - dy - door]]);
+        m.wall_lines.push(vec![
+            [w - dx - door, h - rh],
+            [w - rw, h - rh],
+            [w - rw, h - dy - door],
+        ]);
         m.wall_lines.push(vec![[w - rw, h - dy], [w - rw, h]]);
         region = [0.3, 0.3, w - 0.3, h - 0.3];
     }

@@ -14,8 +14,8 @@ pub mod render;
 pub mod ros;
 
 pub use episode::{
-    run_episode, trace_csv, write_trace_csv, BraitenbergController, ConstantController, Controller, Episode,
-    EpisodeConfig, Sim, TraceRow,
+    run_episode, trace_csv, write_trace_csv, BraitenbergController, ConstantController, Controller,
+    Episode, EpisodeConfig, Sim, TraceRow,
 };
 pub use geom::Geometry;
 pub use laser::{beam_angle, Laser};

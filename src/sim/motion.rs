@@ -285,7 +285,9 @@ pub fn step(
     for (k, s) in geom.segments.iter().enumerate() {
         let d = point_segment_distance(p0, s);
         if d <= reach {
-            scratch.near_seg.push((k as u32, (big_r + dev).min(d - 1e-10)));
+            scratch
+                .near_seg
+                .push((k as u32, (big_r + dev).min(d - 1e-10)));
         }
     }
     for (k, c) in geom.circles.iter().enumerate() {

@@ -85,7 +85,15 @@ pub fn parse_ros_yaml(src: &str, path: &Path) -> Result<RosMapYaml, MapError> {
                 negate = match v {
                     "0" | "false" | "False" => false,
                     "1" | "true" | "True" => true,
-                    _ => return Err(bad(path, src, vat, k, format!("expected 0 or 1, got `{v}`"))),
+                    _ => {
+                        return Err(bad(
+                            path,
+                            src,
+                            vat,
+                            k,
+                            format!("expected 0 or 1, got `{v}`"),
+                        ))
+                    }
                 }
             }
             "occupied_thresh" => occ = num(v)?,
@@ -189,7 +197,9 @@ fn parse_pgm(bytes: &[u8]) -> Result<Grey, String> {
         "P5" => {
             pos += 1; // single whitespace after maxval
             let bpp = if max > 255 { 2 } else { 1 };
-            let data = bytes.get(pos..pos + n * bpp).ok_or("truncated PGM pixel data")?;
+            let data = bytes
+                .get(pos..pos + n * bpp)
+                .ok_or("truncated PGM pixel data")?;
             if bpp == 1 {
                 data.iter().map(|&b| b as u32).collect()
             } else {
@@ -198,7 +208,11 @@ fn parse_pgm(bytes: &[u8]) -> Result<Grey, String> {
                     .collect()
             }
         }
-        m => return Err(format!("unsupported image type `{m}` (expected P2 or P5 PGM, or PNG)")),
+        m => {
+            return Err(format!(
+                "unsupported image type `{m}` (expected P2 or P5 PGM, or PNG)"
+            ))
+        }
     };
     Ok(Grey { w, h, max, px })
 }
@@ -324,8 +338,14 @@ pub fn load_ros_map(yaml: &Path, start_goal: Option<RosStartGoal>) -> Result<Map
     let bounds = [
         corners.iter().map(|c| c[0]).fold(f64::INFINITY, f64::min),
         corners.iter().map(|c| c[1]).fold(f64::INFINITY, f64::min),
-        corners.iter().map(|c| c[0]).fold(f64::NEG_INFINITY, f64::max),
-        corners.iter().map(|c| c[1]).fold(f64::NEG_INFINITY, f64::max),
+        corners
+            .iter()
+            .map(|c| c[0])
+            .fold(f64::NEG_INFINITY, f64::max),
+        corners
+            .iter()
+            .map(|c| c[1])
+            .fold(f64::NEG_INFINITY, f64::max),
     ];
     let m = Map {
         name,
@@ -350,66 +370,62 @@ fn side_file(
     robot: &mut RobotParams,
     name: &mut String,
 ) -> Result<RosStartGoal, MapError> {
-    {
-        {
-            let ssrc = std::fs::read_to_string(side).map_err(|e| MapError::Invalid {
-                path: side.display().to_string(),
-                field: "start/goal".into(),
-                message: format!(
-                    "a ROS map needs start and goal: give them programmatically or in this side file ({e})"
-                ),
-            })?;
-            let sp = side.display().to_string();
-            let f: SideFile = toml::from_str(&ssrc).map_err(|e| {
-                MapError::at(
-                    &sp,
-                    &ssrc,
-                    e.span().map_or(0, |s| s.start),
-                    "",
-                    e.message().trim().into(),
-                )
-            })?;
-            if let Some(n) = f.name {
-                *name = n;
-            }
-            let r = f.robot.ok_or_else(|| MapError::Invalid {
-                path: sp.clone(),
-                field: "robot.start".into(),
-                message: "missing [robot] start".into(),
-            })?;
-            let rs = r.span();
-            let r = r.into_inner();
-            *robot = r.params();
-            let start = r
-                .start
-                .ok_or_else(|| MapError::at(&sp, &ssrc, rs.start, "robot.start", "missing".into()))?;
-            let g: GoalFile = f
-                .goal
-                .ok_or_else(|| MapError::Invalid {
-                    path: sp.clone(),
-                    field: "goal".into(),
-                    message: "missing [goal]".into(),
-                })?
-                .into_inner();
-            let unknown_occupied = match f.ros.as_ref().and_then(|r| r.unknown.as_deref()) {
-                None | Some("occupied") => true,
-                Some("free") => false,
-                Some(o) => {
-                    return Err(MapError::Invalid {
-                        path: sp,
-                        field: "ros.unknown".into(),
-                        message: format!("expected \"occupied\" or \"free\", got {o:?}"),
-                    })
-                }
-            };
-            Ok(RosStartGoal {
-                start: Pose::from_array(start),
-                goal: g.at,
-                goal_radius: g.radius.unwrap_or(DEFAULT_GOAL_RADIUS),
-                unknown_occupied,
+    let ssrc = std::fs::read_to_string(side).map_err(|e| MapError::Invalid {
+        path: side.display().to_string(),
+        field: "start/goal".into(),
+        message: format!(
+            "a ROS map needs start and goal: give them programmatically or in this side file ({e})"
+        ),
+    })?;
+    let sp = side.display().to_string();
+    let f: SideFile = toml::from_str(&ssrc).map_err(|e| {
+        MapError::at(
+            &sp,
+            &ssrc,
+            e.span().map_or(0, |s| s.start),
+            "",
+            e.message().trim().into(),
+        )
+    })?;
+    if let Some(n) = f.name {
+        *name = n;
+    }
+    let r = f.robot.ok_or_else(|| MapError::Invalid {
+        path: sp.clone(),
+        field: "robot.start".into(),
+        message: "missing [robot] start".into(),
+    })?;
+    let rs = r.span();
+    let r = r.into_inner();
+    *robot = r.params();
+    let start = r
+        .start
+        .ok_or_else(|| MapError::at(&sp, &ssrc, rs.start, "robot.start", "missing".into()))?;
+    let g: GoalFile = f
+        .goal
+        .ok_or_else(|| MapError::Invalid {
+            path: sp.clone(),
+            field: "goal".into(),
+            message: "missing [goal]".into(),
+        })?
+        .into_inner();
+    let unknown_occupied = match f.ros.as_ref().and_then(|r| r.unknown.as_deref()) {
+        None | Some("occupied") => true,
+        Some("free") => false,
+        Some(o) => {
+            return Err(MapError::Invalid {
+                path: sp,
+                field: "ros.unknown".into(),
+                message: format!("expected \"occupied\" or \"free\", got {o:?}"),
             })
         }
-    }
+    };
+    Ok(RosStartGoal {
+        start: Pose::from_array(start),
+        goal: g.at,
+        goal_radius: g.radius.unwrap_or(DEFAULT_GOAL_RADIUS),
+        unknown_occupied,
+    })
 }
 
 #[cfg(test)]
