@@ -74,7 +74,7 @@ pub struct TraceRow {
     pub contact: bool,
 }
 
-/// The result of one episode; see `docs/sim.md` for each metric's definition.
+/// The result of one episode; see `docs/semantics.md` for each metric's definition.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Episode {
     /// The robot's centre came within the goal radius.

@@ -1,7 +1,7 @@
 //! The deterministic 2D simulator: robot model, output rule, and the sub-modules (geometry, laser,
 //! motion, maps, episodes, map generation, rendering).
 //!
-//! See `docs/sim.md` for the exact semantics (robot defaults, laser geometry, collision rule,
+//! See `docs/semantics.md` for the exact semantics (robot defaults, laser geometry, collision rule,
 //! episode metrics).
 
 pub mod episode;
@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 /// Physical parameters of the differential-drive robot (modelled on V-REP's dr12) and its laser.
 ///
-/// Every field has a default (see `docs/sim.md`); a `[robot]` table in a map or experiment file
+/// Every field has a default (see `docs/semantics.md`); a `[robot]` table in a map or experiment file
 /// overrides single fields.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
