@@ -72,8 +72,14 @@ pub struct Experiment {
 
 /// Names of the shipped Fig. 5 maps, embedded so the default runs from any folder.
 const EMBEDDED_MAPS: [(&str, &str); 2] = [
-    ("maps/fig5-random.toml", include_str!("../maps/fig5-random.toml")),
-    ("maps/fig5-rooms.toml", include_str!("../maps/fig5-rooms.toml")),
+    (
+        "maps/fig5-random.toml",
+        include_str!("../maps/fig5-random.toml"),
+    ),
+    (
+        "maps/fig5-rooms.toml",
+        include_str!("../maps/fig5-rooms.toml"),
+    ),
 ];
 
 impl Default for Experiment {
@@ -87,7 +93,10 @@ impl Default for Experiment {
             inputs: None,
             template: None,
             include: None,
-            maps: EMBEDDED_MAPS.iter().map(|(p, _)| PathBuf::from(p)).collect(),
+            maps: EMBEDDED_MAPS
+                .iter()
+                .map(|(p, _)| PathBuf::from(p))
+                .collect(),
             t_sim: 30.0,
             dt: 0.1,
             population: 30,
@@ -137,7 +146,8 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> EvolveError + '_ {
 
 /// A pest-style report of a TOML error at a byte offset.
 fn toml_report(path: &Path, src: &str, offset: usize, message: &str) -> String {
-    let pos = pest::Position::new(src, offset.min(src.len())).unwrap_or(pest::Position::from_start(src));
+    let pos =
+        pest::Position::new(src, offset.min(src.len())).unwrap_or(pest::Position::from_start(src));
     pest::error::Error::<PestRule>::new_from_pos(
         pest::error::ErrorVariant::CustomError {
             message: message.to_string(),
@@ -160,11 +170,10 @@ impl Experiment {
             let at = e.span().map_or(0, |s| s.start);
             EvolveError::Config(toml_report(path, src, at, e.message().trim()))
         })?;
-        exp.validate()
-            .map_err(|(key, msg)| {
-                let at = find_key(src, &key).unwrap_or(0);
-                EvolveError::Config(toml_report(path, src, at, &format!("`{key}`: {msg}")))
-            })?;
+        exp.validate().map_err(|(key, msg)| {
+            let at = find_key(src, &key).unwrap_or(0);
+            EvolveError::Config(toml_report(path, src, at, &format!("`{key}`: {msg}")))
+        })?;
         Ok(exp)
     }
 
@@ -204,7 +213,7 @@ impl Experiment {
             }
         }
         if let SelectionMethod::Roulette { multiplier } = self.selection {
-            if !(multiplier > 1.0) {
+            if multiplier.is_nan() || multiplier <= 1.0 {
                 return bad("selection.multiplier", "must be above 1");
             }
         }
@@ -258,8 +267,8 @@ pub fn load_map(path: &Path) -> Result<Map, MapError> {
 
 /// Applies an experiment's `[robot]` overrides to a map's robot.
 fn override_robot(map: &mut Map, table: &toml::Table) -> Result<(), EvolveError> {
-    let mut base = toml::Table::try_from(map.robot)
-        .map_err(|e| EvolveError::Config(format!("robot: {e}")))?;
+    let mut base =
+        toml::Table::try_from(map.robot).map_err(|e| EvolveError::Config(format!("robot: {e}")))?;
     for (k, v) in table {
         base.insert(k.clone(), v.clone());
     }
@@ -282,7 +291,14 @@ pub struct SimEvaluator {
 }
 
 impl SimEvaluator {
-    pub fn new(lang: Arc<Language>, maps: Vec<Map>, t_sim: f64, dt: f64, engine: Engine, proximity: Proximity) -> Self {
+    pub fn new(
+        lang: Arc<Language>,
+        maps: Vec<Map>,
+        t_sim: f64,
+        dt: f64,
+        engine: Engine,
+        proximity: Proximity,
+    ) -> Self {
         SimEvaluator {
             lang,
             maps,
@@ -311,7 +327,7 @@ impl SimEvaluator {
         let mut ctl = engine::controller(&program, self.engine, &warn);
         let cfg = EpisodeConfig {
             trace,
-            ..self.episode.clone()
+            ..self.episode
         };
         self.maps
             .iter()
@@ -323,7 +339,11 @@ impl SimEvaluator {
     pub fn summarize(&self, e: &Episode, map: &Map) -> EpisodeSummary {
         let (n2, n3, n45) = match self.proximity {
             Proximity::Laser => (e.laser_under_020, e.laser_under_030, e.laser_under_045),
-            Proximity::Clearance => (e.clearance_under_020, e.clearance_under_030, e.clearance_under_045),
+            Proximity::Clearance => (
+                e.clearance_under_020,
+                e.clearance_under_030,
+                e.clearance_under_045,
+            ),
         };
         EpisodeSummary {
             reached: e.reached,
@@ -407,8 +427,15 @@ impl Run {
     /// Starts a run of `exp` in `dir`; relative paths in `exp` are taken from `base`.
     /// `grammar_arg` is the command line's grammar, used when the experiment names none.
     pub fn start(exp: Experiment, base: &Path, dir: PathBuf) -> Result<Run, EvolveError> {
-        exp.validate().map_err(|(k, m)| EvolveError::Config(format!("`{k}`: {m}")))?;
-        let rel = |p: &Path| if p.is_absolute() || base.as_os_str().is_empty() { p.to_path_buf() } else { base.join(p) };
+        exp.validate()
+            .map_err(|(k, m)| EvolveError::Config(format!("`{k}`: {m}")))?;
+        let rel = |p: &Path| {
+            if p.is_absolute() || base.as_os_str().is_empty() {
+                p.to_path_buf()
+            } else {
+                base.join(p)
+            }
+        };
         let gpath = rel(exp
             .grammar
             .as_deref()
@@ -443,14 +470,19 @@ impl Run {
             m.save_toml(&map_dir.join(&name))?;
             effective.maps.push(PathBuf::from("maps").join(name));
         }
-        let text = toml::to_string_pretty(&effective).map_err(|e| EvolveError::Config(e.to_string()))?;
+        let text =
+            toml::to_string_pretty(&effective).map_err(|e| EvolveError::Config(e.to_string()))?;
         write_atomic(&dir.join("config.toml"), text.as_bytes()).map_err(io_err(&dir))?;
         Self::begin(effective, &dir, None)
     }
 
     /// Builds the language, evaluator and GA from an effective config in `dir`; a fresh GA
     /// unless a checkpoint is given.
-    fn begin(exp: Experiment, dir: &Path, checkpoint: Option<Checkpoint>) -> Result<Run, EvolveError> {
+    fn begin(
+        exp: Experiment,
+        dir: &Path,
+        checkpoint: Option<Checkpoint>,
+    ) -> Result<Run, EvolveError> {
         let gpath = dir.join(exp.grammar.as_deref().unwrap_or(Path::new("grammar.cfg")));
         let include = exp.include.as_deref().map(|p| dir.join(p));
         let grammar = Arc::new(Grammar::load_with(&gpath, include.as_deref())?);
@@ -462,12 +494,9 @@ impl Run {
             },
         )?);
         let template = match &exp.template {
-            Some(name) => Some(
-                grammar
-                    .template(name)
-                    .cloned()
-                    .ok_or_else(|| EvolveError::Config(format!("{}: no template `{name}`", gpath.display())))?,
-            ),
+            Some(name) => Some(grammar.template(name).cloned().ok_or_else(|| {
+                EvolveError::Config(format!("{}: no template `{name}`", gpath.display()))
+            })?),
             None => None,
         };
         let mut maps = Vec::new();
@@ -478,10 +507,23 @@ impl Run {
             }
             maps.push(map);
         }
-        let eval = SimEvaluator::new(lang.clone(), maps, exp.t_sim, exp.dt, exp.engine, exp.proximity);
+        let eval = SimEvaluator::new(
+            lang.clone(),
+            maps,
+            exp.t_sim,
+            exp.dt,
+            exp.engine,
+            exp.proximity,
+        );
         let (ga, stats, elapsed_before) = match checkpoint {
             None => {
-                let ga = Ga::new(lang, template, exp.ga_config(), gp::rng_from_seed(exp.seed), &eval)?;
+                let ga = Ga::new(
+                    lang,
+                    template,
+                    exp.ga_config(),
+                    gp::rng_from_seed(exp.seed),
+                    &eval,
+                )?;
                 (ga, Vec::new(), 0.0)
             }
             Some(cp) => {
@@ -495,9 +537,14 @@ impl Run {
                         scored_at: s.scored_at,
                     })
                 };
-                let population = cp.population.iter().map(parse).collect::<Result<Vec<_>, _>>()?;
+                let population = cp
+                    .population
+                    .iter()
+                    .map(parse)
+                    .collect::<Result<Vec<_>, _>>()?;
                 let best = parse(&cp.best)?;
-                let seed = unhex(&cp.rng_seed).ok_or_else(|| EvolveError::Config("checkpoint: bad rng seed".into()))?;
+                let seed = unhex(&cp.rng_seed)
+                    .ok_or_else(|| EvolveError::Config("checkpoint: bad rng seed".into()))?;
                 let word_pos: u128 = cp
                     .rng_word_pos
                     .parse()
@@ -551,10 +598,17 @@ impl Run {
         }
         let cp_path = dir.join("checkpoint.json");
         let text = std::fs::read_to_string(&cp_path).map_err(io_err(&cp_path))?;
-        let cp: Checkpoint = serde_json::from_str(&text)
-            .map_err(|e| EvolveError::Config(format!("{}:{}:{}: {e}", cp_path.display(), e.line(), e.column())))?;
+        let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| {
+            EvolveError::Config(format!(
+                "{}:{}:{}: {e}",
+                cp_path.display(),
+                e.line(),
+                e.column()
+            ))
+        })?;
         if generations.is_some() {
-            let text = toml::to_string_pretty(&exp).map_err(|e| EvolveError::Config(e.to_string()))?;
+            let text =
+                toml::to_string_pretty(&exp).map_err(|e| EvolveError::Config(e.to_string()))?;
             write_atomic(&cfg_path, text.as_bytes()).map_err(io_err(&cfg_path))?;
         }
         Self::begin(exp, dir, Some(cp))
@@ -610,10 +664,14 @@ impl Run {
         write_atomic(&p, &png).map_err(io_err(&p))?;
 
         let save_ind = |i: &gp::ga::Individual| SavedIndividual {
-            tree: treefile::to_string(g, &i.tree, &TreeMeta {
-                template: self.exp.template.clone(),
-                ..TreeMeta::new(g)
-            }),
+            tree: treefile::to_string(
+                g,
+                &i.tree,
+                &TreeMeta {
+                    template: self.exp.template.clone(),
+                    ..TreeMeta::new(g)
+                },
+            ),
             fitness_bits: format!("{:016x}", i.fitness.to_bits()),
             scored_at: i.scored_at,
         };
@@ -674,7 +732,13 @@ pub fn episode_title(m: &Map, e: &Episode) -> String {
 
 fn sanitize(s: &str) -> String {
     s.chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
@@ -685,14 +749,23 @@ mod tests {
     #[test]
     fn config_errors_name_the_key_and_position() {
         let src = "name = \"x\"\npopulation = 1\n";
-        let err = Experiment::parse(src, Path::new("exp.toml")).unwrap_err().to_string();
+        let err = Experiment::parse(src, Path::new("exp.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("exp.toml:2:1"), "{err}");
         assert!(err.contains("`population`: needs at least 2"), "{err}");
         let src = "name = \"x\"\npopulaton = 30\n";
-        let err = Experiment::parse(src, Path::new("exp.toml")).unwrap_err().to_string();
-        assert!(err.contains("exp.toml:2:1") && err.contains("unknown field `populaton`"), "{err}");
+        let err = Experiment::parse(src, Path::new("exp.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("exp.toml:2:1") && err.contains("unknown field `populaton`"),
+            "{err}"
+        );
         let src = "fitness = \"f9\"\n";
-        let err = Experiment::parse(src, Path::new("exp.toml")).unwrap_err().to_string();
+        let err = Experiment::parse(src, Path::new("exp.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("exp.toml:1:11") && err.contains("f9"), "{err}");
     }
 

@@ -27,7 +27,10 @@ pub enum ExprKind {
     },
     /// A literal vector.
     Const(Vec<f64>),
-    Call { op: Operation, args: Vec<Expr> },
+    Call {
+        op: Operation,
+        args: Vec<Expr>,
+    },
 }
 
 impl Expr {
@@ -308,7 +311,8 @@ impl Lowering {
                 self.push(Some(format!("c{:?}", bits(v))), Op::Const(v.clone().into()))
             }
             ExprKind::Input { k, value: None, .. } => {
-                let (offset, len) = inputs::terminal_slot(*k).expect("declared inputs are in1..in14");
+                let (offset, len) =
+                    inputs::terminal_slot(*k).expect("declared inputs are in1..in14");
                 self.push(
                     Some(format!("i{offset}:{len}")),
                     Op::Input {
@@ -317,11 +321,15 @@ impl Lowering {
                     },
                 )
             }
-            ExprKind::Const(v) => self.push(Some(format!("c{:?}", bits(v))), Op::Const(v.clone().into())),
+            ExprKind::Const(v) => {
+                self.push(Some(format!("c{:?}", bits(v))), Op::Const(v.clone().into()))
+            }
             ExprKind::Call { op, args } => {
                 let a: Vec<Slot> = args.iter().map(|x| self.emit(x)).collect();
                 match op {
-                    Operation::Unary(u) => self.push(Some(format!("u{u:?}{a:?}")), Op::Unary { op: *u, a: a[0] }),
+                    Operation::Unary(u) => {
+                        self.push(Some(format!("u{u:?}{a:?}")), Op::Unary { op: *u, a: a[0] })
+                    }
                     Operation::Binary(b) => self.push(
                         Some(format!("b{b:?}{a:?}")),
                         Op::Binary {

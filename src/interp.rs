@@ -362,18 +362,30 @@ mod tests {
         assert_eq!(bin(RatioLong, &b, &a), vec![10.0, 2.0, 3.0]);
         assert_eq!(bin(RatioLong, &a, &b), vec![0.1, 2.0, 3.0]);
         assert_eq!(bin(MinusShort, &b, &a), vec![9.0]);
-        assert_eq!(bin(RatioShort, &[1.0, 1.0], &[0.0, -0.0]), vec![f64::INFINITY, f64::NEG_INFINITY]);
+        assert_eq!(
+            bin(RatioShort, &[1.0, 1.0], &[0.0, -0.0]),
+            vec![f64::INFINITY, f64::NEG_INFINITY]
+        );
         // Equal lengths: the "otherwise" branch with an empty tail.
         assert_eq!(bin(MinusLong, &[1.0, 2.0], &[3.0, 5.0]), vec![-2.0, -3.0]);
     }
 
     #[test]
     fn number_ops_and_merges() {
-        assert_eq!(bin(PlusNumber, &[1.0, 2.0], &[10.0, 20.0]), vec![11.0, 12.0]);
-        assert_eq!(bin(RatioNumber, &[1.0, 2.0], &[]), vec![f64::INFINITY, f64::INFINITY]);
+        assert_eq!(
+            bin(PlusNumber, &[1.0, 2.0], &[10.0, 20.0]),
+            vec![11.0, 12.0]
+        );
+        assert_eq!(
+            bin(RatioNumber, &[1.0, 2.0], &[]),
+            vec![f64::INFINITY, f64::INFINITY]
+        );
         assert_eq!(bin(MergeVectors, &[1.0], &[2.0, 3.0]), vec![1.0, 2.0, 3.0]);
         assert_eq!(bin(MergeFirst, &[1.0, 5.0], &[]), vec![1.0, 0.0]);
-        assert_eq!(bin(PlusMinus, &[1.0, 1.0, 1.0], &[0.5]), vec![1.5, 0.5, 1.5]);
+        assert_eq!(
+            bin(PlusMinus, &[1.0, 1.0, 1.0], &[0.5]),
+            vec![1.5, 0.5, 1.5]
+        );
         assert_eq!(bin(PlusMinus, &[1.0, 1.0], &[0.5, 9.0]), vec![1.5, 0.5]);
     }
 

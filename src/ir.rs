@@ -85,7 +85,10 @@ impl Operation {
 
     /// The operation called `name` in a grammar or tree file.
     pub fn from_name(name: &str) -> Option<Operation> {
-        Self::ALL.iter().find(|(n, _)| *n == name).map(|(_, op)| *op)
+        Self::ALL
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, op)| *op)
     }
 
     /// The name used in files.
@@ -112,13 +115,28 @@ impl Operation {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Op {
     /// A window `[offset, offset + len)` of the flat input buffer.
-    Input { offset: u32, len: u32 },
+    Input {
+        offset: u32,
+        len: u32,
+    },
     /// A literal vector (template constants).
     Const(Box<[f64]>),
-    Unary { op: UnaryOp, a: Slot },
-    Binary { op: BinaryOp, a: Slot, b: Slot },
+    Unary {
+        op: UnaryOp,
+        a: Slot,
+    },
+    Binary {
+        op: BinaryOp,
+        a: Slot,
+        b: Slot,
+    },
     /// `c` if `a1 > b1`, else `d`.
-    IfGreater { a: Slot, b: Slot, c: Slot, d: Slot },
+    IfGreater {
+        a: Slot,
+        b: Slot,
+        c: Slot,
+        d: Slot,
+    },
     /// `c` if `a1 > b1`, else `e`, held for `d1` seconds; its timer is `state[state]`.
     IfGrDelay {
         a: Slot,
@@ -182,7 +200,10 @@ impl Program {
         let mut state_len = 0;
         for (i, op) in ops.iter().enumerate() {
             for a in op.args() {
-                assert!((a as usize) < i, "op {i} reads slot {a} that is not before it");
+                assert!(
+                    (a as usize) < i,
+                    "op {i} reads slot {a} that is not before it"
+                );
             }
             let l = |s: Slot| lens[s as usize];
             let bound = match op {
@@ -318,7 +339,11 @@ mod tests {
         assert_eq!(unary_len(UnaryOp::CutLeft, 1), 1);
         assert_eq!(unary_len(UnaryOp::CutLeft, 0), 0);
         for n in 0..20 {
-            for op in [UnaryOp::CentralThird, UnaryOp::RightThird, UnaryOp::LeftThird] {
+            for op in [
+                UnaryOp::CentralThird,
+                UnaryOp::RightThird,
+                UnaryOp::LeftThird,
+            ] {
                 assert!(unary_len(op, n) <= n);
             }
         }
@@ -329,8 +354,16 @@ mod tests {
         let ops = vec![
             Op::Input { offset: 0, len: 2 },
             Op::Input { offset: 2, len: 3 },
-            Op::IfGreater { a: 0, b: 1, c: 0, d: 1 },
-            Op::Unary { op: UnaryOp::Min, a: 2 },
+            Op::IfGreater {
+                a: 0,
+                b: 1,
+                c: 0,
+                d: 1,
+            },
+            Op::Unary {
+                op: UnaryOp::Min,
+                a: 2,
+            },
         ];
         let p = Program::new(ops, 3);
         assert_eq!(p.lens[2], LenBound { min: 2, max: 3 });

@@ -4,17 +4,17 @@
 //! → `ir` (flat typed ops) → `interp` / `jit` → `sim` (world, robot, laser) → `fitness`.
 //! See ARCHITECTURE.md for the map and the invariants.
 
-pub mod inputs;
-pub mod ir;
-pub mod interp;
+pub mod engine;
+pub mod evolve;
 pub mod expr;
+pub mod fitness;
+pub mod gp;
 pub mod grammar;
+pub mod inputs;
+pub mod interp;
+pub mod ir;
+pub mod jit;
+pub mod plot;
+pub mod sim;
 pub mod tree;
 pub mod util;
-pub mod sim;
-pub mod gp;
-pub mod fitness;
-pub mod engine;
-pub mod jit;
-pub mod evolve;
-pub mod plot;

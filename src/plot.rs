@@ -25,7 +25,9 @@ impl Frame {
             .iter()
             .flat_map(|s| [s.best, s.mean, s.best_so_far])
             .filter(|v| v.is_finite());
-        let (mut y0, mut y1) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let (mut y0, mut y1) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
         if !y0.is_finite() {
             (y0, y1) = (0.0, 1.0);
         }
@@ -85,7 +87,11 @@ pub fn fitness_svg(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Strin
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="Helvetica, Arial, sans-serif" font-size="12">"#
     );
     let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
-    let dir = if fitness.maximise() { "maximised" } else { "minimised" };
+    let dir = if fitness.maximise() {
+        "maximised"
+    } else {
+        "minimised"
+    };
     let _ = writeln!(
         s,
         r#"<text x="{LEFT}" y="22" font-size="15">{} — fitness {} ({dir})</text>"#,
@@ -126,7 +132,12 @@ pub fn fitness_svg(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Strin
         H - 12.0
     );
     for (pick, colour, name, dash) in [
-        (&(|s: &GenStats| s.mean) as &dyn Fn(&GenStats) -> f64, "#7a9cc6", "mean", "4 3"),
+        (
+            &(|s: &GenStats| s.mean) as &dyn Fn(&GenStats) -> f64,
+            "#7a9cc6",
+            "mean",
+            "4 3",
+        ),
         (&|s: &GenStats| s.best, "#d9541e", "best of generation", ""),
         (&|s: &GenStats| s.best_so_far, "#2a7d2a", "best so far", ""),
     ] {
@@ -140,7 +151,11 @@ pub fn fitness_svg(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Strin
         let _ = name;
     }
     let mut ly = TOP + 16.0;
-    for (colour, name) in [("#2a7d2a", "best so far"), ("#d9541e", "best of generation"), ("#7a9cc6", "mean")] {
+    for (colour, name) in [
+        ("#2a7d2a", "best so far"),
+        ("#d9541e", "best of generation"),
+        ("#7a9cc6", "mean"),
+    ] {
         let lx = W - RIGHT - 150.0;
         let _ = writeln!(
             s,
@@ -166,7 +181,9 @@ fn fmt_tick(t: f64) -> String {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// The plot as PNG (lines and grid; the SVG carries the labels).
@@ -191,23 +208,63 @@ pub fn fitness_png(stats: &[GenStats], fitness: FitnessFn) -> Vec<u8> {
         paint.anti_alias = true;
         let stroke = Stroke {
             width,
-            dash: if dash { StrokeDash::new(vec![4.0, 3.0], 0.0) } else { None },
+            dash: if dash {
+                StrokeDash::new(vec![4.0, 3.0], 0.0)
+            } else {
+                None
+            },
             ..Stroke::default()
         };
         pm.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
     };
     for t in ticks(f.y0, f.y1, 6) {
         let y = f.py(t);
-        line(&mut pm, &[(LEFT, y), (W - RIGHT, y)], (228, 228, 228), 1.0, false);
+        line(
+            &mut pm,
+            &[(LEFT, y), (W - RIGHT, y)],
+            (228, 228, 228),
+            1.0,
+            false,
+        );
     }
     for t in ticks(f.x0, f.x1, 8) {
         let x = f.px(t);
-        line(&mut pm, &[(x, TOP), (x, H - BOTTOM)], (240, 240, 240), 1.0, false);
+        line(
+            &mut pm,
+            &[(x, TOP), (x, H - BOTTOM)],
+            (240, 240, 240),
+            1.0,
+            false,
+        );
     }
-    let frame = [(LEFT, TOP), (W - RIGHT, TOP), (W - RIGHT, H - BOTTOM), (LEFT, H - BOTTOM), (LEFT, TOP)];
+    let frame = [
+        (LEFT, TOP),
+        (W - RIGHT, TOP),
+        (W - RIGHT, H - BOTTOM),
+        (LEFT, H - BOTTOM),
+        (LEFT, TOP),
+    ];
     line(&mut pm, &frame, (68, 68, 68), 1.0, false);
-    line(&mut pm, &series(stats, &f, |s| s.mean), (122, 156, 198), 1.8, true);
-    line(&mut pm, &series(stats, &f, |s| s.best), (217, 84, 30), 1.8, false);
-    line(&mut pm, &series(stats, &f, |s| s.best_so_far), (42, 125, 42), 1.8, false);
+    line(
+        &mut pm,
+        &series(stats, &f, |s| s.mean),
+        (122, 156, 198),
+        1.8,
+        true,
+    );
+    line(
+        &mut pm,
+        &series(stats, &f, |s| s.best),
+        (217, 84, 30),
+        1.8,
+        false,
+    );
+    line(
+        &mut pm,
+        &series(stats, &f, |s| s.best_so_far),
+        (42, 125, 42),
+        1.8,
+        false,
+    );
     pm.encode_png().unwrap_or_default()
 }

@@ -21,7 +21,10 @@ fn bad_grammar(file: &str, positions: &[&str], message: &str) {
     let path = format!("tests/data/bad/{file}");
     let (code, _, err) = gpc(&["check", &path]);
     assert_eq!(code, 2, "exit code for {file}: {err}");
-    assert!(err.contains(message), "{file}: wanted {message:?} in:\n{err}");
+    assert!(
+        err.contains(message),
+        "{file}: wanted {message:?} in:\n{err}"
+    );
     for p in positions {
         let at = format!("--> {path}:{p}");
         assert!(err.contains(&at), "{file}: wanted {at:?} in:\n{err}");
@@ -41,12 +44,20 @@ fn grammar_undefined_nonterminal() {
 
 #[test]
 fn grammar_unreachable() {
-    bad_grammar("unreachable.cfg", &["7:3"], "non-terminal `Q` is unreachable from the start symbol `S`");
+    bad_grammar(
+        "unreachable.cfg",
+        &["7:3"],
+        "non-terminal `Q` is unreachable from the start symbol `S`",
+    );
 }
 
 #[test]
 fn grammar_unproductive() {
-    bad_grammar("unproductive.cfg", &["7:3"], "non-terminal `Q` is unproductive");
+    bad_grammar(
+        "unproductive.cfg",
+        &["7:3"],
+        "non-terminal `Q` is unproductive",
+    );
 }
 
 #[test]
@@ -61,27 +72,47 @@ fn grammar_wrong_arity() {
 
 #[test]
 fn grammar_duplicate_production() {
-    bad_grammar("duplicate.cfg", &["9:9"], "duplicate production (first given on line 6)");
+    bad_grammar(
+        "duplicate.cfg",
+        &["9:9"],
+        "duplicate production (first given on line 6)",
+    );
 }
 
 #[test]
 fn grammar_unknown_input() {
-    bad_grammar("unknown_input.cfg", &["6:23"], "undefined non-terminal or input `in4`");
+    bad_grammar(
+        "unknown_input.cfg",
+        &["6:23"],
+        "undefined non-terminal or input `in4`",
+    );
 }
 
 #[test]
 fn grammar_unknown_terminal() {
-    bad_grammar("unknown_terminal.cfg", &["3:26"], "unknown input terminal `in15`");
+    bad_grammar(
+        "unknown_terminal.cfg",
+        &["3:26"],
+        "unknown input terminal `in15`",
+    );
 }
 
 #[test]
 fn grammar_wrong_input_length() {
-    bad_grammar("wrong_length.cfg", &["3:37"], "in9 has 680 values in the simulator, not 600");
+    bad_grammar(
+        "wrong_length.cfg",
+        &["3:37"],
+        "in9 has 680 values in the simulator, not 600",
+    );
 }
 
 #[test]
 fn grammar_template_matching_no_production() {
-    bad_grammar("template_nomatch.cfg", &["8:14"], "no production of `S` applies `ifGrDelay` here");
+    bad_grammar(
+        "template_nomatch.cfg",
+        &["8:14"],
+        "no production of `S` applies `ifGrDelay` here",
+    );
 }
 
 #[test]
@@ -98,7 +129,10 @@ fn bad_tree(file: &str, position: &str, message: &str) {
     let path = format!("tests/data/trees/{file}");
     let (code, _, err) = gpc(&["show", &path, "--grammar", "grammars/nav.cfg"]);
     assert_eq!(code, 2, "exit code for {file}: {err}");
-    assert!(err.contains(message), "{file}: wanted {message:?} in:\n{err}");
+    assert!(
+        err.contains(message),
+        "{file}: wanted {message:?} in:\n{err}"
+    );
     let at = format!("--> {path}:{position}");
     assert!(err.contains(&at), "{file}: wanted {at:?} in:\n{err}");
 }
@@ -132,12 +166,20 @@ fn tree_header_errors() {
 
 #[test]
 fn tree_for_another_grammar() {
-    bad_tree("wrong_grammar.tree", "2:11", "this tree is for grammar `goal`");
+    bad_tree(
+        "wrong_grammar.tree",
+        "2:11",
+        "this tree is for grammar `goal`",
+    );
 }
 
 #[test]
 fn tree_literal_outside_template() {
-    bad_tree("literal.tree", "5:18", "a literal constant is only allowed in a template's frozen part");
+    bad_tree(
+        "literal.tree",
+        "5:18",
+        "a literal constant is only allowed in a template's frozen part",
+    );
 }
 
 #[test]

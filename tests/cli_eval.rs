@@ -25,7 +25,9 @@ fn write_tree(dir: &Path, name: &str, expr: &str) -> String {
 
 /// Scan beam i reads i/100 m: 0.00 at the leftmost beam, 6.79 at the rightmost.
 fn inputs_json(dir: &Path) -> String {
-    let scan: Vec<String> = (0..680).map(|i| format!("{}", f64::from(i) / 100.0)).collect();
+    let scan: Vec<String> = (0..680)
+        .map(|i| format!("{}", f64::from(i) / 100.0))
+        .collect();
     let text = format!(
         "{{\"wheels\": [1, 2], \"goal\": [3, 4, 0], \"goal_tan\": [-1.5], \"goal_dist\": [5], \"scan\": [{}]}}",
         scan.join(",")
@@ -47,7 +49,10 @@ fn every_operation_by_hand() {
         ("minusLong(goal, wheels)", "[2.0, 2.0, 0.0]"),
         ("productLong(wheels, goal)", "[3.0, 8.0, 0.0]"),
         ("ratioLong(goal, wheels)", "[3.0, 2.0, 0.0]"),
-        ("ratioLong(goal_dist, goal)", "[1.6666666666666667, 4.0, 0.0]"),
+        (
+            "ratioLong(goal_dist, goal)",
+            "[1.6666666666666667, 4.0, 0.0]",
+        ),
         ("plusShort(goal, wheels)", "[4.0, 6.0]"),
         ("minusShort(wheels, goal)", "[-2.0, -2.0]"),
         ("productShort(goal, wheels)", "[3.0, 8.0]"),
@@ -80,8 +85,14 @@ fn every_operation_by_hand() {
         ("plusMinus(goal, wheels)", "[4.0, 3.0, 1.0]"),
         ("plusMinus(wheels, goal)", "[4.0, -1.0]"),
         ("mergeFirst(goal, scan)", "[3.0, 0.0]"),
-        ("ifGreater(goal_dist, laser_range, ones, zeros)", "[0.0, 0.0]"),
-        ("ifGreater(laser_range, goal_dist, goal, zeros)", "[3.0, 4.0, 0.0]"),
+        (
+            "ifGreater(goal_dist, laser_range, ones, zeros)",
+            "[0.0, 0.0]",
+        ),
+        (
+            "ifGreater(laser_range, goal_dist, goal, zeros)",
+            "[3.0, 4.0, 0.0]",
+        ),
         // cutRight of a length-1 vector is empty; an empty b reads b1 = 0.
         ("cutRight(cutRight(wheels))", "[]"),
         ("plusShort(cutRight(cutRight(wheels)), ones)", "[]"),
@@ -89,11 +100,21 @@ fn every_operation_by_hand() {
         ("min(cutRight(cutRight(wheels)))", "[]"),
         ("plusNumber(wheels, cutRight(goal_dist))", "[1.0, 2.0]"),
         ("mergeFirst(cutRight(goal_dist), wheels)", "[0.0, 1.0]"),
-        ("ifGrDelay(goal_dist, danger, ones, goal_tan, zeros)", "[1.0, 1.0]"),
+        (
+            "ifGrDelay(goal_dist, danger, ones, goal_tan, zeros)",
+            "[1.0, 1.0]",
+        ),
     ];
     for (i, (expr, want)) in cases.iter().enumerate() {
         let tree = write_tree(dir.path(), &format!("t{i}.tree"), expr);
-        let (code, out, err) = gpc(&["eval", &tree, "--inputs", &inputs, "--grammar", "grammars/nav.cfg"]);
+        let (code, out, err) = gpc(&[
+            "eval",
+            &tree,
+            "--inputs",
+            &inputs,
+            "--grammar",
+            "grammars/nav.cfg",
+        ]);
         assert_eq!(code, 0, "{expr}: {err}");
         assert_eq!(out.trim(), *want, "{expr}");
     }
@@ -102,7 +123,11 @@ fn every_operation_by_hand() {
 #[test]
 fn delay_holds_across_steps() {
     let dir = tempfile::tempdir().unwrap();
-    let tree = write_tree(dir.path(), "d.tree", "ifGrDelay(goal_dist, danger, ones, goal_tan, zeros)");
+    let tree = write_tree(
+        dir.path(),
+        "d.tree",
+        "ifGrDelay(goal_dist, danger, ones, goal_tan, zeros)",
+    );
     // An obstacle (distance 0.1 < 0.2) starts a 0.25 s manoeuvre: three steps of `zeros`, the
     // test not looked at meanwhile; then normal output again. A reset-free 0.05 s step at
     // the end shows `dt` being read.
@@ -118,7 +143,14 @@ fn delay_holds_across_steps() {
     ];
     let steps = dir.path().join("steps.jsonl");
     std::fs::write(&steps, lines.join("\n")).unwrap();
-    let (code, out, err) = gpc(&["eval", &tree, "--steps", steps.to_str().unwrap(), "-g", "grammars/nav.cfg"]);
+    let (code, out, err) = gpc(&[
+        "eval",
+        &tree,
+        "--steps",
+        steps.to_str().unwrap(),
+        "-g",
+        "grammars/nav.cfg",
+    ]);
     assert_eq!(code, 0, "{err}");
     let got: Vec<&str> = out.lines().collect();
     assert_eq!(
@@ -142,24 +174,75 @@ fn bad_inputs_name_the_input() {
     let tree = write_tree(dir.path(), "m.tree", "plusLong(wheels, scan_mid)");
     let p = dir.path().join("in.json");
     std::fs::write(&p, r#"{"wheels": [1, 2]}"#).unwrap();
-    let (code, _, err) = gpc(&["eval", &tree, "--inputs", p.to_str().unwrap(), "-g", "grammars/nav.cfg"]);
+    let (code, _, err) = gpc(&[
+        "eval",
+        &tree,
+        "--inputs",
+        p.to_str().unwrap(),
+        "-g",
+        "grammars/nav.cfg",
+    ]);
     assert_eq!(code, 2);
-    assert!(err.contains("missing input `scan_mid` (in12), 136 values"), "{err}");
+    assert!(
+        err.contains("missing input `scan_mid` (in12), 136 values"),
+        "{err}"
+    );
     std::fs::write(&p, r#"{"wheels": [1, 2, 3]}"#).unwrap();
-    let (code, _, err) = gpc(&["eval", &tree, "--inputs", p.to_str().unwrap(), "-g", "grammars/nav.cfg"]);
+    let (code, _, err) = gpc(&[
+        "eval",
+        &tree,
+        "--inputs",
+        p.to_str().unwrap(),
+        "-g",
+        "grammars/nav.cfg",
+    ]);
     assert_eq!(code, 2);
-    assert!(err.contains("input `wheels` (in1) needs 2 values, got 3"), "{err}");
+    assert!(
+        err.contains("input `wheels` (in1) needs 2 values, got 3"),
+        "{err}"
+    );
     std::fs::write(&p, r#"{"wheels": [1, "x"]}"#).unwrap();
-    let (_, _, err) = gpc(&["eval", &tree, "--inputs", p.to_str().unwrap(), "-g", "grammars/nav.cfg"]);
+    let (_, _, err) = gpc(&[
+        "eval",
+        &tree,
+        "--inputs",
+        p.to_str().unwrap(),
+        "-g",
+        "grammars/nav.cfg",
+    ]);
     assert!(err.contains("input `wheels`[1] is not a number"), "{err}");
     std::fs::write(&p, r#"{"wheels": [1, 2], "lidar": [1]}"#).unwrap();
-    let (_, _, err) = gpc(&["eval", &tree, "--inputs", p.to_str().unwrap(), "-g", "grammars/nav.cfg"]);
+    let (_, _, err) = gpc(&[
+        "eval",
+        &tree,
+        "--inputs",
+        p.to_str().unwrap(),
+        "-g",
+        "grammars/nav.cfg",
+    ]);
     assert!(err.contains("unknown input `lidar`"), "{err}");
     std::fs::write(&p, "{\"wheels\": [1, 2],\n \"ones\": [2, 2]}").unwrap();
-    let (_, _, err) = gpc(&["eval", &tree, "--inputs", p.to_str().unwrap(), "-g", "grammars/nav.cfg"]);
-    assert!(err.contains("input `ones` is the constant [1.0, 1.0]"), "{err}");
+    let (_, _, err) = gpc(&[
+        "eval",
+        &tree,
+        "--inputs",
+        p.to_str().unwrap(),
+        "-g",
+        "grammars/nav.cfg",
+    ]);
+    assert!(
+        err.contains("input `ones` is the constant [1.0, 1.0]"),
+        "{err}"
+    );
     std::fs::write(&p, "{\"wheels\": [1, 2,\n").unwrap();
-    let (code, _, err) = gpc(&["eval", &tree, "--inputs", p.to_str().unwrap(), "-g", "grammars/nav.cfg"]);
+    let (code, _, err) = gpc(&[
+        "eval",
+        &tree,
+        "--inputs",
+        p.to_str().unwrap(),
+        "-g",
+        "grammars/nav.cfg",
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("in.json:2:"), "{err}");
 }

@@ -65,7 +65,16 @@ fn same_seed_same_result_for_any_thread_count() {
     let a = tmp.path().join("a");
     let b = tmp.path().join("b");
     for (dir, threads) in [(&a, "1"), (&b, "2")] {
-        let (code, _, err) = gpc(&["evolve", "--config", &cfg, "--out", dir.to_str().unwrap(), "--threads", threads, "--quiet"]);
+        let (code, _, err) = gpc(&[
+            "evolve",
+            "--config",
+            &cfg,
+            "--out",
+            dir.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+        ]);
         assert_eq!(code, 0, "{err}");
     }
     assert_eq!(read(&a.join("best.tree")), read(&b.join("best.tree")));
@@ -77,10 +86,24 @@ fn same_seed_same_result_for_any_thread_count() {
     };
     // Everything but the wall time is identical, cache counters included.
     assert_eq!(full(&a), full(&b));
-    for f in ["best.tree", "stats.csv", "fitness.svg", "fitness.png", "config.toml", "checkpoint.json", "best.svg", "best.png", "grammar.cfg"] {
+    for f in [
+        "best.tree",
+        "stats.csv",
+        "fitness.svg",
+        "fitness.png",
+        "config.toml",
+        "checkpoint.json",
+        "best.svg",
+        "best.png",
+        "grammar.cfg",
+    ] {
         assert!(a.join(f).exists(), "{f} missing");
     }
-    assert_eq!(read(&a.join("stats.csv")).lines().count(), 1 + 7, "header + generations 0..=6");
+    assert_eq!(
+        read(&a.join("stats.csv")).lines().count(),
+        1 + 7,
+        "header + generations 0..=6"
+    );
     // The best tree loads and shows with the run's own grammar.
     let (code, out, err) = gpc(&["show", a.join("best.tree").to_str().unwrap(), "--stats"]);
     assert_eq!(code, 0, "{err}");
@@ -93,13 +116,39 @@ fn resumed_equals_uninterrupted() {
     let cfg = tiny_config(tmp.path());
     let whole = tmp.path().join("whole");
     let split = tmp.path().join("split");
-    let (code, _, err) = gpc(&["evolve", "--config", &cfg, "--out", whole.to_str().unwrap(), "-q"]);
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "--config",
+        &cfg,
+        "--out",
+        whole.to_str().unwrap(),
+        "-q",
+    ]);
     assert_eq!(code, 0, "{err}");
-    let (code, _, err) = gpc(&["evolve", "--config", &cfg, "--out", split.to_str().unwrap(), "--generations", "2", "-q"]);
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "--config",
+        &cfg,
+        "--out",
+        split.to_str().unwrap(),
+        "--generations",
+        "2",
+        "-q",
+    ]);
     assert_eq!(code, 0, "{err}");
-    let (code, _, err) = gpc(&["evolve", "--resume", split.to_str().unwrap(), "--generations", "6", "-q"]);
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "--resume",
+        split.to_str().unwrap(),
+        "--generations",
+        "6",
+        "-q",
+    ]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(read(&whole.join("best.tree")), read(&split.join("best.tree")));
+    assert_eq!(
+        read(&whole.join("best.tree")),
+        read(&split.join("best.tree"))
+    );
     assert_eq!(stats_without_wall(&whole), stats_without_wall(&split));
 }
 
@@ -108,10 +157,23 @@ fn elitism_keeps_the_best() {
     let tmp = tempfile::tempdir().unwrap();
     let cfg = tiny_config(tmp.path());
     let out = tmp.path().join("e");
-    let (code, _, err) = gpc(&["evolve", "--config", &cfg, "--out", out.to_str().unwrap(), "--p-mut", "1.0", "-q"]);
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "--config",
+        &cfg,
+        "--out",
+        out.to_str().unwrap(),
+        "--p-mut",
+        "1.0",
+        "-q",
+    ]);
     assert_eq!(code, 0, "{err}");
     let text = read(&out.join("stats.csv"));
-    let best: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    let best: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
     // f3 is maximised, and the deterministic simulator gives the elite the same score again.
     for w in best.windows(2) {
         assert!(w[1] >= w[0], "best of generation fell: {best:?}");
@@ -123,13 +185,31 @@ fn config_errors_name_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path().join("bad.toml");
     std::fs::write(&p, "name = \"x\"\np_mut = 3.0\n").unwrap();
-    let (code, _, err) = gpc(&["evolve", "grammars/nav.cfg", "--config", p.to_str().unwrap(), "-q"]);
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "grammars/nav.cfg",
+        "--config",
+        p.to_str().unwrap(),
+        "-q",
+    ]);
     assert_eq!(code, 2);
-    assert!(err.contains("bad.toml:2:1") && err.contains("`p_mut`: is a probability in [0, 1]"), "{err}");
+    assert!(
+        err.contains("bad.toml:2:1") && err.contains("`p_mut`: is a probability in [0, 1]"),
+        "{err}"
+    );
     std::fs::write(&p, "name = \"x\"\n[init]\nmethod = \"ramped\"\nd_mn = 3\n").unwrap();
-    let (code, _, err) = gpc(&["evolve", "grammars/nav.cfg", "--config", p.to_str().unwrap(), "-q"]);
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "grammars/nav.cfg",
+        "--config",
+        p.to_str().unwrap(),
+        "-q",
+    ]);
     assert_eq!(code, 2);
-    assert!(err.contains("bad.toml:4:1") && err.contains("unknown field `d_mn`"), "{err}");
+    assert!(
+        err.contains("bad.toml:4:1") && err.contains("unknown field `d_mn`"),
+        "{err}"
+    );
     let (code, _, err) = gpc(&["evolve", "grammars/nav.cfg", "--fitness", "f7", "-q"]);
     assert_eq!(code, 2);
     assert!(err.contains("unknown fitness `f7`"), "{err}");
@@ -140,24 +220,58 @@ fn two_stage_flow_on_a_tiny_budget() {
     let tmp = tempfile::tempdir().unwrap();
     let s1 = tmp.path().join("s1");
     let s2 = tmp.path().join("s2");
-    let (code, _, err) = gpc(&["evolve", "--config", "examples/f5-goal.toml", "--out", s1.to_str().unwrap(), "--generations", "2", "--population", "6", "-q"]);
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "--config",
+        "examples/f5-goal.toml",
+        "--out",
+        s1.to_str().unwrap(),
+        "--generations",
+        "2",
+        "--population",
+        "6",
+        "-q",
+    ]);
     assert_eq!(code, 0, "{err}");
     let include = s1.join("best.tree");
     let (code, _, err) = gpc(&[
-        "evolve", "--config", "examples/f6-restricted.toml", "--include", include.to_str().unwrap(),
-        "--out", s2.to_str().unwrap(), "--generations", "2", "--population", "6", "-q",
+        "evolve",
+        "--config",
+        "examples/f6-restricted.toml",
+        "--include",
+        include.to_str().unwrap(),
+        "--out",
+        s2.to_str().unwrap(),
+        "--generations",
+        "2",
+        "--population",
+        "6",
+        "-q",
     ]);
     assert_eq!(code, 0, "{err}");
     // Stage 2's best carries stage 1's tree frozen below double(...).
     let best = read(&s2.join("best.tree"));
     let goal_expr = read(&include);
-    let goal_expr = goal_expr.split("---\n").nth(1).unwrap().split_whitespace().collect::<String>();
-    assert!(best.split_whitespace().collect::<String>().contains(&format!("{{double({goal_expr})}}")), "{best}");
+    let goal_expr = goal_expr
+        .split("---\n")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .collect::<String>();
+    assert!(
+        best.split_whitespace()
+            .collect::<String>()
+            .contains(&format!("{{double({goal_expr})}}")),
+        "{best}"
+    );
     assert!(best.contains("template = \"restricted\""), "{best}");
     let (code, out, err) = gpc(&["show", s2.join("best.tree").to_str().unwrap(), "--tree"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("[frozen]"), "{out}");
     let (code, out, err) = gpc(&["report", s1.to_str().unwrap(), s2.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("fig26-ahead") && out.contains("fig6-a"), "{out}");
+    assert!(
+        out.contains("fig26-ahead") && out.contains("fig6-a"),
+        "{out}"
+    );
 }

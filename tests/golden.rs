@@ -10,14 +10,19 @@ fn golden(name: &str, args: &[&str]) {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("gpc runs");
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let got = String::from_utf8(out.stdout).expect("utf-8");
     let path = format!("{}/tests/golden/{name}", env!("CARGO_MANIFEST_DIR"));
     if std::env::var_os("GPC_BLESS").is_some() {
         std::fs::write(&path, &got).unwrap();
         return;
     }
-    let want = std::fs::read_to_string(&path).unwrap_or_else(|_| panic!("missing {path}; bless it"));
+    let want =
+        std::fs::read_to_string(&path).unwrap_or_else(|_| panic!("missing {path}; bless it"));
     assert_eq!(got, want, "output of {args:?} differs from {name}");
 }
 
@@ -35,37 +40,64 @@ fn check_goal() {
 
 #[test]
 fn check_restricted_with_subsets() {
-    golden("check_restricted.txt", &["check", "grammars/restricted.cfg", "--subsets", "1,2"]);
+    golden(
+        "check_restricted.txt",
+        &["check", "grammars/restricted.cfg", "--subsets", "1,2"],
+    );
 }
 
 #[test]
 fn show_expression() {
-    golden("show_all_ops.txt", &["show", ALL_OPS, "-g", "grammars/nav.cfg"]);
+    golden(
+        "show_all_ops.txt",
+        &["show", ALL_OPS, "-g", "grammars/nav.cfg"],
+    );
 }
 
 #[test]
 fn show_narrow_expression() {
-    golden("show_all_ops_w40.txt", &["show", ALL_OPS, "-g", "grammars/nav.cfg", "--width", "40"]);
+    golden(
+        "show_all_ops_w40.txt",
+        &["show", ALL_OPS, "-g", "grammars/nav.cfg", "--width", "40"],
+    );
 }
 
 #[test]
 fn show_tree() {
-    golden("show_all_ops_tree.txt", &["show", ALL_OPS, "-g", "grammars/nav.cfg", "--tree"]);
+    golden(
+        "show_all_ops_tree.txt",
+        &["show", ALL_OPS, "-g", "grammars/nav.cfg", "--tree"],
+    );
 }
 
 #[test]
 fn show_dot() {
-    golden("show_all_ops.dot", &["show", ALL_OPS, "-g", "grammars/nav.cfg", "--dot"]);
+    golden(
+        "show_all_ops.dot",
+        &["show", ALL_OPS, "-g", "grammars/nav.cfg", "--dot"],
+    );
 }
 
 #[test]
 fn show_stats() {
-    golden("show_all_ops_stats.txt", &["show", ALL_OPS, "-g", "grammars/nav.cfg", "--stats"]);
+    golden(
+        "show_all_ops_stats.txt",
+        &["show", ALL_OPS, "-g", "grammars/nav.cfg", "--stats"],
+    );
 }
 
 #[test]
 fn show_simplified() {
-    golden("show_simplify.txt", &["show", "tests/data/trees/foldable.tree", "-g", "grammars/nav.cfg", "--simplify"]);
+    golden(
+        "show_simplify.txt",
+        &[
+            "show",
+            "tests/data/trees/foldable.tree",
+            "-g",
+            "grammars/nav.cfg",
+            "--simplify",
+        ],
+    );
 }
 
 #[test]

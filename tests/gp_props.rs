@@ -172,6 +172,15 @@ fn template_trees_print_frozen_parts_marked() {
     let tpl = g.template("restricted").unwrap();
     let mut rng = gp::rng_from_seed(3);
     let t = gp::individual(&lang, Some(tpl), InitMethod::Grow, 3, &mut rng);
-    let text = expr::pretty(&Expr::from_tree(g, &t), &PrintOptions { width: 1000, mark_frozen: true });
-    assert!(text.starts_with("{ifGrDelay}({min(centralThird(scan_mid))}, {0.5}, {double("), "{text}");
+    let text = expr::pretty(
+        &Expr::from_tree(g, &t),
+        &PrintOptions {
+            width: 1000,
+            mark_frozen: true,
+        },
+    );
+    assert!(
+        text.starts_with("{ifGrDelay}({min(centralThird(scan_mid))}, {0.5}, {double("),
+        "{text}"
+    );
 }

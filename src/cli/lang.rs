@@ -3,8 +3,8 @@
 use anyhow::{Context, Result};
 use gpc::expr::{self, Expr, PrintOptions};
 use gpc::grammar::{self, Grammar, InputKind, Language, Rhs, Selection};
-use gpc::interp::Interpreter;
 use gpc::inputs;
+use gpc::interp::Interpreter;
 use gpc::tree::file::{self as treefile, TreeFile};
 use gpc::tree::{NodeKind, Tree};
 use std::io::{BufRead, Write};
@@ -36,7 +36,10 @@ pub fn check(a: CheckArgs) -> Result<()> {
         for (nt, name) in g.nonterminals.iter().enumerate() {
             let min = lang.depths.nt_min[nt].map_or("-".into(), |m| m.to_string());
             let max = lang.depths.nt_max[nt].map_or("-".into(), |m| m.to_string());
-            println!("  {name:<5} {min:>3} / {max}   ({} alternatives)", lang.by_nt[nt].len());
+            println!(
+                "  {name:<5} {min:>3} / {max}   ({} alternatives)",
+                lang.by_nt[nt].len()
+            );
         }
     }
     Ok(())
@@ -72,7 +75,10 @@ pub fn load_tree(path: &Path, grammar: &GrammarArg) -> Result<(Arc<Grammar>, Tre
         }
     };
     // A run directory keeps its template's included tree as include.tree beside grammar.cfg.
-    let include = gpath.parent().map(|d| d.join("include.tree")).filter(|p| p.exists());
+    let include = gpath
+        .parent()
+        .map(|d| d.join("include.tree"))
+        .filter(|p| p.exists());
     let g = Arc::new(Grammar::load_with(&gpath, include.as_deref())?);
     let tf = treefile::load(path, &g)?;
     for w in &tf.warnings {
@@ -130,7 +136,14 @@ pub fn show(a: ShowArgs) -> Result<()> {
         if a.svg.is_none() && a.png.is_none() {
             anyhow::bail!("--map draws pictures: give --svg FILE and/or --png FILE");
         }
-        return super::run::pictures(&a.file, &a.grammar, &a.maps, a.time, a.svg.as_deref(), a.png.as_deref());
+        return super::run::pictures(
+            &a.file,
+            &a.grammar,
+            &a.maps,
+            a.time,
+            a.svg.as_deref(),
+            a.png.as_deref(),
+        );
     }
     let (g, tf) = load_tree(&a.file, &a.grammar)?;
     let t = &tf.tree;
@@ -174,7 +187,15 @@ fn node_label(g: &Grammar, t: &Tree, i: usize) -> String {
 
 /// The derivation tree drawn with box characters; frozen nodes are marked.
 pub fn ascii_tree(g: &Grammar, t: &Tree) -> String {
-    fn walk(g: &Grammar, t: &Tree, i: usize, prefix: &str, last: bool, root: bool, out: &mut String) {
+    fn walk(
+        g: &Grammar,
+        t: &Tree,
+        i: usize,
+        prefix: &str,
+        last: bool,
+        root: bool,
+        out: &mut String,
+    ) {
         let branch = if root {
             ""
         } else if last {
@@ -245,12 +266,29 @@ pub fn stats(g: &Grammar, t: &Tree) -> String {
     let mut s = String::new();
     s.push_str(&format!("nodes: {} ({} frozen)\n", t.len(), frozen));
     s.push_str(&format!("expression size: {}\n", e.size()));
-    s.push_str(&format!("depth: {} (evolved part: {})\n", t.height(), t.evolved_height()));
-    s.push_str(&format!("inputs used: {}\n", if used.is_empty() { "none".into() } else { used.join(", ") }));
-    s.push_str(&format!("laser beams read: {beams} of {}\n", inputs::SCAN_BEAMS));
+    s.push_str(&format!(
+        "depth: {} (evolved part: {})\n",
+        t.height(),
+        t.evolved_height()
+    ));
+    s.push_str(&format!(
+        "inputs used: {}\n",
+        if used.is_empty() {
+            "none".into()
+        } else {
+            used.join(", ")
+        }
+    ));
+    s.push_str(&format!(
+        "laser beams read: {beams} of {}\n",
+        inputs::SCAN_BEAMS
+    ));
     s.push_str(&format!(
         "operations: {}\n",
-        ops.iter().map(|(k, v)| format!("{k}×{v}")).collect::<Vec<_>>().join(", ")
+        ops.iter()
+            .map(|(k, v)| format!("{k}×{v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
     ));
     s.push_str(&format!(
         "IR: {} ops, {} state cells, output length {}\n",
@@ -292,10 +330,12 @@ pub fn eval(a: EvalArgs) -> Result<()> {
     let mut interp = Interpreter::new(prog);
     let mut out = std::io::stdout().lock();
     if let Some(p) = &a.inputs {
-        let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        let text =
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
         let v: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| anyhow::anyhow!("{}:{}:{}: {e}", p.display(), e.line(), e.column()))?;
-        let (buf, dt) = inputs_from_json(&g, &v, &needed).map_err(|m| anyhow::anyhow!("{}: {m}", p.display()))?;
+        let (buf, dt) = inputs_from_json(&g, &v, &needed)
+            .map_err(|m| anyhow::anyhow!("{}: {m}", p.display()))?;
         writeln!(out, "{}", json_vector(interp.step(&buf, dt)))?;
     } else if let Some(p) = &a.steps {
         let f = std::fs::File::open(p).with_context(|| format!("cannot read {}", p.display()))?;
@@ -358,35 +398,59 @@ pub fn inputs_from_json(
     let mut dt = 0.1;
     for (key, val) in obj {
         if key == "dt" {
-            dt = json_number(val).filter(|d| d.is_finite() && *d >= 0.0).ok_or("`dt` must be a non-negative number of seconds")?;
+            dt = json_number(val)
+                .filter(|d| d.is_finite() && *d >= 0.0)
+                .ok_or("`dt` must be a non-negative number of seconds")?;
             continue;
         }
         let Some(idx) = g.input(key) else {
-            let known: Vec<String> = g.inputs.iter().map(|i| format!("{}/{}", i.id(), i.name)).collect();
-            return Err(format!("unknown input `{key}` (the grammar declares {})", known.join(", ")));
+            let known: Vec<String> = g
+                .inputs
+                .iter()
+                .map(|i| format!("{}/{}", i.id(), i.name))
+                .collect();
+            return Err(format!(
+                "unknown input `{key}` (the grammar declares {})",
+                known.join(", ")
+            ));
         };
         let decl = &g.inputs[idx];
-        let arr = val.as_array().ok_or_else(|| format!("input `{key}` must be an array of numbers"))?;
+        let arr = val
+            .as_array()
+            .ok_or_else(|| format!("input `{key}` must be an array of numbers"))?;
         let nums: Vec<f64> = arr
             .iter()
             .enumerate()
-            .map(|(i, x)| json_number(x).ok_or_else(|| format!("input `{key}`[{i}] is not a number")))
+            .map(|(i, x)| {
+                json_number(x).ok_or_else(|| format!("input `{key}`[{i}] is not a number"))
+            })
             .collect::<std::result::Result<_, _>>()?;
         if nums.len() != decl.len() {
-            return Err(format!("input `{key}` ({}) needs {} values, got {}", decl.id(), decl.len(), nums.len()));
+            return Err(format!(
+                "input `{key}` ({}) needs {} values, got {}",
+                decl.id(),
+                decl.len(),
+                nums.len()
+            ));
         }
         match &decl.kind {
             InputKind::Constant(c) => {
                 if c.iter().zip(&nums).any(|(a, b)| a.to_bits() != b.to_bits()) {
-                    return Err(format!("input `{key}` is the constant {c:?} in this grammar"));
+                    return Err(format!(
+                        "input `{key}` is the constant {c:?} in this grammar"
+                    ));
                 }
             }
             InputKind::Sensor(_) => {
-                let (off, _) = inputs::terminal_slot(decl.k).expect("declared inputs are in1..in14");
+                let (off, _) =
+                    inputs::terminal_slot(decl.k).expect("declared inputs are in1..in14");
                 for (j, x) in nums.iter().enumerate() {
                     let at = off + j;
                     if given[at] && buf[at].to_bits() != x.to_bits() {
-                        return Err(format!("input `{key}` disagrees with the scan given in in9 at beam {}", at - inputs::SCAN));
+                        return Err(format!(
+                            "input `{key}` disagrees with the scan given in in9 at beam {}",
+                            at - inputs::SCAN
+                        ));
                     }
                     buf[at] = *x;
                     given[at] = true;
@@ -399,7 +463,12 @@ pub fn inputs_from_json(
         if let InputKind::Sensor(_) = d.kind {
             let (off, len) = inputs::terminal_slot(d.k).expect("declared inputs are in1..in14");
             if !given[off..off + len].iter().all(|b| *b) {
-                return Err(format!("missing input `{}` ({}), {} values", d.name, d.id(), d.len()));
+                return Err(format!(
+                    "missing input `{}` ({}), {} values",
+                    d.name,
+                    d.id(),
+                    d.len()
+                ));
             }
         }
     }

@@ -82,7 +82,9 @@ fn experiment(a: &EvolveArgs) -> Result<(Experiment, PathBuf)> {
         if base.as_os_str().is_empty() || p.is_absolute() {
             p.clone()
         } else {
-            std::env::current_dir().map(|d| d.join(p)).unwrap_or_else(|_| p.clone())
+            std::env::current_dir()
+                .map(|d| d.join(p))
+                .unwrap_or_else(|_| p.clone())
         }
     };
     if let Some(g) = &a.grammar {
@@ -104,7 +106,8 @@ fn experiment(a: &EvolveArgs) -> Result<(Experiment, PathBuf)> {
         exp.maps = a.maps.iter().map(cwd_rel).collect();
     }
     if let Some(f) = &a.fitness {
-        exp.fitness = FitnessFn::from_name(f).with_context(|| format!("unknown fitness `{f}` (f1..f6)"))?;
+        exp.fitness =
+            FitnessFn::from_name(f).with_context(|| format!("unknown fitness `{f}` (f1..f6)"))?;
     }
     if let Some(t) = a.t_sim {
         exp.t_sim = t;
@@ -125,9 +128,11 @@ fn experiment(a: &EvolveArgs) -> Result<(Experiment, PathBuf)> {
         exp.include = Some(cwd_rel(i));
     }
     if let Some(e) = &a.engine {
-        exp.engine = Engine::from_name(e).with_context(|| format!("unknown engine `{e}` (interp or jit)"))?;
+        exp.engine = Engine::from_name(e)
+            .with_context(|| format!("unknown engine `{e}` (interp or jit)"))?;
     }
-    exp.validate().map_err(|(k, m)| anyhow::anyhow!("`{k}`: {m}"))?;
+    exp.validate()
+        .map_err(|(k, m)| anyhow::anyhow!("`{k}`: {m}"))?;
     Ok((exp, base))
 }
 
@@ -147,7 +152,12 @@ fn timestamp() -> String {
     let d = doy - (153 * mp + 2) / 5 + 1;
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, rem % 3600 / 60, rem % 60)
+    format!(
+        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
 }
 
 pub fn evolve(a: EvolveArgs) -> Result<()> {
@@ -161,10 +171,9 @@ pub fn evolve(a: EvolveArgs) -> Result<()> {
         Some(dir) => Run::resume(dir, a.generations)?,
         None => {
             let (exp, base) = experiment(&a)?;
-            let dir = a
-                .out
-                .clone()
-                .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{}", exp.name, timestamp())));
+            let dir = a.out.clone().unwrap_or_else(|| {
+                PathBuf::from("runs").join(format!("{}-{}", exp.name, timestamp()))
+            });
             Run::start(exp, &base, dir)?
         }
     };
@@ -263,23 +272,43 @@ pub fn run_tree(
     if !(time > 0.0 && time.is_finite()) {
         bail!("--time must be a positive number of seconds");
     }
-    let engine = Engine::from_name(engine).with_context(|| format!("unknown engine `{engine}` (interp or jit)"))?;
+    let engine = Engine::from_name(engine)
+        .with_context(|| format!("unknown engine `{engine}` (interp or jit)"))?;
     let (g, tf) = load_tree(file, grammar)?;
-    let maps: Vec<Map> = maps.iter().map(|p| evolve::load_map(p)).collect::<Result<_, _>>()?;
+    let maps: Vec<Map> = maps
+        .iter()
+        .map(|p| evolve::load_map(p))
+        .collect::<Result<_, _>>()?;
     let lang = Arc::new(Language::new(g, &Selection::default())?);
-    let eval = SimEvaluator::new(lang, maps.clone(), time, 0.1, engine, evolve::Proximity::Laser);
+    let eval = SimEvaluator::new(
+        lang,
+        maps.clone(),
+        time,
+        0.1,
+        engine,
+        evolve::Proximity::Laser,
+    );
     let eps = eval.episodes(&tf.tree, trace);
     Ok((maps, eps))
 }
 
 pub fn sim(a: SimArgs) -> Result<()> {
-    let (maps, eps) = run_tree(&a.file, &a.grammar, &a.maps, a.time, &a.engine, a.trace.is_some())?;
+    let (maps, eps) = run_tree(
+        &a.file,
+        &a.grammar,
+        &a.maps,
+        a.time,
+        &a.engine,
+        a.trace.is_some(),
+    )?;
     if let Some(t) = &a.trace {
         for (i, e) in eps.iter().enumerate() {
             let path = if eps.len() == 1 {
                 t.clone()
             } else {
-                let stem = t.file_stem().map_or("trace".into(), |s| s.to_string_lossy().into_owned());
+                let stem = t
+                    .file_stem()
+                    .map_or("trace".into(), |s| s.to_string_lossy().into_owned());
                 t.with_file_name(format!("{stem}-{i}.csv"))
             };
             gpc::sim::write_trace_csv(&path, e.trace.as_deref().unwrap_or(&[]))?;
@@ -299,7 +328,18 @@ pub fn sim(a: SimArgs) -> Result<()> {
     } else {
         println!(
             "{:<16} {:>7} {:>7} {:>8} {:>7} {:>5} {:>6} {:>5} {:>5} {:>5} {:>7} {:>8}",
-            "map", "reached", "time", "distance", "D_max", "coll", "contact", "<0.2", "<0.3", "<0.45", "path", "clearance"
+            "map",
+            "reached",
+            "time",
+            "distance",
+            "D_max",
+            "coll",
+            "contact",
+            "<0.2",
+            "<0.3",
+            "<0.45",
+            "path",
+            "clearance"
         );
         for (m, e) in maps.iter().zip(&eps) {
             println!(
@@ -323,9 +363,20 @@ pub fn sim(a: SimArgs) -> Result<()> {
 }
 
 /// `gpc show --map`: trajectory pictures of a tree.
-pub fn pictures(file: &Path, grammar: &GrammarArg, maps: &[PathBuf], time: f64, svg: Option<&Path>, png: Option<&Path>) -> Result<()> {
+pub fn pictures(
+    file: &Path,
+    grammar: &GrammarArg,
+    maps: &[PathBuf],
+    time: f64,
+    svg: Option<&Path>,
+    png: Option<&Path>,
+) -> Result<()> {
     let (maps, eps) = run_tree(file, grammar, maps, time, "jit", true)?;
-    let titles: Vec<String> = maps.iter().zip(&eps).map(|(m, e)| episode_title(m, e)).collect();
+    let titles: Vec<String> = maps
+        .iter()
+        .zip(&eps)
+        .map(|(m, e)| episode_title(m, e))
+        .collect();
     let panels: Vec<Panel> = maps
         .iter()
         .zip(&eps)
@@ -387,7 +438,8 @@ pub fn report(a: ReportArgs) -> Result<()> {
             .collect();
         println!(
             "{:<28} {:>6} {:>12.5} {:>6} {:>6}  {}",
-            dir.file_name().map_or("?".into(), |n| n.to_string_lossy().into_owned()),
+            dir.file_name()
+                .map_or("?".into(), |n| n.to_string_lossy().into_owned()),
             exp.fitness.name(),
             tf.meta.fitness.unwrap_or(f64::NAN),
             tf.meta.generation.map_or("-".into(), |g| g.to_string()),

@@ -301,7 +301,7 @@ fn config(layout: &Layout, options: &CompileOptions) -> String {
         "#define GPC__STATE_LEN {}\n#define GPC__SCRATCH_LEN {}\n#define GPC__OUT_LEN {}\n\
          #define GPC__INPUTS_READ {}\n#define GPC__NATIVE {NATIVE_SYMBOL}\n\
          #define GPC__CONSTANTS {{{}}}\n#define GPC__SOURCE {}\n#define GPC__VERSION {}\n\
-         #define GPC__HALF_FOV {}\n",
+         #define GPC__HALF_FOV {}\n#define GPC__BEAM_STEP {}\n",
         layout.state_len,
         layout.scratch_len,
         layout.out_len,
@@ -310,6 +310,7 @@ fn config(layout: &Layout, options: &CompileOptions) -> String {
         c_string(&options.source),
         c_string(env!("CARGO_PKG_VERSION")),
         c_double(crate::sim::laser::HALF_FOV),
+        c_double(crate::sim::laser::BEAM_STEP),
     )
 }
 

@@ -183,7 +183,8 @@ impl Ga {
                 while out.len() < cfg.population {
                     let mut made = None;
                     for _ in 0..cfg.init.tries {
-                        let t = individual(&lang, template.as_ref(), method, cfg.init.d_max, &mut rng);
+                        let t =
+                            individual(&lang, template.as_ref(), method, cfg.init.d_max, &mut rng);
                         if seen.insert(t.clone()) {
                             made = Some(t);
                             break;
@@ -272,7 +273,10 @@ impl Ga {
         }
         for &i in which {
             let eps = self.cache[&self.population[i].tree].clone();
-            self.population[i].fitness = self.cfg.fitness.score(&eps, self.cfg.t_max, self.generation);
+            self.population[i].fitness =
+                self.cfg
+                    .fitness
+                    .score(&eps, self.cfg.t_max, self.generation);
             self.population[i].scored_at = self.generation;
         }
     }
@@ -336,7 +340,11 @@ impl Ga {
         self.generation += 1;
         self.score(&fresh, eval);
         let b = self.best_index();
-        if self.cfg.fitness.better(self.population[b].fitness, self.best.fitness) {
+        if self
+            .cfg
+            .fitness
+            .better(self.population[b].fitness, self.best.fitness)
+        {
             self.best = self.population[b].clone();
         }
     }
@@ -355,10 +363,20 @@ impl Ga {
             .copied()
             .filter(|x| x.is_finite())
             .fold(f64::INFINITY, f64::min);
-        let floor = if finite_min.is_finite() { finite_min } else { 0.0 };
+        let floor = if finite_min.is_finite() {
+            finite_min
+        } else {
+            0.0
+        };
         let good: Vec<f64> = raw
             .iter()
-            .map(|&x| if x.is_finite() { x } else if x == f64::INFINITY { x } else { floor })
+            .map(|&x| {
+                if x.is_nan() || x == f64::NEG_INFINITY {
+                    floor
+                } else {
+                    x
+                }
+            })
             .collect();
         match self.cfg.selection {
             SelectionMethod::Roulette { multiplier } => linear_scaling(&good, multiplier),
@@ -410,7 +428,12 @@ impl Ga {
             worst,
             std: var.sqrt(),
             best_so_far: self.best.fitness,
-            mean_size: self.population.iter().map(|i| i.tree.len() as f64).sum::<f64>() / pop,
+            mean_size: self
+                .population
+                .iter()
+                .map(|i| i.tree.len() as f64)
+                .sum::<f64>()
+                / pop,
             mean_depth: self
                 .population
                 .iter()
@@ -435,7 +458,7 @@ pub fn linear_scaling(good: &[f64], multiplier: f64) -> Vec<f64> {
     if good.is_empty() {
         return Vec::new();
     }
-    if good.iter().any(|x| *x == f64::INFINITY) {
+    if good.contains(&f64::INFINITY) {
         return good
             .iter()
             .map(|&x| if x == f64::INFINITY { 1.0 } else { 0.0 })
@@ -462,7 +485,7 @@ pub fn linear_scaling(good: &[f64], multiplier: f64) -> Vec<f64> {
 /// Fitness-proportional choice; uniform if every weight is zero.
 pub fn roulette(weights: &[f64], rng: &mut Rng) -> usize {
     let total: f64 = weights.iter().sum();
-    if !(total > 0.0) || !total.is_finite() {
+    if total.is_nan() || total <= 0.0 || !total.is_finite() {
         return rng.random_range(0..weights.len());
     }
     let mut x = rng.random::<f64>() * total;

@@ -68,7 +68,11 @@ fn choose(lang: &Language, nt: NtId, left: u32, method: InitMethod, rng: &mut Rn
     // Callers keep `left` at or above the non-terminal's minDS; should they not, the
     // shallowest alternatives still finish the tree.
     let fits = if fits.is_empty() {
-        let m = alts.iter().map(|&a| lang.alt_min(a)).min().expect("productive");
+        let m = alts
+            .iter()
+            .map(|&a| lang.alt_min(a))
+            .min()
+            .expect("productive");
         alts.iter()
             .copied()
             .filter(|&a| lang.alt_min(a) == m)
@@ -85,7 +89,11 @@ fn choose(lang: &Language, nt: NtId, left: u32, method: InitMethod, rng: &mut Rn
                 .filter(|&a| lang.alt_max(a).at_least(left))
                 .collect();
             if reach.is_empty() {
-                let deepest = fits.iter().map(|&a| lang.alt_max(a)).max().expect("non-empty");
+                let deepest = fits
+                    .iter()
+                    .map(|&a| lang.alt_max(a))
+                    .max()
+                    .expect("non-empty");
                 fits.into_iter()
                     .filter(|&a| lang.alt_max(a) == deepest)
                     .collect()
@@ -115,7 +123,9 @@ pub fn individual(
 /// The smallest depth at which the language (or the template's holes) has a tree.
 pub fn min_depth(lang: &Language, template: Option<&Template>) -> u32 {
     match template {
-        None => lang.nt_min(lang.grammar.start).expect("start is productive"),
+        None => lang
+            .nt_min(lang.grammar.start)
+            .expect("start is productive"),
         Some(t) => t
             .nodes
             .iter()

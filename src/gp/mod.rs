@@ -2,8 +2,8 @@
 //! ramped half-and-half), crossover (Algorithm 2) and mutation (Algorithm 3). Every random
 //! choice comes from the caller's seeded generator.
 
-pub mod init;
 pub mod ga;
+pub mod init;
 pub mod operators;
 
 pub use init::{full, grow, individual, ramped_half_and_half, InitMethod};

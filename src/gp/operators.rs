@@ -100,7 +100,8 @@ pub fn mutate(lang: &Language, t: &Tree, cfg: &OperatorConfig, rng: &mut Rng) ->
         .into_iter()
         .filter(|&(_, nt, d)| {
             let room = cfg.max_depth.saturating_sub(d);
-            lang.nt_min(nt).is_some_and(|m| m <= room.min(cfg.mutation_depth))
+            lang.nt_min(nt)
+                .is_some_and(|m| m <= room.min(cfg.mutation_depth))
         })
         .collect();
     if points.is_empty() {

@@ -11,11 +11,7 @@ pub fn summary(g: &Grammar) -> String {
     let _ = writeln!(s, "grammar {} ({})", g.name, g.path.display());
     let _ = writeln!(s, "hash {:016x}", g.hash);
     let _ = writeln!(s, "start symbol: {}", g.nonterminals[g.start]);
-    let _ = writeln!(
-        s,
-        "non-terminals: {}",
-        g.nonterminals.join(", ")
-    );
+    let _ = writeln!(s, "non-terminals: {}", g.nonterminals.join(", "));
     let _ = writeln!(
         s,
         "{} productions ({} alternatives once input ranges are expanded) in subsets {}",
@@ -52,7 +48,10 @@ pub fn summary(g: &Grammar) -> String {
             InputKind::Sensor(n) => format!("sensor, {n} value{}", if *n == 1 { "" } else { "s" }),
             InputKind::Constant(v) => format!(
                 "constant [{}]",
-                v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", ")
+                v.iter()
+                    .map(|x| format!("{x:?}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
         };
         let _ = writeln!(s, "  {:<5} {:<18} {what}", i.id(), i.name);
@@ -62,14 +61,20 @@ pub fn summary(g: &Grammar) -> String {
     // when every production is available; `gpc check --subsets` narrows this.
     let all = vec![true; g.alts.len()];
     let d = g.depths(&all);
-    let _ = writeln!(s, "\nproductions (minDS / maxDS in derivation steps, all subsets enabled):");
+    let _ = writeln!(
+        s,
+        "\nproductions (minDS / maxDS in derivation steps, all subsets enabled):"
+    );
     for subset in g.subsets() {
         let rows: Vec<_> = g.rules.iter().filter(|r| r.subset == subset).collect();
         let _ = writeln!(s, "  subset {subset} ({} productions):", rows.len());
         for r in rows {
             let lhs = &g.nonterminals[r.lhs];
             let first = &g.alts[r.alts[0]];
-            let all_inputs = r.alts.iter().all(|&a| matches!(g.alts[a].rhs, Rhs::Input(_)));
+            let all_inputs = r
+                .alts
+                .iter()
+                .all(|&a| matches!(g.alts[a].rhs, Rhs::Input(_)));
             let text = if all_inputs && r.alts.len() > 2 {
                 let last = &g.alts[*r.alts.last().expect("non-empty")];
                 let (Rhs::Input(a), Rhs::Input(b)) = (&first.rhs, &last.rhs) else {
@@ -82,7 +87,8 @@ pub fn summary(g: &Grammar) -> String {
                     .iter()
                     .map(|&a| {
                         let t = g.alt_text(a);
-                        t.split_once(" → ").map_or(t.clone(), |(_, r)| r.to_string())
+                        t.split_once(" → ")
+                            .map_or(t.clone(), |(_, r)| r.to_string())
                     })
                     .collect();
                 format!("{lhs} → {}", rhs.join(" | "))
@@ -100,7 +106,7 @@ pub fn summary(g: &Grammar) -> String {
         let max = d.nt_max[nt].map_or("-".into(), |m| m.to_string());
         let _ = writeln!(s, "  {name:<5} {min:>3} / {max}");
     }
-    if d.nt_max.iter().any(|m| *m == Some(MaxDs::Unbounded)) {
+    if d.nt_max.contains(&Some(MaxDs::Unbounded)) {
         let _ = writeln!(
             s,
             "\nmaxDS is unbounded where productions recurse. A \"full\" tree of depth D then \

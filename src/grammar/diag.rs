@@ -90,13 +90,16 @@ impl<'s> Collector<'s> {
                 pest::Position::from_start(self.source),
             ),
         };
-        self.errors.push(e.with_path(&self.path.display().to_string()));
+        self.errors
+            .push(e.with_path(&self.path.display().to_string()));
     }
 
     /// A pest syntax error, given the path.
     pub fn syntax(&mut self, e: Error<Rule>) {
-        self.errors
-            .push(e.renamed_rules(rule_name).with_path(&self.path.display().to_string()));
+        self.errors.push(
+            e.renamed_rules(rule_name)
+                .with_path(&self.path.display().to_string()),
+        );
     }
 
     pub fn len(&self) -> usize {

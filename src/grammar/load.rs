@@ -2,7 +2,8 @@
 
 use super::diag::Span;
 use super::{
-    PestRule, Alt, CfgParser, Diagnostics, Grammar, GrammarError, InputDecl, InputKind, Rhs, Rule, Template,
+    Alt, CfgParser, Diagnostics, Grammar, GrammarError, InputDecl, InputKind, PestRule, Rhs, Rule,
+    Template,
 };
 use crate::inputs;
 use crate::ir::Operation;
@@ -125,7 +126,10 @@ pub fn parse_grammar_with(
             continue;
         }
         let looks_like_other_id = nm.as_str() != id.as_str()
-            && nm.as_str().strip_prefix("in").is_some_and(|d| d.parse::<usize>().is_ok());
+            && nm
+                .as_str()
+                .strip_prefix("in")
+                .is_some_and(|d| d.parse::<usize>().is_ok());
         if looks_like_other_id || inputs_out.iter().any(|i| i.name == nm.as_str()) {
             diag.error(
                 Span::of(&nm.as_span()),
@@ -150,7 +154,10 @@ pub fn parse_grammar_with(
                     // do not cascade into more errors.
                     diag.error(
                         Span::of(&n_pair.as_span()),
-                        format!("in{k} has {want} values in the simulator, not {}", n_pair.as_str()),
+                        format!(
+                            "in{k} has {want} values in the simulator, not {}",
+                            n_pair.as_str()
+                        ),
                     );
                 }
                 InputKind::Sensor(want)
@@ -364,7 +371,10 @@ pub fn parse_grammar_with(
     }
     for (nt, name) in nonterminals.iter().enumerate() {
         if !reach[nt] {
-            let first = raw_rules.iter().find(|r| r.lhs.as_str() == name).expect("lhs");
+            let first = raw_rules
+                .iter()
+                .find(|r| r.lhs.as_str() == name)
+                .expect("lhs");
             diag.error(
                 Span::of(&first.lhs.as_span()),
                 format!(
@@ -449,7 +459,9 @@ pub fn parse_grammar_with(
                 .unwrap_or_default();
             diag.error(
                 span,
-                format!("non-terminal `{name}` is unproductive: no rule of it derives only terminals"),
+                format!(
+                    "non-terminal `{name}` is unproductive: no rule of it derives only terminals"
+                ),
             );
         }
     }

@@ -275,7 +275,13 @@ impl Grammar {
             .alts
             .iter()
             .enumerate()
-            .map(|(i, a)| if enabled[i] { alt_min_of(&nt_min, a) } else { None })
+            .map(|(i, a)| {
+                if enabled[i] {
+                    alt_min_of(&nt_min, a)
+                } else {
+                    None
+                }
+            })
             .collect();
 
         // Longest derivations: only productive alternatives count. Without a cycle no height
@@ -283,7 +289,14 @@ impl Grammar {
         let cap = n_nt as u32 + 1;
         let mut nt_max: Vec<u32> = vec![0; n_nt];
         let alt_max_of = |nt_max: &[u32], a: &Alt| -> u32 {
-            (a.rhs.children().iter().map(|&c| nt_max[c]).max().unwrap_or(0) + 1).min(cap)
+            (a.rhs
+                .children()
+                .iter()
+                .map(|&c| nt_max[c])
+                .max()
+                .unwrap_or(0)
+                + 1)
+            .min(cap)
         };
         loop {
             let mut changed = false;

@@ -142,14 +142,25 @@ pub fn parse(source: &str, path: &Path, g: &Grammar) -> Result<TreeFile, TreeErr
                 for line in part.into_inner() {
                     let mut it = line.into_inner();
                     let key = it.next().expect("key");
-                    let val = it.next().expect("value").into_inner().next().expect("value");
+                    let val = it
+                        .next()
+                        .expect("value")
+                        .into_inner()
+                        .next()
+                        .expect("value");
                     let vspan = Span::of(&val.as_span());
                     let text = match val.as_rule() {
-                        Rule::string => val.into_inner().next().map_or("", |b| b.as_str()).to_string(),
+                        Rule::string => val
+                            .into_inner()
+                            .next()
+                            .map_or("", |b| b.as_str())
+                            .to_string(),
                         _ => val.as_str().to_string(),
                     };
                     let is_string = source[vspan.start..].starts_with('"');
-                    let mut bad = |what: &str| diag.error(vspan, format!("`{}` must be {what}", key.as_str()));
+                    let mut bad = |what: &str| {
+                        diag.error(vspan, format!("`{}` must be {what}", key.as_str()))
+                    };
                     match key.as_str() {
                         "grammar" if is_string => {
                             grammar_span = Some(vspan);
@@ -219,7 +230,10 @@ pub fn parse(source: &str, path: &Path, g: &Grammar) -> Result<TreeFile, TreeErr
         Some(name) => match g.template(name) {
             Some(t) => Some(t),
             None => {
-                diag.error(template_span, format!("the grammar has no template `{name}`"));
+                diag.error(
+                    template_span,
+                    format!("the grammar has no template `{name}`"),
+                );
                 None
             }
         },

@@ -66,7 +66,11 @@ impl Tree {
         }
         assert!(!nodes.is_empty(), "a tree has a root");
         let end = fill(g, &mut nodes, 0);
-        assert_eq!(end, nodes.len(), "pre-order list has nodes after the root's subtree");
+        assert_eq!(
+            end,
+            nodes.len(),
+            "pre-order list has nodes after the root's subtree"
+        );
         Tree { nodes }
     }
 
@@ -142,7 +146,11 @@ impl Tree {
         let mut out = Vec::new();
         for i in 0..self.nodes.len() {
             if self.nodes[i].frozen {
-                out.extend(self.children(i).into_iter().filter(|&c| !self.nodes[c].frozen));
+                out.extend(
+                    self.children(i)
+                        .into_iter()
+                        .filter(|&c| !self.nodes[c].frozen),
+                );
             }
         }
         if out.is_empty() && !self.nodes[0].frozen {
@@ -173,9 +181,9 @@ impl Tree {
         nodes.extend_from_slice(sub);
         nodes.extend_from_slice(&self.nodes[at + old as usize..]);
         // Ancestors of `at` are the earlier nodes whose range covers it.
-        for j in 0..at {
-            if j + self.nodes[j].size as usize > at {
-                nodes[j].size = (nodes[j].size as i64 + delta) as u32;
+        for (j, (new, old)) in nodes[..at].iter_mut().zip(&self.nodes[..at]).enumerate() {
+            if j + old.size as usize > at {
+                new.size = (new.size as i64 + delta) as u32;
             }
         }
         Tree { nodes }
@@ -247,12 +255,21 @@ impl Template {
         let mut ti = 0;
         for n in &self.nodes {
             if ti >= tree.nodes.len() {
-                return Err((0, format!("the tree is smaller than template `{}`", self.name)));
+                return Err((
+                    0,
+                    format!("the tree is smaller than template `{}`", self.name),
+                ));
             }
             match n {
                 TemplateNode::Hole(nt) => {
                     if types[ti] != *nt {
-                        return Err((ti, format!("template `{}` has a hole of type `{}` here", self.name, g.nonterminals[*nt])));
+                        return Err((
+                            ti,
+                            format!(
+                                "template `{}` has a hole of type `{}` here",
+                                self.name, g.nonterminals[*nt]
+                            ),
+                        ));
                     }
                     let end = ti + tree.nodes[ti].size as usize;
                     for m in &mut tree.nodes[ti..end] {
@@ -262,14 +279,24 @@ impl Template {
                 }
                 TemplateNode::Alt(a) => {
                     if tree.nodes[ti].kind != NodeKind::Alt(*a) {
-                        return Err((ti, format!("this frozen part of template `{}` must be `{}`", self.name, g.alt_text(*a))));
+                        return Err((
+                            ti,
+                            format!(
+                                "this frozen part of template `{}` must be `{}`",
+                                self.name,
+                                g.alt_text(*a)
+                            ),
+                        ));
                     }
                     tree.nodes[ti].frozen = true;
                     ti += 1;
                 }
                 TemplateNode::Const(v) => {
                     if tree.nodes[ti].kind != const_kind(v) {
-                        return Err((ti, format!("template `{}` has the constant {v:?} here", self.name)));
+                        return Err((
+                            ti,
+                            format!("template `{}` has the constant {v:?} here", self.name),
+                        ));
                     }
                     tree.nodes[ti].frozen = true;
                     ti += 1;

@@ -2,7 +2,9 @@
 //! grammar: from `min(centralThird(scan_mid))` to the alternatives of a derivation tree.
 
 use crate::grammar::diag::Collector;
-use crate::grammar::{AltId, CfgParser, Diagnostics, Grammar, NtId, Rhs, PestRule as Rule, Span, TemplateNode};
+use crate::grammar::{
+    AltId, CfgParser, Diagnostics, Grammar, NtId, PestRule as Rule, Rhs, Span, TemplateNode,
+};
 use crate::ir::Operation;
 use pest::iterators::Pair;
 use pest::Parser;
@@ -240,7 +242,9 @@ impl<'g> Resolver<'g> {
                     return;
                 };
                 match self.find(nt, |rhs| *rhs == Rhs::Input(input)) {
-                    Some(path) => out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span))),
+                    Some(path) => {
+                        out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span)))
+                    }
                     None => diag.error(
                         e.span,
                         format!("no production of `{nt_name}` gives the input `{name}`"),

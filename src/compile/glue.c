@@ -1,0 +1,75 @@
+/* glue.c: the C ABI of a compiled gpc controller (controller.h) over the step function that
+ * Cranelift generated. Embedded in gpc (src/compile/glue.c) and compiled by `gpc compile`.
+ *
+ * Every rule here mirrors gpc's Rust code operation for operation, so results are bit for bit
+ * the simulator's: the output rule is sim::wheels_from_output, set_goal is inputs::fill_goal. */
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "controller.h"
+#include "gpc_config.h"
+
+/* The generated code (jit::StepFn): returns the length of the raw output vector. Hidden, so
+ * only this file's functions are the object's interface. */
+extern uint64_t GPC__NATIVE(const double *inputs, double *state, double dt, double *scratch,
+                            double *out) __attribute__((visibility("hidden")));
+
+/* The state block is timers, then working memory, then the raw output vector. */
+_Static_assert(GPC_STATE_SIZE == 8 * (GPC__STATE_LEN + GPC__SCRATCH_LEN + GPC__OUT_LEN),
+               "state block size");
+_Static_assert(GPC__INPUTS_READ <= GPC_INPUT_LEN, "the program reads past the input buffer");
+/* in5..in8 are one run of six values just before the scan. */
+_Static_assert(GPC_IN_ONES + 6 == GPC_IN_SCAN && GPC_IN_DANGER + 1 == GPC_IN_SCAN,
+               "constant inputs layout");
+
+size_t gpc_controller_state_size(void) { return GPC_STATE_SIZE; }
+
+void gpc_controller_reset(void *state) {
+    double *timers = state;
+    /* Only the timers carry over between steps; the rest is written before it is read. */
+    for (size_t i = 0; i < (size_t)GPC__STATE_LEN; i++) timers[i] = 0.0;
+}
+
+/* f64::clamp after the NaN test: the comparisons in Rust's order, so -0.0 and the bounds come
+ * out exactly as in wheels_from_output. */
+static double clean(double x) {
+    const double m = GPC_MAX_WHEEL_SPEED;
+    if (x != x) return 0.0;
+    if (x < -m) x = -m;
+    if (x > m) x = m;
+    return x;
+}
+
+void gpc_controller_step_dt(const double *inputs, void *state, double dt, double out[2]) {
+    double *s = state;
+    double *raw = s + GPC__STATE_LEN + GPC__SCRATCH_LEN;
+    uint64_t n = GPC__NATIVE(inputs, s, dt, s + GPC__STATE_LEN, raw);
+    if (n == 0) {
+        out[0] = 0.0;
+        out[1] = 0.0;
+    } else if (n == 1) {
+        out[0] = out[1] = clean(raw[0]);
+    } else {
+        out[0] = clean(raw[0]);
+        out[1] = clean(raw[1]);
+    }
+}
+
+void gpc_controller_step(const double *inputs, void *state, double out[2]) {
+    gpc_controller_step_dt(inputs, state, GPC_DEFAULT_DT, out);
+}
+
+void gpc_controller_init_inputs(double *inputs) {
+    static const double constants[6] = GPC__CONSTANTS;
+    for (size_t i = 0; i < GPC_INPUT_LEN; i++) inputs[i] = 0.0;
+    for (size_t i = 0; i < 6; i++) inputs[GPC_IN_ONES + i] = constants[i];
+}
+
+void gpc_controller_set_goal(double *inputs, double x, double y) {
+    inputs[GPC_IN_GOAL_XYZ] = x;
+    inputs[GPC_IN_GOAL_XYZ + 1] = y;
+    inputs[GPC_IN_GOAL_XYZ + 2] = 0.0;
+    inputs[GPC_IN_GOAL_TAN] = -tan(atan2(y, x));
+    inputs[GPC_IN_GOAL_DIST] = hypot(x, y);
+}
