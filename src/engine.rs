@@ -67,6 +67,15 @@ pub struct JitController {
     beams: Vec<bool>,
 }
 
+impl JitController {
+    pub fn new(p: &Program) -> Result<JitController, crate::jit::JitError> {
+        Ok(JitController {
+            code: crate::jit::CompiledController::compile(p)?,
+            beams: beam_mask(p),
+        })
+    }
+}
+
 impl Controller for JitController {
     fn reset(&mut self) {
         self.code.reset();
@@ -84,11 +93,8 @@ impl Controller for JitController {
 pub fn controller(p: &Program, engine: Engine, on_fallback: &dyn Fn(&str)) -> Box<dyn Controller> {
     match engine {
         Engine::Interp => Box::new(InterpController::new(p.clone())),
-        Engine::Jit => match crate::jit::CompiledController::compile(p) {
-            Ok(code) => Box::new(JitController {
-                code,
-                beams: beam_mask(p),
-            }),
+        Engine::Jit => match JitController::new(p) {
+            Ok(c) => Box::new(c),
             Err(e) => {
                 on_fallback(&format!("JIT failed ({e}); using the interpreter"));
                 Box::new(InterpController::new(p.clone()))

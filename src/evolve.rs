@@ -84,7 +84,8 @@ const EMBEDDED_MAPS: [(&str, &str); 2] = [
 
 impl Default for Experiment {
     /// The thesis's most successful structure-free set-up (§4.3, eq. 3 on the Fig. 5 maps,
-    /// P1 ∪ P2 with in1–in9), sized to finish in about a minute on two cores.
+    /// P1 ∪ P2 with in1–in9, GAlib's roulette, P_mut 0.01), with a larger population than the
+    /// thesis's 30 (100 × 150 generations), sized to finish in well under a minute on two cores.
     fn default() -> Self {
         Experiment {
             name: "default".into(),
@@ -99,8 +100,8 @@ impl Default for Experiment {
                 .collect(),
             t_sim: 30.0,
             dt: 0.1,
-            population: 30,
-            generations: 80,
+            population: 100,
+            generations: 150,
             p_cross: 0.9,
             p_mut: 0.01,
             init: InitConfig::default(),

@@ -14,6 +14,7 @@ pub mod inputs;
 pub mod interp;
 pub mod ir;
 pub mod jit;
+pub mod compile;
 pub mod plot;
 pub mod sim;
 pub mod tree;

@@ -1,6 +1,7 @@
 //! The command line: clap structs, converted to the library's config types, one function per
 //! subcommand. Nothing below `cli` imports clap.
 
+mod compile_cmd;
 mod lang;
 mod run;
 mod sim_cmds;
@@ -39,6 +40,8 @@ enum Command {
     Map(sim_cmds::MapCmd),
     /// Print the 680 laser ranges at a pose.
     Scan(sim_cmds::ScanArgs),
+    /// Compile a tree to a standalone controller binary or an object file
+    Compile(compile_cmd::CompileArgs),
 }
 
 pub fn run() -> Result<()> {
@@ -52,5 +55,6 @@ pub fn run() -> Result<()> {
         Command::Report(a) => run::report(a),
         Command::Map(a) => a.run(),
         Command::Scan(a) => a.run(),
+        Command::Compile(a) => a.run(),
     }
 }

@@ -1,0 +1,638 @@
+//! `gpc compile` end to end through the real binary: compiled controllers against the
+//! interpreter plus the output rule, bit for bit (random trees, adversarial values, ifGrDelay
+//! sequences with resets, a recorded episode, ROS scans), the C example, bad input lines, and
+//! a missing C compiler.
+
+use gpc::expr::{self, Expr};
+use gpc::gp::{self, InitMethod};
+use gpc::grammar::{Grammar, Language, Selection};
+use gpc::inputs::{self, GOAL_DIST, GOAL_TAN, GOAL_XYZ, INPUT_LEN, LASER_RANGE, SCAN, SCAN_BEAMS};
+use gpc::interp::Interpreter;
+use gpc::ir::Program;
+use gpc::sim::{wheels_from_output, Controller, EpisodeConfig, Map, RobotParams, Sim};
+use gpc::tree::file::{self as treefile, TreeMeta};
+use gpc::tree::Tree;
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::sync::Arc;
+
+const NAV: &str = "grammars/nav.cfg";
+
+fn nav() -> Language {
+    let g = Arc::new(Grammar::load(Path::new(NAV)).unwrap());
+    Language::new(g, &Selection { subsets: vec![1, 2, 3], inputs: None }).unwrap()
+}
+
+fn max_speed() -> f64 {
+    RobotParams::default().max_wheel_speed
+}
+
+/// An avoider: drive to the goal (both wheels at the distance, steered by −tan α) until the
+/// middle fifth sees something nearer than 0.8 m, then turn on the spot for 1 s.
+const DELAY_TREE: &str = "# gpc tree\ngrammar = \"nav\"\n---\n\
+ifGrDelay(\n  min(scan_mid),\n  double(double(danger)),\n  \
+plusShort(productNumber(ones, goal_dist), productShort(productNumber(ones, goal_tan), minusLong(max(plusShort(ones, ones)), ones))),\n  \
+ones,\n  productNumber(minusLong(max(plusShort(ones, ones)), ones), goal_dist)\n)\n";
+
+/// Reads every fifth of the scan, so a misplaced beam changes the output.
+const SCAN_TREE: &str = "# gpc tree\ngrammar = \"nav\"\n---\n\
+plusShort(mergeVectors(mean(scan_left), mean(scan_right)), \
+mergeVectors(plusNumber(mean(scan_left_front), mean(scan_mid)), mean(scan_right_front)))\n";
+
+struct Ctl {
+    _dir: tempfile::TempDir,
+    exe: PathBuf,
+    program: Program,
+}
+
+fn write_tree_text(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("t.tree");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn program_of(path: &Path) -> Program {
+    let g = Grammar::load(Path::new(NAV)).unwrap();
+    let tf = treefile::load(path, &g).unwrap();
+    expr::lower(&Expr::from_tree(&g, &tf.tree))
+}
+
+fn gpc_compile(tree: &Path, out: &Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gpc"))
+        .arg("compile")
+        .arg(tree)
+        .args(["-g", NAV, "-o"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn compile_file(tree: PathBuf, dir: tempfile::TempDir, extra: &[&str]) -> Ctl {
+    let exe = dir.path().join("controller");
+    let o = gpc_compile(&tree, &exe, extra);
+    assert!(o.status.success(), "gpc compile: {}", String::from_utf8_lossy(&o.stderr));
+    Ctl { program: program_of(&tree), exe, _dir: dir }
+}
+
+fn compile_text(text: &str, extra: &[&str]) -> Ctl {
+    let dir = tempfile::tempdir().unwrap();
+    let tree = write_tree_text(dir.path(), text);
+    compile_file(tree, dir, extra)
+}
+
+fn compile_tree(lang: &Language, tree: &Tree, extra: &[&str]) -> Ctl {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.tree");
+    let g = &lang.grammar;
+    treefile::save(&path, g, tree, &TreeMeta::new(g)).unwrap();
+    compile_file(path, dir, extra)
+}
+
+/// Runs the controller on `stdin`; returns stdout lines, stderr and the exit code.
+fn run(exe: &Path, stdin: &str) -> (Vec<String>, String, i32) {
+    let mut child = Command::new(exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut input = child.stdin.take().unwrap();
+    let text = stdin.to_string();
+    let writer = std::thread::spawn(move || input.write_all(text.as_bytes()));
+    let o = child.wait_with_output().unwrap();
+    writer.join().unwrap().unwrap();
+    let out = String::from_utf8(o.stdout).unwrap();
+    (
+        out.lines().map(str::to_string).collect(),
+        String::from_utf8(o.stderr).unwrap(),
+        o.status.code().unwrap_or(-1),
+    )
+}
+
+/// The JSON convention of `gpc eval`: shortest round-trip numbers, NaN and infinities as
+/// strings.
+fn num(x: f64) -> String {
+    if x.is_nan() {
+        "\"NaN\"".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "\"inf\"" } else { "\"-inf\"" }.into()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+fn nums(v: &[f64]) -> String {
+    format!("[{}]", v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(","))
+}
+
+/// One input line carrying `buf` exactly: in3/in4 given explicitly.
+fn exact_line(buf: &[f64], dt: f64) -> String {
+    format!(
+        "{{\"wheels\":{},\"goal\":{},\"goal_tan\":{},\"goal_dist\":{},\"scan\":{},\"dt\":{}}}",
+        nums(&buf[0..2]),
+        nums(&buf[GOAL_XYZ..GOAL_XYZ + 3]),
+        num(buf[GOAL_TAN]),
+        num(buf[GOAL_DIST]),
+        nums(&buf[SCAN..SCAN + SCAN_BEAMS]),
+        num(dt)
+    )
+}
+
+/// One input line with the goal as [x, y]: the controller derives in3/in4 like fill_goal.
+fn derived_line(buf: &[f64]) -> String {
+    format!(
+        "{{\"scan\":{},\"goal\":{},\"wheels\":{}}}",
+        nums(&buf[SCAN..SCAN + SCAN_BEAMS]),
+        nums(&buf[GOAL_XYZ..GOAL_XYZ + 2]),
+        nums(&buf[0..2]),
+    )
+}
+
+fn parse_out(line: &str) -> [f64; 2] {
+    let inner = line
+        .strip_prefix('[')
+        .and_then(|l| l.strip_suffix(']'))
+        .unwrap_or_else(|| panic!("not an output line: {line}"));
+    let v: Vec<f64> = inner.split(", ").map(|s| s.parse().unwrap()).collect();
+    assert_eq!(v.len(), 2, "{line}");
+    [v[0], v[1]]
+}
+
+fn assert_same(got: &str, want: [f64; 2], what: &str) {
+    let g = parse_out(got);
+    assert!(
+        g[0].to_bits() == want[0].to_bits() && g[1].to_bits() == want[1].to_bits(),
+        "{what}: compiled {got}, interpreter [{:?}, {:?}]",
+        want[0],
+        want[1]
+    );
+}
+
+const SPECIAL: [f64; 14] = [
+    0.0,
+    -0.0,
+    f64::NAN,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    1e308,
+    -1e308,
+    5e-324,
+    -5e-324,
+    1e-310,
+    f64::MIN_POSITIVE,
+    f64::MAX,
+    1.0,
+    -1.0,
+];
+
+fn value(rng: &mut ChaCha8Rng) -> f64 {
+    match rng.random_range(0..10) {
+        0..=2 => SPECIAL[rng.random_range(0..SPECIAL.len())],
+        3 => f64::from(rng.random_range(-3i32..=3)),
+        4 => rng.random_range(-1e-3..1e-3),
+        _ => rng.random_range(-10.0..10.0),
+    }
+}
+
+fn random_buffer(rng: &mut ChaCha8Rng) -> Vec<f64> {
+    let mut buf = inputs::new_buffer();
+    let plain_scan = rng.random_bool(0.5);
+    for i in (0..7).chain(SCAN..INPUT_LEN) {
+        buf[i] = if i >= SCAN && plain_scan && !rng.random_bool(0.02) {
+            rng.random_range(0.05..LASER_RANGE)
+        } else {
+            value(rng)
+        };
+    }
+    buf
+}
+
+fn random_dt(rng: &mut ChaCha8Rng) -> f64 {
+    match rng.random_range(0..10) {
+        0 => 0.0,
+        1 => [1e308, 5e-324, f64::MAX, 1.0][rng.random_range(0..4)],
+        2 => rng.random_range(0.0..2.0),
+        _ => 0.1,
+    }
+}
+
+/// Drives the controller and the interpreter through the same random lines, resets included.
+fn check_random_lines(ctl: &Ctl, seed: u64, lines: usize) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut interp = Interpreter::new(ctl.program.clone());
+    let mut input = String::new();
+    let mut want = Vec::new();
+    for _ in 0..lines {
+        let mut buf = random_buffer(&mut rng);
+        match rng.random_range(0..12) {
+            0 => {
+                input.push('\n');
+                interp.reset();
+                continue;
+            }
+            1 => {
+                input.push_str("{\"reset\": true}\n");
+                interp.reset();
+                continue;
+            }
+            2 | 3 => {
+                // No goal_tan/goal_dist: the C side derives them from x, y like fill_goal.
+                let (x, y) = (buf[GOAL_XYZ], buf[GOAL_XYZ + 1]);
+                inputs::fill_goal(&mut buf, x, y);
+                input.push_str(&derived_line(&buf));
+                want.push(wheels_from_output(interp.step(&buf, 0.1), max_speed()));
+            }
+            4 => {
+                let dt = random_dt(&mut rng);
+                let line = exact_line(&buf, dt);
+                input.push_str(&format!("{{\"reset\":true,{}", &line[1..]));
+                interp.reset();
+                want.push(wheels_from_output(interp.step(&buf, dt), max_speed()));
+            }
+            _ => {
+                let dt = random_dt(&mut rng);
+                input.push_str(&exact_line(&buf, dt));
+                want.push(wheels_from_output(interp.step(&buf, dt), max_speed()));
+            }
+        }
+        input.push('\n');
+    }
+    let (out, err, code) = run(&ctl.exe, &input);
+    assert_eq!(code, 0, "stderr: {err}");
+    assert_eq!(out.len(), want.len(), "stderr: {err}");
+    for (i, (o, w)) in out.iter().zip(&want).enumerate() {
+        assert_same(o, *w, &format!("seed {seed}, output {i}"));
+    }
+    let m = max_speed();
+    let plain = want.iter().flatten().filter(|x| **x != 0.0 && x.abs() != m).count();
+    eprintln!("DEBUG seed {seed}: {} outputs, {plain} wheel values neither 0 nor clamped", want.len());
+}
+
+#[test]
+fn random_trees_match_the_interpreter_bit_for_bit() {
+    let lang = nav();
+    let mut rng = gp::rng_from_seed(7);
+    let mut picks = ChaCha8Rng::seed_from_u64(7);
+    let trees: Vec<Tree> = (0..8)
+        .map(|_| {
+            let depth = picks.random_range(3..=7);
+            let method = if picks.random_bool(0.7) { InitMethod::Grow } else { InitMethod::Full };
+            gp::individual(&lang, None, method, depth, &mut rng)
+        })
+        .collect();
+    std::thread::scope(|s| {
+        for (n, tree) in trees.iter().enumerate() {
+            let lang = &lang;
+            s.spawn(move || {
+                // One of them with baseline-CPU code generation.
+                let extra: &[&str] = if n == 0 { &["--portable"] } else { &[] };
+                let ctl = compile_tree(lang, tree, extra);
+                check_random_lines(&ctl, n as u64, 60);
+            });
+        }
+        s.spawn(|| {
+            let text = std::fs::read_to_string("tests/data/trees/good_all_ops.tree").unwrap();
+            check_random_lines(&compile_text(&text, &[]), 100, 80);
+        });
+    });
+}
+
+/// The inputs of the delay tree's test: the obstacle appears at step 3 and is gone at step 5.
+fn delay_buffer(step: usize) -> Vec<f64> {
+    let mut buf = inputs::new_buffer();
+    inputs::fill_goal(&mut buf, 3.0 - 0.1 * step as f64, 1.0);
+    buf[0] = 0.5;
+    buf[1] = -0.25;
+    let near = if (3..5).contains(&step) { 0.3 } else { LASER_RANGE };
+    for (j, b) in buf[SCAN..].iter_mut().enumerate() {
+        *b = if (300..380).contains(&j) { near } else { 4.0 };
+    }
+    buf
+}
+
+#[test]
+fn if_gr_delay_holds_across_lines_and_resets() {
+    let ctl = compile_text(DELAY_TREE, &[]);
+    let mut interp = Interpreter::new(ctl.program.clone());
+    let mut input = String::new();
+    let mut want = Vec::new();
+    let mut turning = 0;
+    for step in 0..30 {
+        if step == 20 {
+            input.push('\n');
+            interp.reset();
+        }
+        let buf = delay_buffer(step % 20);
+        input.push_str(&derived_line(&buf));
+        input.push('\n');
+        let w = wheels_from_output(interp.step(&buf, 0.1), max_speed());
+        turning += usize::from(w[0] == -w[1] && w[0] != 0.0);
+        want.push(w);
+    }
+    // The manoeuvre starts at step 3 and lasts 11 steps (the timer 0.9 − 10 × 0.1 is still
+    // above 0 in floating point), then again 3 steps after the reset, until the end (7 steps).
+    assert_eq!(turning, 18, "{want:?}");
+    let (out, err, code) = run(&ctl.exe, &input);
+    assert_eq!((code, out.len()), (0, want.len()), "{err}");
+    for (i, (o, w)) in out.iter().zip(&want).enumerate() {
+        assert_same(o, *w, &format!("step {i}"));
+    }
+}
+
+/// The interpreter as a simulator controller that records what it saw and said.
+struct Recorder {
+    inner: gpc::engine::InterpController,
+    steps: Vec<(Vec<f64>, f64, Vec<f64>)>,
+    resets: usize,
+}
+
+impl Controller for Recorder {
+    fn reset(&mut self) {
+        self.resets += 1;
+        self.inner.reset();
+    }
+    fn step(&mut self, inputs: &[f64], dt: f64) -> &[f64] {
+        let out = self.inner.step(inputs, dt).to_vec();
+        self.steps.push((inputs.to_vec(), dt, out));
+        &self.steps.last().expect("just pushed").2
+    }
+}
+
+#[test]
+fn recorded_episode_replays_exactly() {
+    let map = Map::load("maps/fig6-a.toml").unwrap();
+    let m = map.robot.max_wheel_speed;
+    let speed = format!("{m:?}");
+    let lang = nav();
+    let random = gp::individual(&lang, None, InitMethod::Grow, 6, &mut gp::rng_from_seed(31));
+    let ctls = [
+        compile_text(DELAY_TREE, &["--max-wheel-speed", &speed]),
+        compile_tree(&lang, &random, &["--max-wheel-speed", &speed]),
+    ];
+    for (n, ctl) in ctls.iter().enumerate() {
+        let mut rec = Recorder {
+            inner: gpc::engine::InterpController::new(ctl.program.clone()),
+            steps: Vec::new(),
+            resets: 0,
+        };
+        let cfg = EpisodeConfig { trace: true, time_limit: 20.0, ..EpisodeConfig::default() };
+        let ep = Sim::new(&map, &map.robot).run(&mut rec, &cfg);
+        let trace = ep.trace.expect("traced");
+        assert!(rec.steps.len() > 10 && rec.resets == 1);
+        let mut input = String::new();
+        for (buf, dt, _) in &rec.steps {
+            // The simulator derives in3/in4 with fill_goal; so does the compiled controller.
+            let mut again = buf.clone();
+            inputs::fill_goal(&mut again, buf[GOAL_XYZ], buf[GOAL_XYZ + 1]);
+            assert_eq!(again, *buf);
+            let line = derived_line(buf);
+            input.push_str(&format!("{},\"dt\":{}}}\n", &line[..line.len() - 1], num(*dt)));
+        }
+        let (out, err, code) = run(&ctl.exe, &input);
+        assert_eq!((code, out.len()), (0, rec.steps.len()), "{err}");
+        for (i, (o, (_, _, raw))) in out.iter().zip(&rec.steps).enumerate() {
+            let w = wheels_from_output(raw, m);
+            assert_same(o, w, &format!("controller {n}, step {i}"));
+            // And what the simulator commanded.
+            assert_eq!([trace[i].wheel_l, trace[i].wheel_r], w);
+        }
+    }
+}
+
+/// The documented resampling, for the reference side.
+fn resample(ranges: &[f64], amin: f64, inc: f64, rmin: f64, rmax: f64) -> Vec<f64> {
+    (0..SCAN_BEAMS)
+        .map(|j| {
+            let k = ((gpc::sim::beam_angle(j) - amin) / inc + 0.5).floor();
+            if !(k >= 0.0 && k <= (ranges.len() - 1) as f64) {
+                return LASER_RANGE;
+            }
+            let v = ranges[k as usize];
+            if v == f64::NEG_INFINITY {
+                if rmin > 0.0 && rmin.is_finite() { rmin } else { 0.0 }
+            } else if v.is_finite() && v >= 0.0 && v >= rmin && v <= rmax {
+                v.min(LASER_RANGE)
+            } else {
+                LASER_RANGE
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn ros_scans_are_resampled_as_documented() {
+    let ctl = compile_text(SCAN_TREE, &["--max-wheel-speed", "1000"]);
+    let mut interp = Interpreter::new(ctl.program.clone());
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut input = String::new();
+    let mut want = Vec::new();
+    let mut step = |buf: &[f64]| wheels_from_output(interp.step(buf, 0.1), 1000.0);
+
+    // The robot's own laser in ROS order: the same scan reversed, identical outputs.
+    let mut buf = inputs::new_buffer();
+    inputs::fill_goal(&mut buf, 1.0, 2.0);
+    for b in &mut buf[SCAN..] {
+        *b = rng.random_range(0.1..LASER_RANGE);
+    }
+    let ros: Vec<f64> = buf[SCAN..].iter().rev().copied().collect();
+    let h = gpc::sim::laser::HALF_FOV;
+    input.push_str(&format!(
+        "{{\"wheels\":[0,0],\"goal\":[1,2],\"ranges\":{},\"angle_min\":{},\"angle_max\":{},\"range_max\":5.6}}\n",
+        nums(&ros),
+        num(-h),
+        num(h)
+    ));
+    want.push(step(&buf));
+
+    // Another laser: 270°, 1081 beams, with the special readings, through the documented rule.
+    let n = 1081;
+    let (amin, amax) = (-135f64.to_radians(), 135f64.to_radians());
+    let specials = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 30.0, 0.01, -1.0, 7.0];
+    let ranges: Vec<f64> = (0..n)
+        .map(|_| {
+            if rng.random_bool(0.1) {
+                specials[rng.random_range(0..specials.len())]
+            } else {
+                rng.random_range(0.0..10.0)
+            }
+        })
+        .collect();
+    buf[SCAN..].copy_from_slice(&resample(&ranges, amin, (amax - amin) / (n - 1) as f64, 0.02, 25.0));
+    input.push_str(&format!(
+        "{{\"header\":{{\"frame_id\":\"laser\",\"stamp\":{{\"secs\":1,\"nsecs\":2}}}},\"angle_min\":{},\
+         \"angle_max\":{},\"angle_increment\":{},\"time_increment\":0.0,\"scan_time\":0.1,\
+         \"range_min\":0.02,\"range_max\":25.0,\"ranges\":{},\"intensities\":[],\"wheels\":[0,0],\"goal\":[1,2]}}\n",
+        num(amin),
+        num(amax),
+        num((amax - amin) / (n - 1) as f64),
+        nums(&ranges).replace("\"NaN\"", "null")
+    ));
+    want.push(step(&buf));
+
+    // A narrow scan (±30°, 3 beams): the beams outside read 5.6.
+    let narrow = resample(&[1.0, 2.0, 3.0], -0.5, 0.5, f64::NEG_INFINITY, f64::INFINITY);
+    assert_eq!(narrow.iter().filter(|&&r| r < LASER_RANGE).count() > 0, true);
+    assert_eq!(narrow[0], LASER_RANGE);
+    assert_eq!(narrow[339], 2.0);
+    buf[SCAN..].copy_from_slice(&narrow);
+    input.push_str("{\"wheels\":[0,0],\"goal\":[1,2],\"ranges\":[1,2,3],\"angle_min\":-0.5,\"angle_max\":0.5}\n");
+    want.push(step(&buf));
+
+    let (out, err, code) = run(&ctl.exe, &input);
+    assert_eq!((code, out.len()), (0, want.len()), "{err}");
+    for (i, (o, w)) in out.iter().zip(&want).enumerate() {
+        assert_same(o, *w, &format!("ROS line {}", i + 1));
+    }
+}
+
+#[test]
+fn bad_lines_print_null_and_name_line_and_field() {
+    let ctl = compile_text(DELAY_TREE, &[]);
+    let mut good = inputs::new_buffer();
+    inputs::fill_goal(&mut good, 1.0, 0.5);
+    for b in &mut good[SCAN..] {
+        *b = 2.0;
+    }
+    let ok = derived_line(&good);
+    let short: Vec<f64> = vec![1.0; 679];
+    let lines = [
+        ok.clone(),                                                        // 1
+        "this is not json".into(),                                         // 2
+        format!("{{\"wheels\":[0,0],\"scan\":{}}}", nums(&[1.0; SCAN_BEAMS])), // 3: no goal
+        format!("{{\"wheels\":[0,0],\"goal\":[1,2],\"scan\":{}}}", nums(&short)), // 4
+        ok.replace("\"wheels\":[", "\"wheels\":[\"fast\","),              // 5
+        format!("{},\"dt\":-1}}", &ok[..ok.len() - 1]),                    // 6
+        format!("{ok} trailing"),                                          // 7
+        format!("{},\"goal\":[1,2]}}", &ok[..ok.len() - 1]),               // 8: twice
+        "{\"wheels\":[0,0],\"goal\":[1,2],\"ranges\":[1,2]}".into(),       // 9
+        format!("{{\"reset\":\"yes\",{}", &ok[1..]),                       // 10
+        ok.clone(),                                                        // 11
+    ];
+    let (out, err, code) = run(&ctl.exe, &(lines.join("\n") + "\n"));
+    assert_eq!(code, 1, "{err}");
+    assert_eq!(out.len(), lines.len(), "{out:?}");
+    let mut interp = Interpreter::new(ctl.program.clone());
+    let w = wheels_from_output(interp.step(&good, 0.1), max_speed());
+    assert_same(&out[0], w, "line 1");
+    // A bad line leaves the state alone: line 11 is the second step.
+    let w = wheels_from_output(interp.step(&good, 0.1), max_speed());
+    assert_same(&out[10], w, "line 11");
+    assert!(out[1..10].iter().all(|l| l == "null"), "{out:?}");
+    for want in [
+        "line 2: not JSON: expected an object '{' at column 1",
+        "line 3: missing field \"goal\"",
+        "line 4: field \"scan\": expected 680 numbers, got 679",
+        "line 5: field \"wheels\"[0]: not a number",
+        "line 6: field \"dt\": must be a non-negative number",
+        "line 7: not JSON: unexpected text after the object at column",
+        "line 8: field \"goal\" given twice",
+        "line 9: field \"ranges\" needs \"angle_min\" and \"angle_max\"",
+        "line 10: field \"reset\": expected true or false",
+        "9 bad lines of 11",
+    ] {
+        assert!(err.contains(want), "stderr lacks `{want}`:\n{err}");
+    }
+    assert_eq!(err.lines().count(), 10, "{err}");
+}
+
+#[test]
+fn help_describes_the_protocol() {
+    let ctl = compile_text(DELAY_TREE, &[]);
+    let o = Command::new(&ctl.exe).arg("--help").output().unwrap();
+    assert!(o.status.success());
+    let help = String::from_utf8(o.stdout).unwrap();
+    for word in ["wheels", "goal_tan", "scan", "ranges", "angle_min", "reset", "null", "dt", "6.98131700797731"] {
+        assert!(help.contains(word), "help lacks {word}:\n{help}");
+    }
+    let o = Command::new(&ctl.exe).arg("--bogus").output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn the_c_example_links_the_object_and_agrees() {
+    let dir = tempfile::tempdir().unwrap();
+    let tree = write_tree_text(dir.path(), DELAY_TREE);
+    let obj = dir.path().join("controller.o");
+    let o = gpc_compile(&tree, &obj, &["--emit", "obj"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let header = std::fs::read_to_string(dir.path().join("controller.h")).unwrap();
+    for want in ["GPC_INPUT_LEN 693", "GPC_IN_SCAN 13", "GPC_STATE_SIZE", "gpc_controller_step_dt"] {
+        assert!(header.contains(want), "header lacks {want}");
+    }
+    let exe = dir.path().join("example");
+    let o = Command::new("cc")
+        .args(["-std=c11", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror", "-I"])
+        .arg(dir.path())
+        .arg("examples/c/main.c")
+        .arg(&obj)
+        .arg("-lm")
+        .arg("-o")
+        .arg(&exe)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "cc: {}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(&exe).output().unwrap();
+    assert!(o.status.success());
+    let out = String::from_utf8(o.stdout).unwrap();
+
+    // The example's inputs, replayed through the interpreter: A and B run side by side, B
+    // is reset before step 3.
+    let program = program_of(&tree);
+    let (mut a, mut b) = (Interpreter::new(program.clone()), Interpreter::new(program));
+    let mut wheels = [0.0, 0.0];
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 6, "{out}");
+    let mut differ = false;
+    for (step, line) in lines.iter().enumerate() {
+        if step == 3 {
+            b.reset();
+        }
+        let mut buf = inputs::new_buffer();
+        buf[0] = wheels[0];
+        buf[1] = wheels[1];
+        inputs::fill_goal(&mut buf, 2.0 - 0.1 * step as f64, 1.0);
+        for (j, x) in buf[SCAN..].iter_mut().enumerate() {
+            *x = if (300..380).contains(&j) && step < 2 { 0.5 } else { LASER_RANGE };
+        }
+        let wa = wheels_from_output(a.step(&buf, 0.1), max_speed());
+        let wb = wheels_from_output(b.step(&buf, 0.1), max_speed());
+        let got: Vec<f64> = line.split(' ').skip(1).map(|s| s.parse().unwrap()).collect();
+        let want = [wa[0], wa[1], wb[0], wb[1]];
+        assert!(
+            got.iter().zip(&want).all(|(x, y)| x.to_bits() == y.to_bits()),
+            "step {step}: example {line}, interpreter {want:?}"
+        );
+        differ |= wa != wb;
+        wheels = wa;
+    }
+    assert!(differ, "the reset of B should show: {out}");
+}
+
+#[test]
+fn a_missing_c_compiler_is_a_clear_error_and_leaves_the_output_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let tree = write_tree_text(dir.path(), DELAY_TREE);
+    let out = dir.path().join("controller");
+    std::fs::write(&out, "old").unwrap();
+    let o = gpc_compile(&tree, &out, &["--cc", "/nonexistent/cc"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no C compiler found"), "{err}");
+    assert!(err.contains("/nonexistent/cc"), "{err}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "old");
+    let o = Command::new(env!("CARGO_BIN_EXE_gpc"))
+        .arg("compile")
+        .arg(&tree)
+        .args(["-g", NAV, "-o"])
+        .arg(&out)
+        .env("PATH", dir.path())
+        .env_remove("CC")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("`cc` is not on PATH"), "{err}");
+}

@@ -1,0 +1,91 @@
+//! The JIT against the interpreter on random derivation trees of nav.cfg (every subset), with
+//! adversarial inputs and multi-step ifGrDelay sequences, and whole episodes: identical
+//! trajectories, every pose bit for bit, with either engine.
+
+mod jit_support;
+
+use gpc::engine::{InterpController, JitController};
+use gpc::expr::{self, Expr};
+use gpc::gp::{self, InitMethod};
+use gpc::grammar::{Grammar, Language, Selection};
+use gpc::interp::Interpreter;
+use gpc::jit::CompiledController;
+use gpc::sim::{EpisodeConfig, Map, Sim};
+use jit_support::{random_dt, random_inputs, same_vec};
+use rand::{RngExt, SeedableRng};
+use std::path::Path;
+use std::sync::Arc;
+
+fn nav() -> Language {
+    let g = Arc::new(Grammar::load(Path::new("grammars/nav.cfg")).unwrap());
+    Language::new(g, &Selection { subsets: vec![1, 2, 3], inputs: None }).unwrap()
+}
+
+/// Trees per CI run; `GPC_JIT_TREES` raises it for a longer opt-in run.
+fn tree_count() -> usize {
+    std::env::var("GPC_JIT_TREES").ok().and_then(|s| s.parse().ok()).unwrap_or(12_000)
+}
+
+#[test]
+fn jit_equals_interpreter_on_grammar_trees() {
+    let lang = nav();
+    let g = &lang.grammar;
+    let seed: u64 = std::env::var("GPC_JIT_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(2026);
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
+    let mut tree_rng = gp::rng_from_seed(seed);
+    let mut pairs = 0usize;
+    for n in 0..tree_count() {
+        let depth = rng.random_range(2..=7);
+        let method = if rng.random_bool(0.5) { InitMethod::Grow } else { InitMethod::Full };
+        let tree = gp::individual(&lang, None, method, depth, &mut tree_rng);
+        let e = Expr::from_tree(g, &tree);
+        let prog = expr::lower(&e);
+        let mut interp = Interpreter::new(prog.clone());
+        let mut jit = CompiledController::compile(&prog).unwrap_or_else(|err| panic!("tree {n}: {err}"));
+        let steps = rng.random_range(1..=10);
+        for step in 0..steps {
+            let inputs = random_inputs(&mut rng);
+            let dt = random_dt(&mut rng);
+            let a = interp.step(&inputs, dt).to_vec();
+            let b = jit.step(&inputs, dt).to_vec();
+            assert!(
+                same_vec(&a, &b),
+                "tree {n} step {step}: {}\ninterp {a:?}\njit    {b:?}",
+                expr::flat(&e, false)
+            );
+            assert!(same_vec(interp.state(), jit.state()), "tree {n} step {step}: timers differ");
+            pairs += 1;
+        }
+    }
+    assert!(pairs >= 50_000, "only {pairs} pairs");
+}
+
+#[test]
+fn whole_episodes_are_identical_with_either_engine() {
+    let lang = nav();
+    let g = &lang.grammar;
+    let maps: Vec<Map> = ["maps/fig5-random.toml", "maps/fig6-a.toml"]
+        .iter()
+        .map(|p| Map::load(p).unwrap())
+        .collect();
+    let mut rng = gp::rng_from_seed(99);
+    let cfg = EpisodeConfig { trace: true, time_limit: 20.0, ..EpisodeConfig::default() };
+    for n in 0..40 {
+        let tree = gp::individual(&lang, None, InitMethod::Grow, 6, &mut rng);
+        let prog = expr::lower(&Expr::from_tree(g, &tree));
+        for map in &maps {
+            let mut a = InterpController::new(prog.clone());
+            let mut b = JitController::new(&prog).expect("compiles");
+            let ea = Sim::new(map, &map.robot).run(&mut a, &cfg);
+            let eb = Sim::new(map, &map.robot).run(&mut b, &cfg);
+            let (ta, tb) = (ea.trace.as_ref().unwrap(), eb.trace.as_ref().unwrap());
+            assert_eq!(ta.len(), tb.len(), "tree {n} on {}", map.name);
+            for (ra, rb) in ta.iter().zip(tb) {
+                for (x, y) in [(ra.x, rb.x), (ra.y, rb.y), (ra.theta, rb.theta), (ra.wheel_l, rb.wheel_l), (ra.wheel_r, rb.wheel_r)] {
+                    assert_eq!(x.to_bits(), y.to_bits(), "tree {n} on {} at t={}", map.name, ra.t);
+                }
+            }
+            assert_eq!(ea.final_distance.to_bits(), eb.final_distance.to_bits());
+        }
+    }
+}
