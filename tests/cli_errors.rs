@@ -1,20 +1,9 @@
 //! Malformed grammar and tree files through the real binary: each gets its message, its
 //! `path:line:col`, and exit code 2.
 
-use std::process::Command;
+mod common;
 
-fn gpc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gpc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("gpc runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::gpc;
 
 /// Runs `gpc check` on a bad grammar and checks the message and each expected position.
 fn bad_grammar(file: &str, positions: &[&str], message: &str) {

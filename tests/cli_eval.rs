@@ -2,20 +2,9 @@
 //! unequal-length cases, the edge-case rules, and ifGrDelay's timer over a JSONL sequence.
 
 use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn gpc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gpc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("gpc runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::gpc;
 
 fn write_tree(dir: &Path, name: &str, expr: &str) -> String {
     let p = dir.join(name);
@@ -173,76 +162,40 @@ fn bad_inputs_name_the_input() {
     let dir = tempfile::tempdir().unwrap();
     let tree = write_tree(dir.path(), "m.tree", "plusLong(wheels, scan_mid)");
     let p = dir.path().join("in.json");
-    std::fs::write(&p, r#"{"wheels": [1, 2]}"#).unwrap();
-    let (code, _, err) = gpc(&[
-        "eval",
-        &tree,
-        "--inputs",
-        p.to_str().unwrap(),
-        "-g",
-        "grammars/nav.cfg",
-    ]);
-    assert_eq!(code, 2);
-    assert!(
-        err.contains("missing input `scan_mid` (in12), 136 values"),
-        "{err}"
+    // Each bad input file exits with status 2 and a message that names the input.
+    let bad = |json: &str, message: &str| {
+        std::fs::write(&p, json).unwrap();
+        let args = [
+            "eval",
+            &tree,
+            "--inputs",
+            p.to_str().unwrap(),
+            "-g",
+            "grammars/nav.cfg",
+        ];
+        let (code, _, err) = gpc(&args);
+        assert_eq!(code, 2, "{json}: {err}");
+        assert!(err.contains(message), "{json}: wanted {message:?} in {err}");
+    };
+    bad(
+        r#"{"wheels": [1, 2]}"#,
+        "missing input `scan_mid` (in12), 136 values",
     );
-    std::fs::write(&p, r#"{"wheels": [1, 2, 3]}"#).unwrap();
-    let (code, _, err) = gpc(&[
-        "eval",
-        &tree,
-        "--inputs",
-        p.to_str().unwrap(),
-        "-g",
-        "grammars/nav.cfg",
-    ]);
-    assert_eq!(code, 2);
-    assert!(
-        err.contains("input `wheels` (in1) needs 2 values, got 3"),
-        "{err}"
+    bad(
+        r#"{"wheels": [1, 2, 3]}"#,
+        "input `wheels` (in1) needs 2 values, got 3",
     );
-    std::fs::write(&p, r#"{"wheels": [1, "x"]}"#).unwrap();
-    let (_, _, err) = gpc(&[
-        "eval",
-        &tree,
-        "--inputs",
-        p.to_str().unwrap(),
-        "-g",
-        "grammars/nav.cfg",
-    ]);
-    assert!(err.contains("input `wheels`[1] is not a number"), "{err}");
-    std::fs::write(&p, r#"{"wheels": [1, 2], "lidar": [1]}"#).unwrap();
-    let (_, _, err) = gpc(&[
-        "eval",
-        &tree,
-        "--inputs",
-        p.to_str().unwrap(),
-        "-g",
-        "grammars/nav.cfg",
-    ]);
-    assert!(err.contains("unknown input `lidar`"), "{err}");
-    std::fs::write(&p, "{\"wheels\": [1, 2],\n \"ones\": [2, 2]}").unwrap();
-    let (_, _, err) = gpc(&[
-        "eval",
-        &tree,
-        "--inputs",
-        p.to_str().unwrap(),
-        "-g",
-        "grammars/nav.cfg",
-    ]);
-    assert!(
-        err.contains("input `ones` is the constant [1.0, 1.0]"),
-        "{err}"
+    bad(
+        r#"{"wheels": [1, "x"]}"#,
+        "input `wheels`[1] is not a number",
     );
-    std::fs::write(&p, "{\"wheels\": [1, 2,\n").unwrap();
-    let (code, _, err) = gpc(&[
-        "eval",
-        &tree,
-        "--inputs",
-        p.to_str().unwrap(),
-        "-g",
-        "grammars/nav.cfg",
-    ]);
-    assert_eq!(code, 2);
-    assert!(err.contains("in.json:2:"), "{err}");
+    bad(
+        r#"{"wheels": [1, 2], "lidar": [1]}"#,
+        "unknown input `lidar`",
+    );
+    bad(
+        "{\"wheels\": [1, 2],\n \"ones\": [2, 2]}",
+        "input `ones` is the constant [1.0, 1.0]",
+    );
+    bad("{\"wheels\": [1, 2,\n", "in.json:2:");
 }

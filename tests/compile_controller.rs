@@ -221,7 +221,8 @@ fn random_dt(rng: &mut ChaCha8Rng) -> f64 {
 }
 
 /// Drives the controller and the interpreter through the same random lines, resets included.
-fn check_random_lines(ctl: &Ctl, seed: u64, lines: usize) {
+/// Returns how many wheel speeds were neither 0 nor clamped (so the test is not vacuous).
+fn check_random_lines(ctl: &Ctl, seed: u64, lines: usize) -> usize {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut interp = Interpreter::new(ctl.program.clone());
     let mut input = String::new();
@@ -268,8 +269,7 @@ fn check_random_lines(ctl: &Ctl, seed: u64, lines: usize) {
         assert_same(o, *w, &format!("seed {seed}, output {i}"));
     }
     let m = max_speed();
-    let plain = want.iter().flatten().filter(|x| **x != 0.0 && x.abs() != m).count();
-    eprintln!("DEBUG seed {seed}: {} outputs, {plain} wheel values neither 0 nor clamped", want.len());
+    want.iter().flatten().filter(|x| **x != 0.0 && x.abs() != m).count()
 }
 
 #[test]
@@ -284,21 +284,26 @@ fn random_trees_match_the_interpreter_bit_for_bit() {
             gp::individual(&lang, None, method, depth, &mut rng)
         })
         .collect();
-    std::thread::scope(|s| {
-        for (n, tree) in trees.iter().enumerate() {
-            let lang = &lang;
-            s.spawn(move || {
-                // One of them with baseline-CPU code generation.
-                let extra: &[&str] = if n == 0 { &["--portable"] } else { &[] };
-                let ctl = compile_tree(lang, tree, extra);
-                check_random_lines(&ctl, n as u64, 60);
-            });
-        }
-        s.spawn(|| {
+    let plain: usize = std::thread::scope(|s| {
+        let mut jobs: Vec<_> = trees
+            .iter()
+            .enumerate()
+            .map(|(n, tree)| {
+                let lang = &lang;
+                s.spawn(move || {
+                    // One of them with baseline-CPU code generation.
+                    let extra: &[&str] = if n == 0 { &["--portable"] } else { &[] };
+                    check_random_lines(&compile_tree(lang, tree, extra), n as u64, 60)
+                })
+            })
+            .collect();
+        jobs.push(s.spawn(|| {
             let text = std::fs::read_to_string("tests/data/trees/good_all_ops.tree").unwrap();
-            check_random_lines(&compile_text(&text, &[]), 100, 80);
-        });
+            check_random_lines(&compile_text(&text, &[]), 100, 80)
+        }));
+        jobs.into_iter().map(|j| j.join().unwrap()).sum()
     });
+    assert!(plain > 200, "only {plain} wheel speeds were neither 0 nor clamped");
 }
 
 /// The inputs of the delay tree's test: the obstacle appears at step 3 and is gone at step 5.

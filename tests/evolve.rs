@@ -2,20 +2,9 @@
 //! to an uninterrupted run, the run directory's files, and config errors naming the key.
 
 use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn gpc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gpc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("gpc runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::gpc;
 
 const TINY: &str = r#"
 name = "tiny"
@@ -184,31 +173,31 @@ fn elitism_keeps_the_best() {
 fn config_errors_name_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path().join("bad.toml");
-    std::fs::write(&p, "name = \"x\"\np_mut = 3.0\n").unwrap();
-    let (code, _, err) = gpc(&[
-        "evolve",
-        "grammars/nav.cfg",
-        "--config",
-        p.to_str().unwrap(),
-        "-q",
-    ]);
-    assert_eq!(code, 2);
-    assert!(
-        err.contains("bad.toml:2:1") && err.contains("`p_mut`: is a probability in [0, 1]"),
-        "{err}"
+    let bad = |toml: &str, wanted: &[&str]| {
+        std::fs::write(&p, toml).unwrap();
+        let (code, _, err) = gpc(&[
+            "evolve",
+            "grammars/nav.cfg",
+            "--config",
+            p.to_str().unwrap(),
+            "-q",
+        ]);
+        assert_eq!(code, 2, "{toml}: {err}");
+        for w in wanted {
+            assert!(err.contains(w), "{toml}: wanted {w:?} in {err}");
+        }
+    };
+    bad(
+        "name = \"x\"\np_mut = 3.0\n",
+        &["bad.toml:2:1", "`p_mut`: is a probability in [0, 1]"],
     );
-    std::fs::write(&p, "name = \"x\"\n[init]\nmethod = \"ramped\"\nd_mn = 3\n").unwrap();
-    let (code, _, err) = gpc(&[
-        "evolve",
-        "grammars/nav.cfg",
-        "--config",
-        p.to_str().unwrap(),
-        "-q",
-    ]);
-    assert_eq!(code, 2);
-    assert!(
-        err.contains("bad.toml:4:1") && err.contains("unknown field `d_mn`"),
-        "{err}"
+    bad(
+        "name = \"x\"\n[init]\nmethod = \"ramped\"\nd_mn = 3\n",
+        &["bad.toml:4:1", "unknown field `d_mn`"],
+    );
+    bad(
+        "population = \"many\"\n",
+        &["bad.toml:1:14", "invalid type"],
     );
     let (code, _, err) = gpc(&["evolve", "grammars/nav.cfg", "--fitness", "f7", "-q"]);
     assert_eq!(code, 2);
