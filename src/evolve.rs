@@ -660,7 +660,7 @@ impl Run {
         let svg = crate::plot::fitness_svg(&self.stats, &self.exp.name, self.exp.fitness);
         let p = self.dir.join("fitness.svg");
         write_atomic(&p, svg.as_bytes()).map_err(io_err(&p))?;
-        let png = crate::plot::fitness_png(&self.stats, self.exp.fitness);
+        let png = crate::plot::fitness_png(&self.stats, &self.exp.name, self.exp.fitness);
         let p = self.dir.join("fitness.png");
         write_atomic(&p, &png).map_err(io_err(&p))?;
 

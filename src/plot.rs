@@ -145,11 +145,16 @@ pub fn fitness_svg(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Strin
         let d: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
         let _ = writeln!(
             s,
-            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="1.8" stroke-dasharray="{dash}"/>"#,
+            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="1.8" stroke-dasharray="{dash}"><title>{name}</title></polyline>"#,
             d.join(" ")
         );
-        let _ = name;
     }
+    let _ = writeln!(
+        s,
+        r#"<rect x="{:.1}" y="{:.1}" width="160" height="52" fill="white" fill-opacity="0.9"/>"#,
+        W - RIGHT - 158.0,
+        TOP + 4.0
+    );
     let mut ly = TOP + 16.0;
     for (colour, name) in [
         ("#2a7d2a", "best so far"),
@@ -186,10 +191,10 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// The plot as PNG (lines and grid; the SVG carries the labels).
-pub fn fitness_png(stats: &[GenStats], fitness: FitnessFn) -> Vec<u8> {
+/// The plot as PNG, with the same content as the SVG.
+pub fn fitness_png(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Vec<u8> {
+    use crate::sim::render::{draw_text, text_width};
     use tiny_skia::{Color, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
-    let _ = fitness;
     let f = Frame::of(stats);
     let mut pm = Pixmap::new(W as u32, H as u32).expect("non-zero size");
     pm.fill(Color::WHITE);
@@ -266,5 +271,59 @@ pub fn fitness_png(stats: &[GenStats], fitness: FitnessFn) -> Vec<u8> {
         1.8,
         false,
     );
+    let mut ink = Paint::default();
+    ink.set_color_rgba8(40, 40, 40, 255);
+    let dir = if fitness.maximise() {
+        "maximised"
+    } else {
+        "minimised"
+    };
+    let head = format!("{title}: fitness {} ({dir})", fitness.name());
+    draw_text(&mut pm, [LEFT, 24.0], 12.0, &head, &ink);
+    for t in ticks(f.y0, f.y1, 6) {
+        let label = fmt_tick(t);
+        draw_text(
+            &mut pm,
+            [LEFT - 6.0 - text_width(10.0, &label), f.py(t) + 4.0],
+            10.0,
+            &label,
+            &ink,
+        );
+    }
+    for t in ticks(f.x0, f.x1, 8) {
+        let label = fmt_tick(t);
+        draw_text(
+            &mut pm,
+            [f.px(t) - text_width(10.0, &label) / 2.0, H - BOTTOM + 16.0],
+            10.0,
+            &label,
+            &ink,
+        );
+    }
+    draw_text(
+        &mut pm,
+        [(LEFT + W - RIGHT) / 2.0 - 30.0, H - 12.0],
+        10.0,
+        "generation",
+        &ink,
+    );
+    let mut bg = Paint::default();
+    bg.set_color_rgba8(255, 255, 255, 230);
+    if let Some(r) =
+        tiny_skia::Rect::from_xywh((W - RIGHT - 168.0) as f32, (TOP + 4.0) as f32, 160.0, 52.0)
+    {
+        pm.fill_rect(r, &bg, Transform::identity(), None);
+    }
+    let mut ly = TOP + 16.0;
+    for (rgb, name) in [
+        ((42, 125, 42), "best so far"),
+        ((217, 84, 30), "best of generation"),
+        ((122, 156, 198), "mean"),
+    ] {
+        let lx = W - RIGHT - 160.0;
+        line(&mut pm, &[(lx, ly), (lx + 22.0, ly)], rgb, 2.0, false);
+        draw_text(&mut pm, [lx + 28.0, ly + 4.0], 10.0, name, &ink);
+        ly += 16.0;
+    }
     pm.encode_png().unwrap_or_default()
 }

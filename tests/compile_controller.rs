@@ -23,7 +23,14 @@ const NAV: &str = "grammars/nav.cfg";
 
 fn nav() -> Language {
     let g = Arc::new(Grammar::load(Path::new(NAV)).unwrap());
-    Language::new(g, &Selection { subsets: vec![1, 2, 3], inputs: None }).unwrap()
+    Language::new(
+        g,
+        &Selection {
+            subsets: vec![1, 2, 3],
+            inputs: None,
+        },
+    )
+    .unwrap()
 }
 
 fn max_speed() -> f64 {
@@ -74,8 +81,16 @@ fn gpc_compile(tree: &Path, out: &Path, extra: &[&str]) -> Output {
 fn compile_file(tree: PathBuf, dir: tempfile::TempDir, extra: &[&str]) -> Ctl {
     let exe = dir.path().join("controller");
     let o = gpc_compile(&tree, &exe, extra);
-    assert!(o.status.success(), "gpc compile: {}", String::from_utf8_lossy(&o.stderr));
-    Ctl { program: program_of(&tree), exe, _dir: dir }
+    assert!(
+        o.status.success(),
+        "gpc compile: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    Ctl {
+        program: program_of(&tree),
+        exe,
+        _dir: dir,
+    }
 }
 
 fn compile_text(text: &str, extra: &[&str]) -> Ctl {
@@ -126,7 +141,10 @@ fn num(x: f64) -> String {
 }
 
 fn nums(v: &[f64]) -> String {
-    format!("[{}]", v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(","))
+    format!(
+        "[{}]",
+        v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(",")
+    )
 }
 
 /// One input line carrying `buf` exactly: in3/in4 given explicitly.
@@ -269,7 +287,10 @@ fn check_random_lines(ctl: &Ctl, seed: u64, lines: usize) -> usize {
         assert_same(o, *w, &format!("seed {seed}, output {i}"));
     }
     let m = max_speed();
-    want.iter().flatten().filter(|x| **x != 0.0 && x.abs() != m).count()
+    want.iter()
+        .flatten()
+        .filter(|x| **x != 0.0 && x.abs() != m)
+        .count()
 }
 
 #[test]
@@ -280,7 +301,11 @@ fn random_trees_match_the_interpreter_bit_for_bit() {
     let trees: Vec<Tree> = (0..8)
         .map(|_| {
             let depth = picks.random_range(3..=7);
-            let method = if picks.random_bool(0.7) { InitMethod::Grow } else { InitMethod::Full };
+            let method = if picks.random_bool(0.7) {
+                InitMethod::Grow
+            } else {
+                InitMethod::Full
+            };
             gp::individual(&lang, None, method, depth, &mut rng)
         })
         .collect();
@@ -303,7 +328,10 @@ fn random_trees_match_the_interpreter_bit_for_bit() {
         }));
         jobs.into_iter().map(|j| j.join().unwrap()).sum()
     });
-    assert!(plain > 200, "only {plain} wheel speeds were neither 0 nor clamped");
+    assert!(
+        plain > 200,
+        "only {plain} wheel speeds were neither 0 nor clamped"
+    );
 }
 
 /// The inputs of the delay tree's test: the obstacle appears at step 3 and is gone at step 5.
@@ -312,7 +340,11 @@ fn delay_buffer(step: usize) -> Vec<f64> {
     inputs::fill_goal(&mut buf, 3.0 - 0.1 * step as f64, 1.0);
     buf[0] = 0.5;
     buf[1] = -0.25;
-    let near = if (3..5).contains(&step) { 0.3 } else { LASER_RANGE };
+    let near = if (3..5).contains(&step) {
+        0.3
+    } else {
+        LASER_RANGE
+    };
     for (j, b) in buf[SCAN..].iter_mut().enumerate() {
         *b = if (300..380).contains(&j) { near } else { 4.0 };
     }
@@ -384,7 +416,11 @@ fn recorded_episode_replays_exactly() {
             steps: Vec::new(),
             resets: 0,
         };
-        let cfg = EpisodeConfig { trace: true, time_limit: 20.0, ..EpisodeConfig::default() };
+        let cfg = EpisodeConfig {
+            trace: true,
+            time_limit: 20.0,
+            ..EpisodeConfig::default()
+        };
         let ep = Sim::new(&map, &map.robot).run(&mut rec, &cfg);
         let trace = ep.trace.expect("traced");
         assert!(rec.steps.len() > 10 && rec.resets == 1);
@@ -395,7 +431,11 @@ fn recorded_episode_replays_exactly() {
             inputs::fill_goal(&mut again, buf[GOAL_XYZ], buf[GOAL_XYZ + 1]);
             assert_eq!(again, *buf);
             let line = derived_line(buf);
-            input.push_str(&format!("{},\"dt\":{}}}\n", &line[..line.len() - 1], num(*dt)));
+            input.push_str(&format!(
+                "{},\"dt\":{}}}\n",
+                &line[..line.len() - 1],
+                num(*dt)
+            ));
         }
         let (out, err, code) = run(&ctl.exe, &input);
         assert_eq!((code, out.len()), (0, rec.steps.len()), "{err}");
@@ -418,7 +458,11 @@ fn resample(ranges: &[f64], amin: f64, inc: f64, rmin: f64, rmax: f64) -> Vec<f6
             }
             let v = ranges[k as usize];
             if v == f64::NEG_INFINITY {
-                if rmin > 0.0 && rmin.is_finite() { rmin } else { 0.0 }
+                if rmin > 0.0 && rmin.is_finite() {
+                    rmin
+                } else {
+                    0.0
+                }
             } else if v.is_finite() && v >= 0.0 && v >= rmin && v <= rmax {
                 v.min(LASER_RANGE)
             } else {
@@ -456,7 +500,15 @@ fn ros_scans_are_resampled_as_documented() {
     // Another laser: 270°, 1081 beams, with the special readings, through the documented rule.
     let n = 1081;
     let (amin, amax) = (-135f64.to_radians(), 135f64.to_radians());
-    let specials = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 30.0, 0.01, -1.0, 7.0];
+    let specials = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        30.0,
+        0.01,
+        -1.0,
+        7.0,
+    ];
     let ranges: Vec<f64> = (0..n)
         .map(|_| {
             if rng.random_bool(0.1) {
@@ -466,7 +518,13 @@ fn ros_scans_are_resampled_as_documented() {
             }
         })
         .collect();
-    buf[SCAN..].copy_from_slice(&resample(&ranges, amin, (amax - amin) / (n - 1) as f64, 0.02, 25.0));
+    buf[SCAN..].copy_from_slice(&resample(
+        &ranges,
+        amin,
+        (amax - amin) / (n - 1) as f64,
+        0.02,
+        25.0,
+    ));
     input.push_str(&format!(
         "{{\"header\":{{\"frame_id\":\"laser\",\"stamp\":{{\"secs\":1,\"nsecs\":2}}}},\"angle_min\":{},\
          \"angle_max\":{},\"angle_increment\":{},\"time_increment\":0.0,\"scan_time\":0.1,\
@@ -479,8 +537,17 @@ fn ros_scans_are_resampled_as_documented() {
     want.push(step(&buf));
 
     // A narrow scan (±30°, 3 beams): the beams outside read 5.6.
-    let narrow = resample(&[1.0, 2.0, 3.0], -0.5, 0.5, f64::NEG_INFINITY, f64::INFINITY);
-    assert_eq!(narrow.iter().filter(|&&r| r < LASER_RANGE).count() > 0, true);
+    let narrow = resample(
+        &[1.0, 2.0, 3.0],
+        -0.5,
+        0.5,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+    );
+    let inside = (0..SCAN_BEAMS)
+        .filter(|&j| gpc::sim::beam_angle(j).abs() < 0.75)
+        .count();
+    assert_eq!(narrow.iter().filter(|&&r| r < LASER_RANGE).count(), inside);
     assert_eq!(narrow[0], LASER_RANGE);
     assert_eq!(narrow[339], 2.0);
     buf[SCAN..].copy_from_slice(&narrow);
@@ -505,17 +572,20 @@ fn bad_lines_print_null_and_name_line_and_field() {
     let ok = derived_line(&good);
     let short: Vec<f64> = vec![1.0; 679];
     let lines = [
-        ok.clone(),                                                        // 1
-        "this is not json".into(),                                         // 2
+        ok.clone(),                                                            // 1
+        "this is not json".into(),                                             // 2
         format!("{{\"wheels\":[0,0],\"scan\":{}}}", nums(&[1.0; SCAN_BEAMS])), // 3: no goal
-        format!("{{\"wheels\":[0,0],\"goal\":[1,2],\"scan\":{}}}", nums(&short)), // 4
-        ok.replace("\"wheels\":[", "\"wheels\":[\"fast\","),              // 5
-        format!("{},\"dt\":-1}}", &ok[..ok.len() - 1]),                    // 6
-        format!("{ok} trailing"),                                          // 7
-        format!("{},\"goal\":[1,2]}}", &ok[..ok.len() - 1]),               // 8: twice
-        "{\"wheels\":[0,0],\"goal\":[1,2],\"ranges\":[1,2]}".into(),       // 9
-        format!("{{\"reset\":\"yes\",{}", &ok[1..]),                       // 10
-        ok.clone(),                                                        // 11
+        format!(
+            "{{\"wheels\":[0,0],\"goal\":[1,2],\"scan\":{}}}",
+            nums(&short)
+        ), // 4
+        ok.replace("\"wheels\":[", "\"wheels\":[\"fast\","),                   // 5
+        format!("{},\"dt\":-1}}", &ok[..ok.len() - 1]),                        // 6
+        format!("{ok} trailing"),                                              // 7
+        format!("{},\"goal\":[1,2]}}", &ok[..ok.len() - 1]),                   // 8: twice
+        "{\"wheels\":[0,0],\"goal\":[1,2],\"ranges\":[1,2]}".into(),           // 9
+        format!("{{\"reset\":\"yes\",{}", &ok[1..]),                           // 10
+        ok.clone(),                                                            // 11
     ];
     let (out, err, code) = run(&ctl.exe, &(lines.join("\n") + "\n"));
     assert_eq!(code, 1, "{err}");
@@ -550,7 +620,17 @@ fn help_describes_the_protocol() {
     let o = Command::new(&ctl.exe).arg("--help").output().unwrap();
     assert!(o.status.success());
     let help = String::from_utf8(o.stdout).unwrap();
-    for word in ["wheels", "goal_tan", "scan", "ranges", "angle_min", "reset", "null", "dt", "6.98131700797731"] {
+    for word in [
+        "wheels",
+        "goal_tan",
+        "scan",
+        "ranges",
+        "angle_min",
+        "reset",
+        "null",
+        "dt",
+        "6.98131700797731",
+    ] {
         assert!(help.contains(word), "help lacks {word}:\n{help}");
     }
     let o = Command::new(&ctl.exe).arg("--bogus").output().unwrap();
@@ -565,12 +645,25 @@ fn the_c_example_links_the_object_and_agrees() {
     let o = gpc_compile(&tree, &obj, &["--emit", "obj"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let header = std::fs::read_to_string(dir.path().join("controller.h")).unwrap();
-    for want in ["GPC_INPUT_LEN 693", "GPC_IN_SCAN 13", "GPC_STATE_SIZE", "gpc_controller_step_dt"] {
+    for want in [
+        "GPC_INPUT_LEN 693",
+        "GPC_IN_SCAN 13",
+        "GPC_STATE_SIZE",
+        "gpc_controller_step_dt",
+    ] {
         assert!(header.contains(want), "header lacks {want}");
     }
     let exe = dir.path().join("example");
     let o = Command::new("cc")
-        .args(["-std=c11", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror", "-I"])
+        .args([
+            "-std=c11",
+            "-O2",
+            "-ffp-contract=off",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-I",
+        ])
         .arg(dir.path())
         .arg("examples/c/main.c")
         .arg(&obj)
@@ -579,7 +672,11 @@ fn the_c_example_links_the_object_and_agrees() {
         .arg(&exe)
         .output()
         .unwrap();
-    assert!(o.status.success(), "cc: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "cc: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let o = Command::new(&exe).output().unwrap();
     assert!(o.status.success());
     let out = String::from_utf8(o.stdout).unwrap();
@@ -601,14 +698,24 @@ fn the_c_example_links_the_object_and_agrees() {
         buf[1] = wheels[1];
         inputs::fill_goal(&mut buf, 2.0 - 0.1 * step as f64, 1.0);
         for (j, x) in buf[SCAN..].iter_mut().enumerate() {
-            *x = if (300..380).contains(&j) && step < 2 { 0.5 } else { LASER_RANGE };
+            *x = if (300..380).contains(&j) && step < 2 {
+                0.5
+            } else {
+                LASER_RANGE
+            };
         }
         let wa = wheels_from_output(a.step(&buf, 0.1), max_speed());
         let wb = wheels_from_output(b.step(&buf, 0.1), max_speed());
-        let got: Vec<f64> = line.split(' ').skip(1).map(|s| s.parse().unwrap()).collect();
+        let got: Vec<f64> = line
+            .split(' ')
+            .skip(1)
+            .map(|s| s.parse().unwrap())
+            .collect();
         let want = [wa[0], wa[1], wb[0], wb[1]];
         assert!(
-            got.iter().zip(&want).all(|(x, y)| x.to_bits() == y.to_bits()),
+            got.iter()
+                .zip(&want)
+                .all(|(x, y)| x.to_bits() == y.to_bits()),
             "step {step}: example {line}, interpreter {want:?}"
         );
         differ |= wa != wb;
@@ -639,5 +746,40 @@ fn a_missing_c_compiler_is_a_clear_error_and_leaves_the_output_alone() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("`cc` is not on PATH"), "{err}");
+    assert!(
+        !o.status.success() && err.contains("`cc` is not on PATH"),
+        "{err}"
+    );
+}
+
+#[test]
+fn answers_each_line_at_once_while_stdin_stays_open() {
+    let ctl = compile_text(DELAY_TREE, &[]);
+    let mut child = Command::new(&ctl.exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in std::io::BufReader::new(stdout).lines() {
+            if tx.send(line.unwrap()).is_err() {
+                break;
+            }
+        }
+    });
+    let buf = delay_buffer(0);
+    for _ in 0..3 {
+        writeln!(stdin, "{}", derived_line(&buf)).unwrap();
+        stdin.flush().unwrap();
+        let line = rx
+            .recv_timeout(std::time::Duration::from_secs(20))
+            .expect("an answer before the next request");
+        parse_out(&line);
+    }
+    drop(stdin);
+    assert!(child.wait().unwrap().success());
 }

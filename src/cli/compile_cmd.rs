@@ -67,6 +67,12 @@ impl CompileArgs {
                 Emit::Obj => stem.with_extension("o"),
             }
         });
+        if output == self.file {
+            anyhow::bail!(
+                "the output would overwrite the tree {}; name it with -o",
+                self.file.display()
+            );
+        }
         let defaults = CompileOptions::default();
         let options = CompileOptions {
             emit,

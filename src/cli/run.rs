@@ -408,8 +408,8 @@ pub struct ReportArgs {
 
 pub fn report(a: ReportArgs) -> Result<()> {
     println!(
-        "{:<28} {:>6} {:>12} {:>6} {:>6}  per map: reached / time / collisions",
-        "run", "fitness", "best", "found", "gens"
+        "{:<28} {:>3} {:>12} {:>5} {:>5}  per map: reached / time / collisions",
+        "run", "eq", "best", "found", "gens"
     );
     for dir in &a.runs {
         let exp = Experiment::load(&dir.join("config.toml"))?;
@@ -437,7 +437,7 @@ pub fn report(a: ReportArgs) -> Result<()> {
             })
             .collect();
         println!(
-            "{:<28} {:>6} {:>12.5} {:>6} {:>6}  {}",
+            "{:<28} {:>3} {:>12.5} {:>5} {:>5}  {}",
             dir.file_name()
                 .map_or("?".into(), |n| n.to_string_lossy().into_owned()),
             exp.fitness.name(),

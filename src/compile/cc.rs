@@ -37,10 +37,7 @@ fn resolve(program: &Path, what: &str) -> Result<PathBuf, CompileError> {
         }
     } else {
         on_path(&program.to_string_lossy()).ok_or_else(|| {
-            CompileError::NoCompiler(format!(
-                "{what} `{}` is not on PATH",
-                program.display()
-            ))
+            CompileError::NoCompiler(format!("{what} `{}` is not on PATH", program.display()))
         })
     }
 }
@@ -154,9 +151,8 @@ pub fn move_into_place(staged: &Path, target: &Path) -> Result<(), CompileError>
     }
     let tmp = sibling(target);
     let copied = std::fs::copy(staged, &tmp).map_err(|e| CompileError::io(&tmp, e));
-    let renamed = copied.and_then(|_| {
-        std::fs::rename(&tmp, target).map_err(|e| CompileError::io(target, e))
-    });
+    let renamed =
+        copied.and_then(|_| std::fs::rename(&tmp, target).map_err(|e| CompileError::io(target, e)));
     if renamed.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }

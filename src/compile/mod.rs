@@ -142,9 +142,8 @@ fn isa(options: &CompileOptions) -> Result<OwnedTargetIsa, CompileError> {
     }
     // The same flags as `jit::host_isa`, without probing the CPU's extensions.
     let mut flags = settings::builder();
-    let set = |flags: &mut settings::Builder, k: &str, v: &str| {
-        flags.set(k, v).map_err(JitError::from)
-    };
+    let set =
+        |flags: &mut settings::Builder, k: &str, v: &str| flags.set(k, v).map_err(JitError::from);
     set(&mut flags, "opt_level", "speed")?;
     set(&mut flags, "is_pic", "true")?;
     set(
@@ -363,6 +362,12 @@ pub fn compile(
                 dir.path(),
             )?;
             let h = output.with_extension("h");
+            if h == output {
+                return Err(CompileError::Options(format!(
+                    "the object file {} would be overwritten by its header",
+                    output.display()
+                )));
+            }
             cc::write_atomic(&h, header_text.as_bytes())?;
             Some(h)
         }

@@ -76,7 +76,8 @@ typedef struct {
 static int next_line(Reader *r, char **line, size_t *len, int *too_long) {
     *too_long = 0;
     for (;;) {
-        char *nl = memchr(r->buf + r->scanned, '\n', r->end - r->scanned);
+        char *nl = r->end > r->scanned ? memchr(r->buf + r->scanned, '\n', r->end - r->scanned)
+                                       : NULL;
         if (nl || (r->eof && (r->start < r->end || *too_long))) {
             char *s = r->buf + r->start;
             size_t n = nl ? (size_t)(nl - s) : r->end - r->start;

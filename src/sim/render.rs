@@ -343,7 +343,7 @@ pub fn render_svg(panels: &[Panel]) -> String {
 
 /// A PNG picture of the panels side by side (same drawing as [`render_svg`]).
 pub fn render_png(panels: &[Panel]) -> Vec<u8> {
-    use tiny_skia::{FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
+    use tiny_skia::{FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
     let sc = build(panels);
     let mut pm = Pixmap::new(sc.w.ceil() as u32, sc.h.ceil() as u32).expect("non-empty picture");
     pm.fill(tiny_skia::Color::from_rgba8(244, 244, 244, 255));
@@ -403,26 +403,7 @@ pub fn render_png(panels: &[Panel]) -> Vec<u8> {
                 text,
                 color,
             } => {
-                // Bitmap font: 5×7 glyphs, scaled so the cap height is ~0.7 size.
-                let k = (size / 10.0).max(1.0).round() as f32;
-                let p = paint(*color);
-                let mut x = at[0] as f32;
-                let top = at[1] as f32 - 7.0 * k;
-                for ch in text.chars() {
-                    let g = glyph(ch);
-                    for (row, bits) in g.iter().enumerate() {
-                        for col in 0..5 {
-                            if bits & (0x10 >> col) != 0 {
-                                if let Some(r) =
-                                    Rect::from_xywh(x + col as f32 * k, top + row as f32 * k, k, k)
-                                {
-                                    pm.fill_rect(r, &p, id, None);
-                                }
-                            }
-                        }
-                    }
-                    x += 6.0 * k;
-                }
+                draw_text(&mut pm, *at, *size, text, &paint(*color));
             }
         }
     }
@@ -437,6 +418,39 @@ pub fn write_svg(path: &Path, panels: &[Panel]) -> Result<(), MapError> {
 /// Writes [`render_png`] to `path` atomically.
 pub fn write_png(path: &Path, panels: &[Panel]) -> Result<(), MapError> {
     write_atomic(path, &render_png(panels))
+}
+
+/// Draws `text` with the built-in 5×7 bitmap font, baseline-left at `at`, scaled so the cap
+/// height is about 0.7 `size` (PNG has no system fonts to rely on).
+pub fn draw_text(
+    pm: &mut tiny_skia::Pixmap,
+    at: [f64; 2],
+    size: f64,
+    text: &str,
+    p: &tiny_skia::Paint,
+) {
+    let k = (size / 10.0).max(1.0).round() as f32;
+    let mut x = at[0] as f32;
+    let top = at[1] as f32 - 7.0 * k;
+    for ch in text.chars() {
+        for (row, bits) in glyph(ch).iter().enumerate() {
+            for col in 0..5 {
+                if bits & (0x10 >> col) != 0 {
+                    if let Some(r) =
+                        tiny_skia::Rect::from_xywh(x + col as f32 * k, top + row as f32 * k, k, k)
+                    {
+                        pm.fill_rect(r, p, tiny_skia::Transform::identity(), None);
+                    }
+                }
+            }
+        }
+        x += 6.0 * k;
+    }
+}
+
+/// Width in pixels of `text` drawn by [`draw_text`] at `size`.
+pub fn text_width(size: f64, text: &str) -> f64 {
+    6.0 * (size / 10.0).max(1.0).round() * text.chars().count() as f64
 }
 
 fn glyph(c: char) -> [u8; 7] {
