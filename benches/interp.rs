@@ -13,7 +13,14 @@ use std::sync::Arc;
 
 fn bench(c: &mut Criterion) {
     let g = Arc::new(Grammar::load(Path::new("grammars/nav.cfg")).expect("nav.cfg"));
-    let lang = Language::new(g.clone(), &Selection { subsets: vec![1, 2, 3], inputs: None }).expect("selection");
+    let lang = Language::new(
+        g.clone(),
+        &Selection {
+            subsets: vec![1, 2, 3],
+            inputs: None,
+        },
+    )
+    .expect("selection");
     let mut rng = gp::rng_from_seed(5);
     let mut inputs = gpc::inputs::new_buffer();
     for x in inputs.iter_mut().skip(gpc::inputs::SCAN) {
@@ -26,23 +33,36 @@ fn bench(c: &mut Criterion) {
     for depth in 3..=6u32 {
         let trees: Vec<_> = (0..50)
             .map(|i| {
-                let m = if i % 2 == 0 { InitMethod::Grow } else { InitMethod::Full };
+                let m = if i % 2 == 0 {
+                    InitMethod::Grow
+                } else {
+                    InitMethod::Full
+                };
                 gp::individual(&lang, None, m, depth, &mut rng)
             })
             .collect();
         let nodes: usize = trees.iter().map(|t| t.len()).sum();
-        let mut interps: Vec<Interpreter> =
-            trees.iter().map(|t| Interpreter::new(expr::lower(&Expr::from_tree(&g, t)))).collect();
+        let mut interps: Vec<Interpreter> = trees
+            .iter()
+            .map(|t| Interpreter::new(expr::lower(&Expr::from_tree(&g, t))))
+            .collect();
         // Elements = tree nodes, so criterion's throughput reads as nodes per second.
         group.throughput(Throughput::Elements(nodes as u64));
-        group.bench_with_input(BenchmarkId::new("50 trees, depth", depth), &depth, |b, _| {
-            b.iter(|| {
-                for it in &mut interps {
-                    black_box(it.step(black_box(&inputs), 0.1));
-                }
-            })
-        });
-        eprintln!("depth {depth}: {nodes} nodes in 50 trees ({:.1} per tree)", nodes as f64 / 50.0);
+        group.bench_with_input(
+            BenchmarkId::new("50 trees, depth", depth),
+            &depth,
+            |b, _| {
+                b.iter(|| {
+                    for it in &mut interps {
+                        black_box(it.step(black_box(&inputs), 0.1));
+                    }
+                })
+            },
+        );
+        eprintln!(
+            "depth {depth}: {nodes} nodes in 50 trees ({:.1} per tree)",
+            nodes as f64 / 50.0
+        );
     }
     group.finish();
 }

@@ -4,6 +4,7 @@
 //! → `ir` (flat typed ops) → `interp` / `jit` → `sim` (world, robot, laser) → `fitness`.
 //! See ARCHITECTURE.md for the map and the invariants.
 
+pub mod compile;
 pub mod engine;
 pub mod evolve;
 pub mod expr;
@@ -14,7 +15,6 @@ pub mod inputs;
 pub mod interp;
 pub mod ir;
 pub mod jit;
-pub mod compile;
 pub mod plot;
 pub mod sim;
 pub mod tree;

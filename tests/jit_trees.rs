@@ -18,30 +18,48 @@ use std::sync::Arc;
 
 fn nav() -> Language {
     let g = Arc::new(Grammar::load(Path::new("grammars/nav.cfg")).unwrap());
-    Language::new(g, &Selection { subsets: vec![1, 2, 3], inputs: None }).unwrap()
+    Language::new(
+        g,
+        &Selection {
+            subsets: vec![1, 2, 3],
+            inputs: None,
+        },
+    )
+    .unwrap()
 }
 
 /// Trees per CI run; `GPC_JIT_TREES` raises it for a longer opt-in run.
 fn tree_count() -> usize {
-    std::env::var("GPC_JIT_TREES").ok().and_then(|s| s.parse().ok()).unwrap_or(12_000)
+    std::env::var("GPC_JIT_TREES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(12_000)
 }
 
 #[test]
 fn jit_equals_interpreter_on_grammar_trees() {
     let lang = nav();
     let g = &lang.grammar;
-    let seed: u64 = std::env::var("GPC_JIT_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(2026);
+    let seed: u64 = std::env::var("GPC_JIT_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2026);
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
     let mut tree_rng = gp::rng_from_seed(seed);
     let mut pairs = 0usize;
     for n in 0..tree_count() {
         let depth = rng.random_range(2..=7);
-        let method = if rng.random_bool(0.5) { InitMethod::Grow } else { InitMethod::Full };
+        let method = if rng.random_bool(0.5) {
+            InitMethod::Grow
+        } else {
+            InitMethod::Full
+        };
         let tree = gp::individual(&lang, None, method, depth, &mut tree_rng);
         let e = Expr::from_tree(g, &tree);
         let prog = expr::lower(&e);
         let mut interp = Interpreter::new(prog.clone());
-        let mut jit = CompiledController::compile(&prog).unwrap_or_else(|err| panic!("tree {n}: {err}"));
+        let mut jit =
+            CompiledController::compile(&prog).unwrap_or_else(|err| panic!("tree {n}: {err}"));
         let steps = rng.random_range(1..=10);
         for step in 0..steps {
             let inputs = random_inputs(&mut rng);
@@ -53,7 +71,10 @@ fn jit_equals_interpreter_on_grammar_trees() {
                 "tree {n} step {step}: {}\ninterp {a:?}\njit    {b:?}",
                 expr::flat(&e, false)
             );
-            assert!(same_vec(interp.state(), jit.state()), "tree {n} step {step}: timers differ");
+            assert!(
+                same_vec(interp.state(), jit.state()),
+                "tree {n} step {step}: timers differ"
+            );
             pairs += 1;
         }
     }
@@ -69,7 +90,11 @@ fn whole_episodes_are_identical_with_either_engine() {
         .map(|p| Map::load(p).unwrap())
         .collect();
     let mut rng = gp::rng_from_seed(99);
-    let cfg = EpisodeConfig { trace: true, time_limit: 20.0, ..EpisodeConfig::default() };
+    let cfg = EpisodeConfig {
+        trace: true,
+        time_limit: 20.0,
+        ..EpisodeConfig::default()
+    };
     for n in 0..40 {
         let tree = gp::individual(&lang, None, InitMethod::Grow, 6, &mut rng);
         let prog = expr::lower(&Expr::from_tree(g, &tree));
@@ -81,8 +106,20 @@ fn whole_episodes_are_identical_with_either_engine() {
             let (ta, tb) = (ea.trace.as_ref().unwrap(), eb.trace.as_ref().unwrap());
             assert_eq!(ta.len(), tb.len(), "tree {n} on {}", map.name);
             for (ra, rb) in ta.iter().zip(tb) {
-                for (x, y) in [(ra.x, rb.x), (ra.y, rb.y), (ra.theta, rb.theta), (ra.wheel_l, rb.wheel_l), (ra.wheel_r, rb.wheel_r)] {
-                    assert_eq!(x.to_bits(), y.to_bits(), "tree {n} on {} at t={}", map.name, ra.t);
+                for (x, y) in [
+                    (ra.x, rb.x),
+                    (ra.y, rb.y),
+                    (ra.theta, rb.theta),
+                    (ra.wheel_l, rb.wheel_l),
+                    (ra.wheel_r, rb.wheel_r),
+                ] {
+                    assert_eq!(
+                        x.to_bits(),
+                        y.to_bits(),
+                        "tree {n} on {} at t={}",
+                        map.name,
+                        ra.t
+                    );
                 }
             }
             assert_eq!(ea.final_distance.to_bits(), eb.final_distance.to_bits());
