@@ -139,10 +139,10 @@ fn fast_cast_equals_reference_on_generated_and_barn_maps() {
         let m = generate(11 + k as u64, [7.0, 7.0], 40, kind).unwrap();
         fast_equals_reference(&m, 200, k as u64);
     }
-    let barn = PathBuf::from("/work/shared/benchmarks/barn/barn_1.json");
-    if barn.exists() {
-        let m = World::load(&barn).unwrap();
-        assert!(m.circles.len() > 50);
-        fast_equals_reference(&m, 100, 99);
+    // Two BARN worlds (MIT, copied from the shared benchmark with their licence).
+    for (i, name) in ["barn_1.json", "barn_100.json"].iter().enumerate() {
+        let m = World::load(PathBuf::from("tests/data/barn").join(name)).unwrap();
+        assert!(m.circles.len() > 50, "{name}: {} circles", m.circles.len());
+        fast_equals_reference(&m, 100, 99 + i as u64);
     }
 }
