@@ -276,10 +276,60 @@ fn bench_random(c: &mut Criterion, programs: &[Program], inputs: &[f64]) {
     g.finish();
 }
 
+/// `GPC_JIT_PROFILE=compile|jit|interp`: a fixed amount of one kind of work and nothing else,
+/// for `perf stat -e instructions` or callgrind (robust against a loaded machine).
+fn profile(kind: &str, programs: &[Program], inputs: &[f64]) {
+    let rounds: usize = std::env::var("GPC_JIT_ROUNDS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(5);
+    let t = Instant::now();
+    match kind {
+        "compile" => {
+            for _ in 0..rounds {
+                for p in programs {
+                    black_box(CompiledController::compile(p).expect("compiles"));
+                }
+            }
+        }
+        "jit" | "interp" => {
+            let mut jits: Vec<_> = programs
+                .iter()
+                .map(|p| CompiledController::compile(p).expect("compiles"))
+                .collect();
+            let mut interps: Vec<_> = programs
+                .iter()
+                .map(|p| Interpreter::new(p.clone()))
+                .collect();
+            let t = Instant::now();
+            for _ in 0..rounds * 1000 {
+                if kind == "jit" {
+                    for j in &mut jits {
+                        black_box(j.step(black_box(inputs), DT).len());
+                    }
+                } else {
+                    for i in &mut interps {
+                        black_box(i.step(black_box(inputs), DT).len());
+                    }
+                }
+            }
+            let per = t.elapsed().as_secs_f64() / (rounds * 1000 * programs.len()) as f64;
+            println!("{kind}: {:.1} ns per evaluation (mean)", per * 1e9);
+        }
+        _ => panic!("GPC_JIT_PROFILE is compile, jit or interp"),
+    }
+    let per = t.elapsed().as_secs_f64() / (rounds * programs.len()) as f64;
+    println!("{kind}: {rounds} rounds, {:.1} us per program", per * 1e6);
+}
+
 fn main() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let inputs = realistic_inputs(&mut rng);
     let programs = random_programs(200);
+    if let Ok(kind) = std::env::var("GPC_JIT_PROFILE") {
+        profile(&kind, &programs, &inputs);
+        return;
+    }
     report_random_programs(&programs, &inputs, true);
     report_random_programs(&programs, &inputs, false);
     let mut c = Criterion::default().configure_from_args();

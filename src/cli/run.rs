@@ -27,6 +27,7 @@ pub struct EvolveArgs {
     /// The run directory (default runs/NAME-TIMESTAMP).
     #[arg(long, short = 'o')]
     pub out: Option<PathBuf>,
+    /// The seed of every random choice (same seed, same run).
     #[arg(long)]
     pub seed: Option<u64>,
     /// S: population size.
@@ -50,8 +51,10 @@ pub struct EvolveArgs {
     /// Seconds per episode.
     #[arg(long)]
     pub t_sim: Option<f64>,
+    /// P_mut: probability that an offspring is mutated.
     #[arg(long)]
     pub p_mut: Option<f64>,
+    /// P_cross: probability that two parents are crossed rather than copied.
     #[arg(long)]
     pub p_cross: Option<f64>,
     /// Production subsets, e.g. 1,2.

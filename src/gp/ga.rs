@@ -16,6 +16,11 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::Arc;
 
+/// How many generations a tree's episodes stay cached after it was last asked for. Trees
+/// that died long ago rarely come back, and a bounded cache keeps long runs' memory flat;
+/// eviction changes only the evaluation counters, never a result.
+pub const CACHE_GENERATIONS: u64 = 20;
+
 /// Runs one tree on the experiment's maps.
 pub trait Evaluator: Sync {
     fn evaluate(&self, tree: &Tree) -> Vec<EpisodeSummary>;
@@ -156,8 +161,9 @@ pub struct Ga {
     pub population: Vec<Individual>,
     pub best: Individual,
     pub rng: Rng,
-    /// Every tree's episodes so far: identical trees are simulated once.
-    pub cache: HashMap<Tree, Arc<Vec<EpisodeSummary>>>,
+    /// Episodes of the trees seen in the last [`CACHE_GENERATIONS`] generations, with the
+    /// generation each was last asked for: identical trees are simulated once.
+    pub cache: HashMap<Tree, (Arc<Vec<EpisodeSummary>>, u64)>,
     pub evaluations: u64,
     pub cache_hits: u64,
 }
@@ -247,7 +253,7 @@ impl Ga {
 
     /// The episodes of a tree from the cache (after [`Ga::score`]).
     pub fn episodes(&self, t: &Tree) -> Option<&[EpisodeSummary]> {
-        self.cache.get(t).map(|v| v.as_slice())
+        self.cache.get(t).map(|(v, _)| v.as_slice())
     }
 
     /// Scores the individuals at `which`: simulates the trees not yet cached (in parallel, in
@@ -258,7 +264,8 @@ impl Ga {
         let mut queued = std::collections::HashSet::new();
         for &i in which {
             let t = &self.population[i].tree;
-            if self.cache.contains_key(t) {
+            if let Some(entry) = self.cache.get_mut(t) {
+                entry.1 = self.generation;
                 self.cache_hits += 1;
             } else if queued.insert(t.clone()) {
                 todo.push(t.clone());
@@ -269,10 +276,10 @@ impl Ga {
         let results: Vec<Vec<EpisodeSummary>> = todo.par_iter().map(|t| eval.evaluate(t)).collect();
         self.evaluations += todo.len() as u64;
         for (t, r) in todo.into_iter().zip(results) {
-            self.cache.insert(t, Arc::new(r));
+            self.cache.insert(t, (Arc::new(r), self.generation));
         }
         for &i in which {
-            let eps = self.cache[&self.population[i].tree].clone();
+            let eps = self.cache[&self.population[i].tree].0.clone();
             self.population[i].fitness =
                 self.cfg
                     .fitness
@@ -338,6 +345,9 @@ impl Ga {
         }
         self.population = next;
         self.generation += 1;
+        let now = self.generation;
+        self.cache
+            .retain(|_, (_, used)| *used + CACHE_GENERATIONS >= now);
         self.score(&fresh, eval);
         let b = self.best_index();
         if self
