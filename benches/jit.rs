@@ -316,6 +316,63 @@ fn profile(kind: &str, programs: &[Program], inputs: &[f64]) {
             let per = t.elapsed().as_secs_f64() / (rounds * 1000 * programs.len()) as f64;
             println!("{kind}: {:.1} ns per evaluation (mean)", per * 1e9);
         }
+        "each" => {
+            let mut rows = vec![];
+            for (k, p) in programs.iter().enumerate() {
+                let mut jit = CompiledController::compile(p).expect("compiles");
+                let mut interp = Interpreter::new(p.clone());
+                let best = |f: &mut dyn FnMut()| {
+                    (0..3)
+                        .map(|_| time_per_call(&mut *f).as_secs_f64())
+                        .fold(f64::INFINITY, f64::min)
+                };
+                let ti = best(&mut || {
+                    black_box(interp.step(black_box(inputs), DT));
+                });
+                let tj = best(&mut || {
+                    black_box(jit.step(black_box(inputs), DT));
+                });
+                let n = jit.step(inputs, DT).len();
+                rows.push((ti / tj, k, ti * 1e9, tj * 1e9, n, p.ops.len()));
+            }
+            rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for r in &rows {
+                println!(
+                    "{:6.2}x  #{:<3} interp {:7.0} ns  jit {:6.1} ns  out {:4}  ops {}",
+                    r.0, r.1, r.2, r.3, r.4, r.5
+                );
+            }
+        }
+        "clif" => {
+            let mut sizes: Vec<f64> = programs
+                .iter()
+                .map(|p| {
+                    let text = gpc::jit::clif_text(p).expect("translates");
+                    text.lines()
+                        .filter(|l| {
+                            l.contains(" = ")
+                                || l.trim_start().starts_with("store")
+                                || l.trim_start().starts_with("brif")
+                                || l.trim_start().starts_with("jump")
+                        })
+                        .count() as f64
+                })
+                .collect();
+            if let Ok(k) = std::env::var("GPC_JIT_DUMP") {
+                let k: usize = k.parse().unwrap();
+                println!(
+                    "{:?}\n{}",
+                    programs[k],
+                    gpc::jit::clif_text(&programs[k]).unwrap()
+                );
+            }
+            let total: f64 = sizes.iter().sum();
+            println!(
+                "clif: median {} mean {:.0} instructions",
+                median(&mut sizes),
+                total / programs.len() as f64
+            );
+        }
         _ => panic!("GPC_JIT_PROFILE is compile, jit or interp"),
     }
     let per = t.elapsed().as_secs_f64() / (rounds * programs.len()) as f64;
@@ -325,7 +382,11 @@ fn profile(kind: &str, programs: &[Program], inputs: &[f64]) {
 fn main() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let inputs = realistic_inputs(&mut rng);
-    let programs = random_programs(200);
+    let mut programs = random_programs(200);
+    if let Ok(k) = std::env::var("GPC_JIT_ONLY") {
+        let p = programs[k.parse::<usize>().expect("index")].clone();
+        programs = vec![p; 200];
+    }
     if let Ok(kind) = std::env::var("GPC_JIT_PROFILE") {
         profile(&kind, &programs, &inputs);
         return;

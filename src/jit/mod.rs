@@ -253,6 +253,12 @@ pub fn host_isa(options: JitOptions) -> Result<OwnedTargetIsa, JitError> {
     flags.set("opt_level", if options.optimize { "speed" } else { "none" })?;
     flags.set("is_pic", yes_no(options.pic))?;
     flags.set("enable_verifier", yes_no(options.verify))?;
+    if let Ok(extra) = std::env::var("GPC_JIT_FLAGS_TMP") {
+        for kv in extra.split(',').filter(|s| !s.is_empty()) {
+            let (k, v) = kv.split_once('=').unwrap();
+            flags.set(k, v)?;
+        }
+    }
     let isa = cranelift_native::builder().map_err(|e| JitError::UnsupportedHost(e.into()))?;
     Ok(isa.finish(settings::Flags::new(flags))?)
 }
