@@ -195,7 +195,7 @@ pub fn define_controller_with<M: Module>(
     validate(program)?;
     module.clear_context(ctx);
     ctx.func.signature = step_signature(module);
-    let layout = translate::translate(module, ctx, fctx, program)?;
+    let layout = translate::translate(module, ctx, fctx, program, false)?.layout;
     let id = module.declare_function(name, linkage, &ctx.func.signature)?;
     ctx.func.name = UserFuncName::user(0, id.as_u32());
     let defined = module.define_function(id, ctx);
@@ -217,6 +217,7 @@ pub fn clif_text(program: &Program) -> Result<String, JitError> {
         &mut ctx,
         &mut FunctionBuilderContext::new(),
         program,
+        false,
     );
     let text = ctx.func.display().to_string();
     // SAFETY: nothing was finalized, so no pointer into the module exists.
@@ -229,8 +230,9 @@ pub fn clif_text(program: &Program) -> Result<String, JitError> {
 pub struct JitOptions {
     /// Run Cranelift's IR verifier on every function (slower compiles; for tests).
     pub verify: bool,
-    /// Cranelift's mid-end optimiser (`opt_level = speed`). Off compiles ~30% faster; the
-    /// translator already folds lengths and constants, so the code is only slightly slower.
+    /// Cranelift's mid-end optimiser (`opt_level = speed`). Off (the default) compiles ~25%
+    /// faster (fewer instructions); the translator already folds lengths and constants, so the
+    /// code runs as fast (measured: under 1% more instructions per step on random programs).
     pub optimize: bool,
     /// Position-independent code (for object files).
     pub pic: bool,
@@ -240,7 +242,7 @@ impl Default for JitOptions {
     fn default() -> Self {
         JitOptions {
             verify: cfg!(debug_assertions),
-            optimize: true,
+            optimize: false,
             pic: false,
         }
     }
@@ -304,17 +306,17 @@ impl JitEngine {
         let module = code.0.as_mut().expect("just created");
         module.clear_context(&mut self.ctx);
         self.ctx.func.signature = step_signature(module);
-        let translated = translate::translate(module, &mut self.ctx, &mut self.fctx, program);
-        let defined = translated.and_then(|layout| {
+        let translated = translate::translate(module, &mut self.ctx, &mut self.fctx, program, true);
+        let defined = translated.and_then(|t| {
             let sig = &self.ctx.func.signature;
             let id = module.declare_function("gpc_controller_step", Linkage::Export, sig)?;
             self.ctx.func.name = UserFuncName::user(0, id.as_u32());
             module.define_function(id, &mut self.ctx)?;
             module.finalize_definitions()?;
-            Ok((id, layout))
+            Ok((id, t))
         });
         module.clear_context(&mut self.ctx);
-        let (id, layout) = defined?;
+        let (id, translate::Translated { layout, view_cell }) = defined?;
         let ptr = module.get_finalized_function(id);
         // SAFETY: `ptr` is the entry of a function just finalized with `step_signature`, which
         // is `StepFn`'s signature in the host's C calling convention; it stays valid until
@@ -326,6 +328,7 @@ impl JitEngine {
             state: vec![0.0; layout.state_len],
             scratch: vec![0.0; layout.scratch_len],
             out: vec![0.0; layout.out_len],
+            view_cell: view_cell.expect("JIT functions store a view"),
             layout,
         })
     }
@@ -352,6 +355,8 @@ pub struct CompiledController {
     state: Vec<f64>,
     scratch: Vec<f64>,
     out: Vec<f64>,
+    /// The scratch cell where the step function leaves the output's address.
+    view_cell: usize,
 }
 
 thread_local! {
@@ -399,7 +404,32 @@ impl CompiledController {
                 self.out.as_mut_ptr(),
             )
         };
-        &self.out[..n as usize]
+        let n = n as usize;
+        if n == 0 {
+            return &[];
+        }
+        // SAFETY: the function stored the address of its `n`-element output in the view cell
+        // (in bounds: `layout.scratch_len` counts it). The output is one of `inputs`, `scratch`,
+        // `out` or the module's constant data, each holding `n` initialised values there.
+        let view = unsafe {
+            let p = self
+                .scratch
+                .as_ptr()
+                .add(self.view_cell)
+                .cast::<*const f64>()
+                .read();
+            std::slice::from_raw_parts(p, n)
+        };
+        let start = inputs.as_ptr() as usize;
+        let at = view.as_ptr() as usize;
+        if at >= start && at < start + std::mem::size_of_val(inputs) {
+            // A window of the caller's inputs: copied, so the result borrows only `self`.
+            self.out[..n].copy_from_slice(view);
+            &self.out[..n]
+        } else {
+            // Memory owned by `self` (scratch, out or constant data): returned in place.
+            view
+        }
     }
 
     /// The ifGrDelay timers.

@@ -30,16 +30,31 @@ pub(super) struct Translator<'a, M: Module> {
     /// Scratch size in f64; cell 0 is the zero cell.
     pub(super) scratch_len: usize,
     pub(super) zero: Option<Value>,
+    /// JIT mode: the output's address goes to a scratch cell instead of being copied.
+    view_output: bool,
+}
+
+/// What [`translate`] built, besides the function body.
+pub(super) struct Translated {
+    pub layout: Layout,
+    /// With `view_output`: the scratch cell (index in f64) that receives the output's address.
+    pub view_cell: Option<usize>,
 }
 
 /// Builds the body of the step function in `ctx.func` (whose signature must already be
 /// [`super::step_signature`]) and returns the buffer sizes the caller must provide.
+///
+/// With `view_output` (the in-process JIT), an output that is a window of memory is not
+/// copied to `out`: its address is stored (as a 64-bit integer) in scratch cell
+/// [`Translated::view_cell`], and the caller reads the result there. A window of the caller's
+/// `inputs` must then be copied by the caller before `inputs` changes.
 pub(super) fn translate<M: Module>(
     module: &mut M,
     ctx: &mut Context,
     fctx: &mut FunctionBuilderContext,
     program: &Program,
-) -> Result<Layout, JitError> {
+    view_output: bool,
+) -> Result<Translated, JitError> {
     let mut b = FunctionBuilder::new(&mut ctx.func, fctx);
     let entry = b.create_block();
     b.append_block_params_for_function_params(entry);
@@ -58,17 +73,21 @@ pub(super) fn translate<M: Module>(
         out: p[4],
         scratch_len: 1,
         zero: None,
+        view_output,
     };
     for i in 0..program.ops.len() {
         t.translate_slot(i as Slot)?;
     }
-    let len = t.translate_output();
+    let (len, view_cell) = t.translate_output();
     t.b.ins().return_(&[len]);
     t.b.seal_all_blocks();
     let scratch_len = t.scratch_len;
     let config = t.module.target_config();
     t.b.finalize(config);
-    Ok(Layout::of(program, scratch_len))
+    Ok(Translated {
+        layout: Layout::of(program, scratch_len),
+        view_cell,
+    })
 }
 
 impl<M: Module> Translator<'_, M> {
@@ -106,10 +125,17 @@ impl<M: Module> Translator<'_, M> {
 
     /// Where slot `s` writes a computed result: registers when its arguments' lengths are all
     /// known and the result is short, otherwise the slot's own scratch region.
+    /// The output slot writes straight into the caller's `out` buffer (nothing after it
+    /// reads more than its first element, which `out` then holds).
     fn dest(&mut self, s: Slot, args_known: bool) -> Dest {
         let bound = self.program.lens[s as usize];
         if args_known && bound.max <= UNROLL {
             Dest::Regs(Vec::with_capacity(bound.max))
+        } else if s == self.program.output {
+            Dest::Mem {
+                base: self.out,
+                off: 0,
+            }
         } else {
             Dest::Mem {
                 base: self.scratch,
@@ -609,15 +635,29 @@ impl<M: Module> Translator<'_, M> {
         self.set(s, len, Some(vec), None);
     }
 
-    /// Copies the output slot to the caller's `out` buffer; returns its length.
-    fn translate_output(&mut self) -> Value {
+    /// Copies the output slot to the caller's `out` buffer, unless it is already there or
+    /// (with `view_output`) a window of memory; returns its length and the view cell.
+    fn translate_output(&mut self) -> (Value, Option<usize>) {
         let o = self.program.output;
         let len = self.len(o);
-        let mut dest = Dest::Mem {
-            base: self.out,
-            off: 0,
+        let in_out = matches!(self.vec(o), Vector::Mem(m) if m.base == self.out && m.off == 0);
+        let view = match self.vec(o).clone() {
+            Vector::Mem(m) if self.view_output && !in_out => Some(self.addr(m)),
+            _ => None,
         };
-        self.emit_range(&mut dest, Len::Const(0), len, &[o], |t, i| t.elem(o, i));
-        self.len_value(len)
+        if view.is_none() && !in_out {
+            let mut dest = Dest::Mem {
+                base: self.out,
+                off: 0,
+            };
+            self.emit_range(&mut dest, Len::Const(0), len, &[o], |t, i| t.elem(o, i));
+        }
+        let cell = self.view_output.then(|| {
+            let off = self.alloc(1);
+            let p = view.unwrap_or(self.out);
+            self.b.ins().store(flags(), p, self.scratch, off);
+            off as usize / 8
+        });
+        (self.len_value(len), cell)
     }
 }

@@ -244,13 +244,21 @@ fn build(panels: &[Panel]) -> Scene {
             text: "1 m".into(),
             color: DARK,
         });
+        let caption_text = caption.clone();
         shapes.push(Shape::Text {
             at: [ox, by + 26.0],
             size: TEXT,
             text: caption,
             color: DARK,
         });
-        x_off += pw + 2.0 * PAD;
+        // A narrow map (a BARN field) must not let its title run into the next panel: the
+        // column is as wide as the widest of map, title and caption, in either renderer.
+        let text_w =
+            |size: f64, t: &str| text_width(size, t).max(0.62 * size * t.chars().count() as f64);
+        let col = pw
+            .max(text_w(TEXT + 2.0, p.title))
+            .max(text_w(TEXT, &caption_text));
+        x_off += col + 2.0 * PAD;
         height = height.max(oy + ph + FOOT_H + PAD);
     }
     Scene {
