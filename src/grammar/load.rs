@@ -305,7 +305,7 @@ pub fn parse_grammar_with(
             }
             for (rhs, span) in rhss {
                 if let Some(first) = seen.get(&(lhs, rhs.clone())) {
-                    let (line, _) = line_col(source, first.start);
+                    let (line, _) = crate::util::line_col(source, first.start);
                     diag.error(
                         span,
                         format!("duplicate production (first given on line {line})"),
@@ -498,14 +498,6 @@ pub fn parse_grammar_with(
 
     diag.finish().map_err(GrammarError::Invalid)?;
     Ok(grammar)
-}
-
-/// 1-based line and column of a byte offset.
-pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
-    let before = &source[..offset.min(source.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
 }
 
 /// FNV-1a 64 over the grammar's canonical text, so a tree can tell whether its grammar changed.

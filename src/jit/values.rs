@@ -384,12 +384,35 @@ impl<M: Module> Translator<'_, M> {
                 (Len::Dyn(self.b.ins().iadd(l, even)), false, None)
             }
         };
-        let (l, e) = (self.len_value(lo), self.len_value(pairs_end));
-        self.emit_loop(l, e, 2, known_pairs, &[], |t, i, _| {
-            let v = f(t, Idx::Pair(i));
-            t.put(dest, Idx::Pair(i), v);
-            Vec::new()
-        });
+        match (lo, pairs_end) {
+            // Known and long: two pairs per iteration (half the loop overhead), then at most
+            // one pair left over.
+            (Len::Const(l), Len::Const(e)) if e - l >= 8 => {
+                let quads_end = l + ((e - l) & !3);
+                let (lv, qv) = (self.iconst(l), self.iconst(quads_end));
+                self.emit_loop(lv, qv, 4, true, &[], |t, i, _| {
+                    let v = f(t, Idx::Pair(i));
+                    t.put(dest, Idx::Pair(i), v);
+                    let i2 = t.b.ins().iadd_imm_s(i, 2);
+                    let v = f(t, Idx::Pair(i2));
+                    t.put(dest, Idx::Pair(i2), v);
+                    Vec::new()
+                });
+                if quads_end < e {
+                    let i = self.iconst(quads_end);
+                    let v = f(self, Idx::Pair(i));
+                    self.put(dest, Idx::Pair(i), v);
+                }
+            }
+            _ => {
+                let (l, e) = (self.len_value(lo), self.len_value(pairs_end));
+                self.emit_loop(l, e, 2, known_pairs, &[], |t, i, _| {
+                    let v = f(t, Idx::Pair(i));
+                    t.put(dest, Idx::Pair(i), v);
+                    Vec::new()
+                });
+            }
+        }
         match (odd, pairs_end) {
             (Some(false), _) => {}
             (Some(true), Len::Const(k)) => {
@@ -398,7 +421,7 @@ impl<M: Module> Translator<'_, M> {
             }
             _ => {
                 // Zero or one element left: a loop that runs at most once.
-                let h = self.len_value(hi);
+                let (e, h) = (self.len_value(pairs_end), self.len_value(hi));
                 self.emit_loop(e, h, 1, false, &[], |t, i, _| {
                     let v = f(t, Idx::Dyn(i));
                     t.put(dest, Idx::Dyn(i), v);

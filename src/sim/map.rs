@@ -77,7 +77,7 @@ pub enum MapError {
         source: std::io::Error,
     },
     /// A syntax or type error, or a semantic error in a specific place of a text file.
-    #[error("error: {message}\n --> {path}:{line}:{col}\n{snippet}")]
+    #[error("{message}\n --> {path}:{line}:{col}\n{snippet}")]
     At {
         /// The file.
         path: String,
@@ -93,7 +93,7 @@ pub enum MapError {
         snippet: String,
     },
     /// A semantic error without a position (e.g. a programmatically built map).
-    #[error("error: {path}: {field}: {message}")]
+    #[error("{path}: {field}: {message}")]
     Invalid {
         /// The file, or `<map NAME>`.
         path: String,
@@ -103,13 +103,13 @@ pub enum MapError {
         message: String,
     },
     /// A file with an unsupported extension.
-    #[error("error: {path}: unknown map format (expected .toml, .yaml/.yml or .json)")]
+    #[error("{path}: unknown map format (expected .toml, .yaml/.yml or .json)")]
     UnknownFormat {
         /// The file.
         path: String,
     },
     /// Map generation found no solvable map.
-    #[error("error: map generation failed: {0}")]
+    #[error("map generation failed: {0}")]
     Generation(String),
 }
 
@@ -157,14 +157,7 @@ impl MapError {
     }
 }
 
-/// 1-based line and column (in characters) of byte offset `at` in `src`.
-pub fn line_col(src: &str, at: usize) -> (usize, usize) {
-    let at = at.min(src.len());
-    let before = &src[..at];
-    let line = before.matches('\n').count() + 1;
-    let start = before.rfind('\n').map_or(0, |i| i + 1);
-    (line, src[start..at].chars().count() + 1)
-}
+pub use crate::util::line_col;
 
 // ---------------------------------------------------------------------------------------------
 // TOML file structure.
@@ -722,25 +715,7 @@ fn toml_str(s: &str) -> String {
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MapError> {
-    use std::io::Write;
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map_or("out".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let res = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res.map_err(|e| MapError::io(path, e))
+    crate::util::write_atomic(path, bytes).map_err(|e| MapError::io(path, e))
 }
 
 #[cfg(test)]
