@@ -391,8 +391,10 @@ fn main() {
         profile(&kind, &programs, &inputs);
         return;
     }
-    report_random_programs(&programs, &inputs, true);
-    report_random_programs(&programs, &inputs, false);
+    // The default first (`CompiledController::compile` uses it), then the other setting.
+    let default = JitOptions::default().optimize;
+    report_random_programs(&programs, &inputs, default);
+    report_random_programs(&programs, &inputs, !default);
     let mut c = Criterion::default().configure_from_args();
     bench_controllers(&mut c, &inputs);
     bench_random(&mut c, &programs, &inputs);

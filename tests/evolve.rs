@@ -43,6 +43,12 @@ fn stats_without_wall(dir: &Path) -> String {
         .join("\n")
 }
 
+/// Runs `gpc` and insists that it succeeds.
+fn evolve_ok(args: &[&str]) {
+    let (code, _, err) = gpc(args);
+    assert_eq!(code, 0, "gpc {args:?}: {err}");
+}
+
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
@@ -54,7 +60,7 @@ fn same_seed_same_result_for_any_thread_count() {
     let a = tmp.path().join("a");
     let b = tmp.path().join("b");
     for (dir, threads) in [(&a, "1"), (&b, "2")] {
-        let (code, _, err) = gpc(&[
+        evolve_ok(&[
             "evolve",
             "--config",
             &cfg,
@@ -64,7 +70,6 @@ fn same_seed_same_result_for_any_thread_count() {
             threads,
             "--quiet",
         ]);
-        assert_eq!(code, 0, "{err}");
     }
     assert_eq!(read(&a.join("best.tree")), read(&b.join("best.tree")));
     let full = |d: &Path| {
@@ -105,7 +110,7 @@ fn resumed_equals_uninterrupted() {
     let cfg = tiny_config(tmp.path());
     let whole = tmp.path().join("whole");
     let split = tmp.path().join("split");
-    let (code, _, err) = gpc(&[
+    evolve_ok(&[
         "evolve",
         "--config",
         &cfg,
@@ -113,8 +118,7 @@ fn resumed_equals_uninterrupted() {
         whole.to_str().unwrap(),
         "-q",
     ]);
-    assert_eq!(code, 0, "{err}");
-    let (code, _, err) = gpc(&[
+    evolve_ok(&[
         "evolve",
         "--config",
         &cfg,
@@ -124,8 +128,7 @@ fn resumed_equals_uninterrupted() {
         "2",
         "-q",
     ]);
-    assert_eq!(code, 0, "{err}");
-    let (code, _, err) = gpc(&[
+    evolve_ok(&[
         "evolve",
         "--resume",
         split.to_str().unwrap(),
@@ -133,7 +136,6 @@ fn resumed_equals_uninterrupted() {
         "6",
         "-q",
     ]);
-    assert_eq!(code, 0, "{err}");
     assert_eq!(
         read(&whole.join("best.tree")),
         read(&split.join("best.tree"))
@@ -146,7 +148,7 @@ fn elitism_keeps_the_best() {
     let tmp = tempfile::tempdir().unwrap();
     let cfg = tiny_config(tmp.path());
     let out = tmp.path().join("e");
-    let (code, _, err) = gpc(&[
+    evolve_ok(&[
         "evolve",
         "--config",
         &cfg,
@@ -156,7 +158,6 @@ fn elitism_keeps_the_best() {
         "1.0",
         "-q",
     ]);
-    assert_eq!(code, 0, "{err}");
     let text = read(&out.join("stats.csv"));
     let best: Vec<f64> = text
         .lines()
@@ -175,7 +176,7 @@ fn config_errors_name_the_key() {
     let p = tmp.path().join("bad.toml");
     let bad = |toml: &str, wanted: &[&str]| {
         std::fs::write(&p, toml).unwrap();
-        let (code, _, err) = gpc(&[
+        evolve_ok(&[
             "evolve",
             "grammars/nav.cfg",
             "--config",
@@ -221,9 +222,8 @@ fn two_stage_flow_on_a_tiny_budget() {
         "6",
         "-q",
     ]);
-    assert_eq!(code, 0, "{err}");
     let include = s1.join("best.tree");
-    let (code, _, err) = gpc(&[
+    evolve_ok(&[
         "evolve",
         "--config",
         "examples/f6-restricted.toml",
@@ -237,7 +237,6 @@ fn two_stage_flow_on_a_tiny_budget() {
         "6",
         "-q",
     ]);
-    assert_eq!(code, 0, "{err}");
     // Stage 2's best carries stage 1's tree frozen below double(...).
     let best = read(&s2.join("best.tree"));
     let goal_expr = read(&include);

@@ -5,6 +5,9 @@
 //! the translator (`translate.rs`, one `translate_<op>` method per IR op) builds the function
 //! body, the module declares and defines it, and finalizing makes it executable. Each
 //! [`CompiledController`] owns its own `JITModule`, so dropping it frees the code memory.
+//! The in-process JIT compiles with `opt_level = none` by default ([`JitOptions::optimize`]):
+//! Cranelift's fixed per-function cost dominates these small functions, and the mid-end finds
+//! little that the translator has not already folded.
 //!
 //! # The native function
 //! ```text
@@ -255,12 +258,6 @@ pub fn host_isa(options: JitOptions) -> Result<OwnedTargetIsa, JitError> {
     flags.set("opt_level", if options.optimize { "speed" } else { "none" })?;
     flags.set("is_pic", yes_no(options.pic))?;
     flags.set("enable_verifier", yes_no(options.verify))?;
-    if let Ok(extra) = std::env::var("GPC_JIT_FLAGS_TMP") {
-        for kv in extra.split(',').filter(|s| !s.is_empty()) {
-            let (k, v) = kv.split_once('=').unwrap();
-            flags.set(k, v)?;
-        }
-    }
     let isa = cranelift_native::builder().map_err(|e| JitError::UnsupportedHost(e.into()))?;
     Ok(isa.finish(settings::Flags::new(flags))?)
 }
