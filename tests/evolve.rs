@@ -176,7 +176,7 @@ fn config_errors_name_the_key() {
     let p = tmp.path().join("bad.toml");
     let bad = |toml: &str, wanted: &[&str]| {
         std::fs::write(&p, toml).unwrap();
-        evolve_ok(&[
+        let (code, _, err) = gpc(&[
             "evolve",
             "grammars/nav.cfg",
             "--config",
@@ -210,7 +210,7 @@ fn two_stage_flow_on_a_tiny_budget() {
     let tmp = tempfile::tempdir().unwrap();
     let s1 = tmp.path().join("s1");
     let s2 = tmp.path().join("s2");
-    let (code, _, err) = gpc(&[
+    evolve_ok(&[
         "evolve",
         "--config",
         "examples/f5-goal.toml",

@@ -241,6 +241,8 @@ pub struct JitOptions {
     pub pic: bool,
 }
 
+// Derivable only in release builds, where `verify` defaults to false as well.
+#[allow(clippy::derivable_impls)]
 impl Default for JitOptions {
     fn default() -> Self {
         JitOptions {
