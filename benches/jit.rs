@@ -164,6 +164,11 @@ fn report_random_programs(programs: &[Program], inputs: &[f64], optimize: bool) 
         ..JitOptions::default()
     };
     let mut engine = JitEngine::with_options(options).expect("host supported");
+    // Warm-up: the process's first compiles pay for heap growth and lazy initialisation,
+    // which would otherwise bias whichever report runs first.
+    for p in programs {
+        black_box(engine.compile(p).expect("compiles"));
+    }
     let (mut speedup, mut compile_us, mut interp_ns, mut jit_ns, mut breakeven) =
         (vec![], vec![], vec![], vec![], vec![]);
     for p in programs {
