@@ -17,13 +17,21 @@ pub enum Engine {
     /// compile.
     #[default]
     Jit,
+    /// The JIT where a program will run long enough to repay its compilation
+    /// ([`JIT_BREAK_EVEN_STEPS`] control steps), else the interpreter.
+    Auto,
 }
+
+/// Evaluations after which compiling pays off: a compile (~145 µs) costs about as much as
+/// this many interpreted steps saved (measured with `cargo bench --bench jit`).
+pub const JIT_BREAK_EVEN_STEPS: usize = 1_500;
 
 impl Engine {
     pub fn from_name(s: &str) -> Option<Engine> {
         match s {
             "interp" => Some(Engine::Interp),
             "jit" => Some(Engine::Jit),
+            "auto" => Some(Engine::Auto),
             _ => None,
         }
     }
@@ -88,11 +96,22 @@ impl Controller for JitController {
     }
 }
 
-/// A controller for `p` on `engine`. A JIT failure is reported once through `on_fallback` and
-/// the interpreter takes over, so a run never stops for it.
-pub fn controller(p: &Program, engine: Engine, on_fallback: &dyn Fn(&str)) -> Box<dyn Controller> {
+/// A controller for `p` on `engine`, expected to run `steps` control steps before it is
+/// dropped. A JIT failure is reported once through `on_fallback` and the interpreter takes
+/// over, so a run never stops for it.
+pub fn controller(
+    p: &Program,
+    engine: Engine,
+    steps: usize,
+    on_fallback: &dyn Fn(&str),
+) -> Box<dyn Controller> {
+    let engine = match engine {
+        Engine::Auto if steps >= JIT_BREAK_EVEN_STEPS => Engine::Jit,
+        Engine::Auto => Engine::Interp,
+        e => e,
+    };
     match engine {
-        Engine::Interp => Box::new(InterpController::new(p.clone())),
+        Engine::Interp | Engine::Auto => Box::new(InterpController::new(p.clone())),
         Engine::Jit => match JitController::new(p) {
             Ok(c) => Box::new(c),
             Err(e) => {

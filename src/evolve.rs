@@ -325,7 +325,13 @@ impl SimEvaluator {
                 eprintln!("warning: {m}");
             }
         };
-        let mut ctl = engine::controller(&program, self.engine, &warn);
+        let steps_per_map = (self.episode.time_limit / self.episode.dt).ceil() as usize;
+        let mut ctl = engine::controller(
+            &program,
+            self.engine,
+            steps_per_map * self.maps.len(),
+            &warn,
+        );
         let cfg = EpisodeConfig {
             trace,
             ..self.episode

@@ -66,7 +66,7 @@ pub struct EvolveArgs {
     /// A .tree file to use for the template's include(...).
     #[arg(long)]
     pub include: Option<PathBuf>,
-    /// interp or jit.
+    /// interp, jit, or auto (the JIT only for programs that run long enough to repay it).
     #[arg(long)]
     pub engine: Option<String>,
 }
@@ -132,7 +132,7 @@ fn experiment(a: &EvolveArgs) -> Result<(Experiment, PathBuf)> {
     }
     if let Some(e) = &a.engine {
         exp.engine = Engine::from_name(e)
-            .with_context(|| format!("unknown engine `{e}` (interp or jit)"))?;
+            .with_context(|| format!("unknown engine `{e}` (interp, jit or auto)"))?;
     }
     exp.validate()
         .map_err(|(k, m)| anyhow::anyhow!("`{k}`: {m}"))?;
@@ -258,7 +258,7 @@ pub struct SimArgs {
     /// maps, one file per map with the map's index before the extension.
     #[arg(long)]
     pub trace: Option<PathBuf>,
-    /// interp or jit.
+    /// interp, jit, or auto (the JIT only for programs that run long enough to repay it).
     #[arg(long, default_value = "jit")]
     pub engine: String,
 }
@@ -276,7 +276,7 @@ pub fn run_tree(
         bail!("--time must be a positive number of seconds");
     }
     let engine = Engine::from_name(engine)
-        .with_context(|| format!("unknown engine `{engine}` (interp or jit)"))?;
+        .with_context(|| format!("unknown engine `{engine}` (interp, jit or auto)"))?;
     let (g, tf) = load_tree(file, grammar)?;
     let maps: Vec<Map> = maps
         .iter()
