@@ -27,6 +27,16 @@ pub enum Engine {
 pub const JIT_BREAK_EVEN_STEPS: usize = 1_500;
 
 impl Engine {
+    /// The engine that runs a program expected to take `steps` control steps: `Auto` becomes
+    /// the JIT at or past the break-even, the interpreter below it.
+    pub fn resolve(self, steps: usize) -> Engine {
+        match self {
+            Engine::Auto if steps >= JIT_BREAK_EVEN_STEPS => Engine::Jit,
+            Engine::Auto => Engine::Interp,
+            e => e,
+        }
+    }
+
     pub fn from_name(s: &str) -> Option<Engine> {
         match s {
             "interp" => Some(Engine::Interp),
@@ -105,12 +115,7 @@ pub fn controller(
     steps: usize,
     on_fallback: &dyn Fn(&str),
 ) -> Box<dyn Controller> {
-    let engine = match engine {
-        Engine::Auto if steps >= JIT_BREAK_EVEN_STEPS => Engine::Jit,
-        Engine::Auto => Engine::Interp,
-        e => e,
-    };
-    match engine {
+    match engine.resolve(steps) {
         Engine::Interp | Engine::Auto => Box::new(InterpController::new(p.clone())),
         Engine::Jit => match JitController::new(p) {
             Ok(c) => Box::new(c),
@@ -119,5 +124,22 @@ pub fn controller(
                 Box::new(InterpController::new(p.clone()))
             }
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn auto_compiles_only_past_break_even() {
+        assert_eq!(Engine::Auto.resolve(600), Engine::Interp);
+        assert_eq!(Engine::Auto.resolve(JIT_BREAK_EVEN_STEPS), Engine::Jit);
+        assert_eq!(Engine::Jit.resolve(1), Engine::Jit);
+        assert_eq!(Engine::Interp.resolve(1 << 20), Engine::Interp);
+        for name in ["interp", "jit", "auto"] {
+            assert!(Engine::from_name(name).is_some());
+        }
+        assert_eq!(Engine::from_name("llvm"), None);
     }
 }

@@ -110,7 +110,7 @@ impl Default for Experiment {
             fitness: FitnessFn::F3,
             selection: SelectionMethod::default(),
             elitism: true,
-            rescore_elite: EliteRescore::OnResume,
+            rescore_elite: EliteRescore::Never,
             proximity: Proximity::Laser,
             engine: Engine::Jit,
             seed: 1,

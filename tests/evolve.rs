@@ -104,10 +104,14 @@ fn same_seed_same_result_for_any_thread_count() {
     assert!(out.contains("nodes:"), "{out}");
 }
 
-#[test]
-fn resumed_equals_uninterrupted() {
+/// An interrupted and resumed run of `fitness` against an uninterrupted one.
+fn resume_matches(fitness: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let cfg = tiny_config(tmp.path());
+    let text = std::fs::read_to_string(&cfg)
+        .unwrap()
+        .replace("fitness = \"f3\"", &format!("fitness = \"{fitness}\""));
+    std::fs::write(&cfg, text).unwrap();
     let whole = tmp.path().join("whole");
     let split = tmp.path().join("split");
     evolve_ok(&[
@@ -141,6 +145,41 @@ fn resumed_equals_uninterrupted() {
         read(&split.join("best.tree"))
     );
     assert_eq!(stats_without_wall(&whole), stats_without_wall(&split));
+}
+
+#[test]
+fn resumed_equals_uninterrupted() {
+    resume_matches("f3");
+    // Eq. 2's γ grows with the generation: the resumed run must pick it up where it stopped.
+    resume_matches("f2");
+}
+
+#[test]
+fn f2_gamma_grows_with_elite_rescored_every_generation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(tmp.path());
+    let text = std::fs::read_to_string(&cfg).unwrap().replace(
+        "fitness = \"f3\"",
+        "fitness = \"f2\"\nrescore_elite = \"every-generation\"",
+    );
+    std::fs::write(&cfg, text).unwrap();
+    let out = tmp.path().join("r");
+    evolve_ok(&[
+        "evolve",
+        "--config",
+        &cfg,
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    let stats = read(&out.join("stats.csv"));
+    let gammas: Vec<&str> = stats
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap())
+        .collect();
+    assert_eq!(gammas.first(), Some(&"0.01"));
+    assert_eq!(gammas.last(), Some(&"0.07"));
 }
 
 #[test]

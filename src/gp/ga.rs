@@ -56,10 +56,12 @@ impl Default for SelectionMethod {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum EliteRescore {
-    /// GAlib's behaviour: the copied best keeps the score it got when it was evaluated.
-    Never,
-    /// Re-score the population when a run is resumed (the thesis's sub-evolutions).
+    /// GAlib's behaviour: the copied best keeps the score it got when it was evaluated. A
+    /// resumed run then equals an uninterrupted one exactly, whatever the fitness.
     #[default]
+    Never,
+    /// Re-score the population when a run is resumed (the thesis's sub-evolutions, which
+    /// helped eq. 2's changing γ); for generation-independent fitness this changes nothing.
     OnResume,
     /// Re-score the elite every generation.
     EveryGeneration,
