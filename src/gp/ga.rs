@@ -531,6 +531,74 @@ mod tests {
         assert!((s[3] - 1.2 * mean).abs() < 1e-9, "{s:?}");
     }
 
+    /// Episodes that depend only on the tree's size, so scores are predictable.
+    struct BySize;
+
+    impl Evaluator for BySize {
+        fn evaluate(&self, t: &Tree) -> Vec<EpisodeSummary> {
+            vec![EpisodeSummary {
+                reached: false,
+                time: 30.0,
+                final_distance: 1.0,
+                d_max: 10.0,
+                start_distance: 5.0,
+                steps: 300,
+                near_020: t.len() as u32,
+                near_030: t.len() as u32,
+                near_045: t.len() as u32,
+                collisions: 0,
+                contact_steps: 0,
+                path_length: 0.0,
+                min_clearance: 1.0,
+            }]
+        }
+    }
+
+    fn ga(rescore: EliteRescore) -> Ga {
+        let g = Arc::new(
+            crate::grammar::Grammar::load(std::path::Path::new("grammars/nav.cfg")).unwrap(),
+        );
+        let lang = Arc::new(Language::new(g, &crate::grammar::Selection::default()).unwrap());
+        let cfg = GaConfig {
+            population: 10,
+            p_cross: 0.9,
+            p_mut: 0.1,
+            init: InitConfig::default(),
+            operators: OperatorConfig::default(),
+            selection: SelectionMethod::default(),
+            fitness: FitnessFn::F2,
+            t_max: 30.0,
+            elitism: true,
+            rescore,
+        };
+        Ga::new(lang, None, cfg, super::super::rng_from_seed(3), &BySize).unwrap()
+    }
+
+    #[test]
+    fn elite_keeps_its_score_or_is_rescored() {
+        for rescore in [EliteRescore::Never, EliteRescore::EveryGeneration] {
+            let mut ga = ga(rescore);
+            let best = ga.population[ga.best_index()].clone();
+            ga.step(&BySize);
+            let elite = &ga.population[0];
+            assert_eq!(elite.tree, best.tree, "elitism copies the best first");
+            let fresh = FitnessFn::F2.score(&BySize.evaluate(&elite.tree), 30.0, 1);
+            match rescore {
+                // GAlib: the elite's score is the one it got under generation 0's γ.
+                EliteRescore::Never => {
+                    assert_eq!(elite.fitness, best.fitness);
+                    assert_eq!(elite.scored_at, 0);
+                }
+                _ => {
+                    assert_eq!(elite.fitness, fresh);
+                    assert_eq!(elite.scored_at, 1);
+                }
+            }
+            // Eq. 2 is minimised and γ grew, so the re-scored elite is worse than before.
+            assert!(fresh > best.fitness);
+        }
+    }
+
     #[test]
     fn roulette_picks_in_proportion() {
         let w = [1.0, 2.0, 0.0, 7.0];
