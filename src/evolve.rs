@@ -449,6 +449,20 @@ impl Run {
             .ok_or_else(|| EvolveError::Config("no grammar given".into()))?);
         let include = exp.include.as_deref().map(rel);
         let grammar = Grammar::load_with(&gpath, include.as_deref())?;
+        if let Some(name) = &exp.template {
+            if grammar.template(name).is_none() {
+                let known: Vec<&str> = grammar.templates.iter().map(|t| t.name.as_str()).collect();
+                return Err(EvolveError::Config(format!(
+                    "{}: no template `{name}` (the grammar has {})",
+                    gpath.display(),
+                    if known.is_empty() {
+                        "none".to_string()
+                    } else {
+                        known.join(", ")
+                    }
+                )));
+            }
+        }
         let mut maps = Vec::new();
         for m in &exp.maps {
             let p = rel(m);
@@ -462,12 +476,12 @@ impl Run {
         write_atomic(&dir.join("grammar.cfg"), gsrc.as_bytes()).map_err(io_err(&dir))?;
         let mut effective = exp.clone();
         effective.grammar = Some("grammar.cfg".into());
-        if let Some(t) = exp.template.as_deref().and_then(|n| grammar.template(n)) {
-            if let Some(inc) = t.includes.first() {
-                let text = std::fs::read(inc).map_err(io_err(inc))?;
-                write_atomic(&dir.join("include.tree"), &text).map_err(io_err(&dir))?;
-                effective.include = Some("include.tree".into());
-            }
+        // The copied grammar must load from the run directory, so an included tree travels
+        // with it, whether or not this run evolves the template.
+        if let Some(inc) = grammar.templates.iter().find_map(|t| t.includes.first()) {
+            let text = std::fs::read(inc).map_err(io_err(inc))?;
+            write_atomic(&dir.join("include.tree"), &text).map_err(io_err(&dir))?;
+            effective.include = Some("include.tree".into());
         }
         let map_dir = dir.join("maps");
         std::fs::create_dir_all(&map_dir).map_err(io_err(&map_dir))?;
