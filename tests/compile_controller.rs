@@ -783,3 +783,32 @@ fn answers_each_line_at_once_while_stdin_stays_open() {
     drop(stdin);
     assert!(child.wait().unwrap().success());
 }
+
+#[test]
+fn gpc_eval_input_lines_drive_the_compiled_controller() {
+    // The same JSON lines feed `gpc eval` and the compiled controller: in3/in4 as one-element
+    // arrays are accepted, and the wheels are the output rule applied to eval's vector.
+    let ctl = compile_text(DELAY_TREE, &[]);
+    let text = std::fs::read_to_string("examples/steps.jsonl").unwrap();
+    let (out, err, code) = run(&ctl.exe, &text);
+    assert_eq!(code, 0, "{err}");
+    let mut interp = Interpreter::new(ctl.program.clone());
+    for (i, line) in text.lines().enumerate() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let arr = |k: &str| -> Vec<f64> {
+            v[k].as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        let mut buf = inputs::new_buffer();
+        buf[inputs::WHEELS..inputs::WHEELS + 2].copy_from_slice(&arr("wheels"));
+        buf[inputs::GOAL_XYZ..inputs::GOAL_XYZ + 3].copy_from_slice(&arr("goal"));
+        buf[inputs::GOAL_TAN] = arr("goal_tan")[0];
+        buf[inputs::GOAL_DIST] = arr("goal_dist")[0];
+        buf[SCAN..].copy_from_slice(&arr("scan"));
+        let w = wheels_from_output(interp.step(&buf, v["dt"].as_f64().unwrap()), max_speed());
+        assert_same(&out[i], w, &format!("line {}", i + 1));
+    }
+}

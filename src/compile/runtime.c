@@ -34,8 +34,8 @@ static void help(void) {
         "Fields of an input line (the robot frame: x forward, y left, metres):\n"
         "  wheels     [l, r]  current wheel speeds, rad/s (in1)\n"
         "  goal       [x, y] or [x, y, z]  the goal (in2; z defaults to 0)\n"
-        "  goal_tan   optional: in3, default -tan(atan2(y, x))\n"
-        "  goal_dist  optional: in4, default hypot(x, y)\n"
+        "  goal_tan   optional: in3 (a number or [number]), default -tan(atan2(y, x))\n"
+        "  goal_dist  optional: in4 (a number or [number]), default hypot(x, y)\n"
         "  scan       %d laser ranges in metres, leftmost (+120 deg) first, taken as given (in9)\n"
         "  dt         optional: seconds since the last step (default %.17g); times ifGrDelay\n"
         "  reset      optional: true clears the controller's state before this line\n"
@@ -471,6 +471,18 @@ static int parse_line(Parser *ps, Fields *f) {
                     return fail(ps, "field \"reset\": expected true or false");
                 }
                 break;
+            case F_GOAL_TAN:
+            case F_GOAL_DIST:
+                ws(ps);
+                /* in3 and in4 are one-element vectors in gpc eval's input format: accept
+                   [v] as well as v, so the same JSON drives both. */
+                if (ps->p < ps->end && *ps->p == '[') {
+                    n = num_array(ps, key, &f->num[k], 1, NULL, 0, "1 number");
+                    if (n < 0) return -1;
+                    if (n != 1) return fail(ps, "field \"%s\": expected 1 number, got %ld", key, n);
+                    break;
+                }
+                /* fall through */
             default: {
                 int r = num_value(ps, &f->num[k], 0);
                 if (r < 0) return -1;
