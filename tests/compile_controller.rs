@@ -3,6 +3,8 @@
 //! sequences with resets, a recorded episode, ROS scans), the C example, bad input lines, and
 //! a missing C compiler.
 
+mod jit_support;
+
 use gpc::expr::{self, Expr};
 use gpc::gp::{self, InitMethod};
 use gpc::grammar::{Grammar, Language, Selection};
@@ -12,6 +14,7 @@ use gpc::ir::Program;
 use gpc::sim::{wheels_from_output, Controller, EpisodeConfig, Map, RobotParams, Sim};
 use gpc::tree::file::{self as treefile, TreeMeta};
 use gpc::tree::Tree;
+use jit_support::special_or_normal as value;
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use std::io::Write;
@@ -188,32 +191,6 @@ fn assert_same(got: &str, want: [f64; 2], what: &str) {
         want[0],
         want[1]
     );
-}
-
-const SPECIAL: [f64; 14] = [
-    0.0,
-    -0.0,
-    f64::NAN,
-    f64::INFINITY,
-    f64::NEG_INFINITY,
-    1e308,
-    -1e308,
-    5e-324,
-    -5e-324,
-    1e-310,
-    f64::MIN_POSITIVE,
-    f64::MAX,
-    1.0,
-    -1.0,
-];
-
-fn value(rng: &mut ChaCha8Rng) -> f64 {
-    match rng.random_range(0..10) {
-        0..=2 => SPECIAL[rng.random_range(0..SPECIAL.len())],
-        3 => f64::from(rng.random_range(-3i32..=3)),
-        4 => rng.random_range(-1e-3..1e-3),
-        _ => rng.random_range(-10.0..10.0),
-    }
 }
 
 fn random_buffer(rng: &mut ChaCha8Rng) -> Vec<f64> {
