@@ -103,7 +103,8 @@ impl Default for PrintOptions {
     }
 }
 
-fn fmt_num(x: f64) -> String {
+/// A number as gpc writes it everywhere: shortest round-trip text, `NaN`, `inf`, `-inf`.
+pub fn fmt_num(x: f64) -> String {
     if x.is_nan() {
         "NaN".into()
     } else if x.is_infinite() {

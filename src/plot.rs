@@ -12,6 +12,40 @@ const RIGHT: f64 = 20.0;
 const TOP: f64 = 40.0;
 const BOTTOM: f64 = 50.0;
 
+/// One plotted curve: what it reads from a generation, its colour, and whether it is dashed.
+struct Series {
+    name: &'static str,
+    pick: fn(&GenStats) -> f64,
+    rgb: (u8, u8, u8),
+    dashed: bool,
+}
+
+/// The curves, drawn in this order (the legend lists them in reverse, topmost first).
+const SERIES: [Series; 3] = [
+    Series {
+        name: "mean",
+        pick: |s| s.mean,
+        rgb: (122, 156, 198),
+        dashed: true,
+    },
+    Series {
+        name: "best of generation",
+        pick: |s| s.best,
+        rgb: (217, 84, 30),
+        dashed: false,
+    },
+    Series {
+        name: "best so far",
+        pick: |s| s.best_so_far,
+        rgb: (42, 125, 42),
+        dashed: false,
+    },
+];
+
+fn hex(rgb: (u8, u8, u8)) -> String {
+    format!("#{:02x}{:02x}{:02x}", rgb.0, rgb.1, rgb.2)
+}
+
 struct Frame {
     x0: f64,
     x1: f64,
@@ -70,7 +104,7 @@ fn ticks(a: f64, b: f64, n: usize) -> Vec<f64> {
     out
 }
 
-fn series(stats: &[GenStats], f: &Frame, pick: impl Fn(&GenStats) -> f64) -> Vec<(f64, f64)> {
+fn series(stats: &[GenStats], f: &Frame, pick: fn(&GenStats) -> f64) -> Vec<(f64, f64)> {
     stats
         .iter()
         .filter(|s| pick(s).is_finite())
@@ -131,17 +165,10 @@ pub fn fitness_svg(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Strin
         (LEFT + W - RIGHT) / 2.0,
         H - 12.0
     );
-    for (pick, colour, name, dash) in [
-        (
-            &(|s: &GenStats| s.mean) as &dyn Fn(&GenStats) -> f64,
-            "#7a9cc6",
-            "mean",
-            "4 3",
-        ),
-        (&|s: &GenStats| s.best, "#d9541e", "best of generation", ""),
-        (&|s: &GenStats| s.best_so_far, "#2a7d2a", "best so far", ""),
-    ] {
-        let pts = series(stats, &f, pick);
+    for c in &SERIES {
+        let (colour, name) = (hex(c.rgb), c.name);
+        let dash = if c.dashed { "4 3" } else { "" };
+        let pts = series(stats, &f, c.pick);
         let d: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
         let _ = writeln!(
             s,
@@ -156,11 +183,8 @@ pub fn fitness_svg(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Strin
         TOP + 4.0
     );
     let mut ly = TOP + 16.0;
-    for (colour, name) in [
-        ("#2a7d2a", "best so far"),
-        ("#d9541e", "best of generation"),
-        ("#7a9cc6", "mean"),
-    ] {
+    for c in SERIES.iter().rev() {
+        let (colour, name) = (hex(c.rgb), c.name);
         let lx = W - RIGHT - 150.0;
         let _ = writeln!(
             s,
@@ -250,27 +274,9 @@ pub fn fitness_png(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Vec<u
         (LEFT, TOP),
     ];
     line(&mut pm, &frame, (68, 68, 68), 1.0, false);
-    line(
-        &mut pm,
-        &series(stats, &f, |s| s.mean),
-        (122, 156, 198),
-        1.8,
-        true,
-    );
-    line(
-        &mut pm,
-        &series(stats, &f, |s| s.best),
-        (217, 84, 30),
-        1.8,
-        false,
-    );
-    line(
-        &mut pm,
-        &series(stats, &f, |s| s.best_so_far),
-        (42, 125, 42),
-        1.8,
-        false,
-    );
+    for c in &SERIES {
+        line(&mut pm, &series(stats, &f, c.pick), c.rgb, 1.8, c.dashed);
+    }
     let mut ink = Paint::default();
     ink.set_color_rgba8(40, 40, 40, 255);
     let dir = if fitness.maximise() {
@@ -315,11 +321,8 @@ pub fn fitness_png(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Vec<u
         pm.fill_rect(r, &bg, Transform::identity(), None);
     }
     let mut ly = TOP + 16.0;
-    for (rgb, name) in [
-        ((42, 125, 42), "best so far"),
-        ((217, 84, 30), "best of generation"),
-        ((122, 156, 198), "mean"),
-    ] {
+    for c in SERIES.iter().rev() {
+        let (rgb, name) = (c.rgb, c.name);
         let lx = W - RIGHT - 160.0;
         line(&mut pm, &[(lx, ly), (lx + 22.0, ly)], rgb, 2.0, false);
         draw_text(&mut pm, [lx + 28.0, ly + 4.0], 10.0, name, &ink);

@@ -358,13 +358,11 @@ pub fn eval(a: EvalArgs) -> Result<()> {
 pub fn json_vector(v: &[f64]) -> String {
     let parts: Vec<String> = v
         .iter()
-        .map(|x| {
-            if x.is_nan() {
-                "\"NaN\"".into()
-            } else if x.is_infinite() {
-                if *x > 0.0 { "\"inf\"" } else { "\"-inf\"" }.into()
+        .map(|&x| {
+            if x.is_finite() {
+                expr::fmt_num(x)
             } else {
-                format!("{x:?}")
+                format!("\"{}\"", expr::fmt_num(x))
             }
         })
         .collect();

@@ -80,7 +80,7 @@ pub fn to_string(g: &Grammar, tree: &Tree, meta: &TreeMeta) -> String {
         s.push_str(&format!("template = {t:?}\n"));
     }
     if let Some(f) = meta.fitness {
-        s.push_str(&format!("fitness = {}\n", fmt_fitness(f)));
+        s.push_str(&format!("fitness = {}\n", crate::expr::fmt_num(f)));
     }
     if let Some(n) = meta.generation {
         s.push_str(&format!("generation = {n}\n"));
@@ -93,18 +93,6 @@ pub fn to_string(g: &Grammar, tree: &Tree, meta: &TreeMeta) -> String {
     s.push_str(&pretty(&Expr::from_tree(g, tree), &PrintOptions::default()));
     s.push('\n');
     s
-}
-
-fn fmt_fitness(f: f64) -> String {
-    if f.is_finite() {
-        format!("{f:?}")
-    } else if f.is_nan() {
-        "NaN".into()
-    } else if f > 0.0 {
-        "inf".into()
-    } else {
-        "-inf".into()
-    }
 }
 
 /// Writes a tree file atomically.
