@@ -47,16 +47,22 @@ pub enum FitnessFn {
     F5,
     /// Eq. 6: Σ G_i + 5(1 − D_i/D_max,i) − O_i with o_j = 0.006 under 0.2 m, maximised.
     F6,
+    /// Not in the thesis: the mean over episodes of 1 + ½(1 − T_i/T_max) for a success (goal
+    /// reached, no collision), ½ P_i for a timeout and ¼ P_i for a collision, where P_i is the
+    /// share of the start distance covered (0 to 1); maximised. Success counts first, speed
+    /// second, and a crash is worse than stopping short.
+    Success,
 }
 
 impl FitnessFn {
-    pub const ALL: [FitnessFn; 6] = [
+    pub const ALL: [FitnessFn; 7] = [
         FitnessFn::F1,
         FitnessFn::F2,
         FitnessFn::F3,
         FitnessFn::F4,
         FitnessFn::F5,
         FitnessFn::F6,
+        FitnessFn::Success,
     ];
 
     pub fn name(self) -> &'static str {
@@ -67,6 +73,7 @@ impl FitnessFn {
             FitnessFn::F4 => "f4",
             FitnessFn::F5 => "f5",
             FitnessFn::F6 => "f6",
+            FitnessFn::Success => "success",
         }
     }
 
@@ -104,6 +111,7 @@ impl FitnessFn {
             }),
             FitnessFn::F5 => 1.0 / (1.0 + sum(&|e| e.final_distance)),
             FitnessFn::F6 => sum(&|e| goal(e) + closeness(e) - 0.006 * f64::from(e.near_020)),
+            FitnessFn::Success => sum(&success_score) / episodes.len().max(1) as f64,
         }
     }
 
@@ -122,6 +130,22 @@ impl std::str::FromStr for FitnessFn {
     type Err = String;
     fn from_str(s: &str) -> Result<FitnessFn, String> {
         crate::syntax::parse_name(s, "fitness")
+    }
+}
+
+/// One episode's share of [`FitnessFn::Success`].
+fn success_score(e: &EpisodeSummary) -> f64 {
+    let progress = if e.start_distance > 0.0 {
+        ((e.start_distance - e.final_distance) / e.start_distance).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    if e.collisions > 0 {
+        0.25 * progress
+    } else if e.reached {
+        1.0 + 0.5 * (1.0 - e.time / e.time_limit).clamp(0.0, 1.0)
+    } else {
+        0.5 * progress
     }
 }
 
@@ -179,6 +203,14 @@ mod tests {
         assert!((FitnessFn::F5.score(&eps, 0) - 1.0 / 3.2).abs() < 1e-12);
         // a: 4 − 0.018; b: 5.9
         assert!((FitnessFn::F6.score(&eps, 0) - (3.982 + 5.9)).abs() < 1e-12);
+        // a (timeout): ½ · 6/8; b (success): 1 + ½(1 − 12/30); crashed after 4 m: ¼ · 4/8.
+        let crash = EpisodeSummary {
+            collisions: 1,
+            ..ep(true, 5.0, 4.0, [0; 3])
+        };
+        let s = FitnessFn::Success.score(&[a, b, crash], 0);
+        assert!((s - (0.375 + 1.3 + 0.125) / 3.0).abs() < 1e-12, "{s}");
+        assert_eq!(FitnessFn::Success.score(&[], 0), 0.0);
     }
 
     #[test]

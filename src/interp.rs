@@ -123,6 +123,15 @@ impl Interpreter {
                     out[..src.len()].copy_from_slice(src);
                     src.len()
                 }
+                Op::FreeHeading { s, l, w, g } => {
+                    out[0] = ops::free_heading(
+                        val(*s),
+                        ops::first(val(*l)),
+                        ops::first(val(*w)),
+                        val(*g),
+                    );
+                    1
+                }
             };
             self.lens[i] = n;
         }

@@ -64,8 +64,13 @@ fn write_tree_text(dir: &Path, text: &str) -> PathBuf {
     p
 }
 
+/// The grammar a test tree names in its header (`grammars/NAME.cfg`).
+fn grammar_path(tree: &Path) -> PathBuf {
+    treefile::grammar_of(tree).unwrap_or_else(|_| PathBuf::from(NAV))
+}
+
 fn program_of(path: &Path) -> Program {
-    let g = Grammar::load(Path::new(NAV)).unwrap();
+    let g = Grammar::load(&grammar_path(path)).unwrap();
     let tf = treefile::load(path, &g).unwrap();
     expr::lower(&Expr::from_tree(&g, &tf.tree))
 }
@@ -74,7 +79,9 @@ fn gpc_compile(tree: &Path, out: &Path, extra: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_gpc"))
         .arg("compile")
         .arg(tree)
-        .args(["-g", NAV, "-o"])
+        .arg("-g")
+        .arg(grammar_path(tree))
+        .arg("-o")
         .arg(out)
         .args(extra)
         .output()
@@ -787,5 +794,77 @@ fn gpc_eval_input_lines_drive_the_compiled_controller() {
         buf[SCAN..].copy_from_slice(&arr("scan"));
         let w = wheels_from_output(interp.step(&buf, v["dt"].as_f64().unwrap()), max_speed());
         assert_same(&out[i], w, &format!("line {}", i + 1));
+    }
+}
+
+/// nav-plus's freeHeading runs in a C copy (src/compile/glue.c) in compiled controllers: the
+/// same results as the interpreter on structured scans (free sky with obstacles of random
+/// width and distance, so the chosen beam varies), and on random trees that use it.
+#[test]
+fn free_heading_matches_the_interpreter_bit_for_bit() {
+    let text = "# gpc tree\ngrammar = \"navplus\"\n---\nplusMinus(mergeVectors(laser_range, \
+                laser_range), productNumber(freeHeading(scan, ones, danger, goal), \
+                laser_range))\n";
+    let ctl = compile_text(text, &[]);
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut interp = Interpreter::new(ctl.program.clone());
+    let (mut input, mut want) = (String::new(), Vec::new());
+    let mut headings = std::collections::HashSet::new();
+    for _ in 0..300 {
+        let mut buf = inputs::new_buffer();
+        for x in &mut buf[SCAN..INPUT_LEN] {
+            *x = LASER_RANGE;
+        }
+        for _ in 0..rng.random_range(0..6) {
+            let at = rng.random_range(0..SCAN_BEAMS);
+            let width = rng.random_range(1..120);
+            let r = rng.random_range(0.1..1.5);
+            for x in &mut buf[SCAN + at..(SCAN + at + width).min(INPUT_LEN)] {
+                *x = r;
+            }
+        }
+        let (x, y) = (rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0));
+        inputs::fill_goal(&mut buf, x, y);
+        let w = wheels_from_output(interp.step(&buf, 0.1), max_speed());
+        headings.insert(w[0].to_bits());
+        want.push(w);
+        input.push_str(&exact_line(&buf, 0.1));
+        input.push('\n');
+    }
+    let (out, err, code) = run(&ctl.exe, &input);
+    assert_eq!(code, 0, "stderr: {err}");
+    assert_eq!(out.len(), want.len());
+    for (i, (o, w)) in out.iter().zip(&want).enumerate() {
+        assert_same(o, *w, &format!("structured scan {i}"));
+    }
+    assert!(
+        headings.len() > 50,
+        "only {} distinct outputs",
+        headings.len()
+    );
+
+    let g = Arc::new(Grammar::load(Path::new("grammars/navplus.cfg")).unwrap());
+    let lang = Language::new(
+        g.clone(),
+        &Selection {
+            subsets: vec![1, 2, 3, 4],
+            inputs: None,
+        },
+    )
+    .unwrap();
+    let mut trng = gp::rng_from_seed(5);
+    let mut found = 0;
+    while found < 3 {
+        let tree = gp::individual(&lang, None, InitMethod::Grow, 6, &mut trng);
+        let prog = expr::lower(&Expr::from_tree(&g, &tree));
+        if !prog
+            .ops
+            .iter()
+            .any(|op| matches!(op, gpc::ir::Op::FreeHeading { .. }))
+        {
+            continue;
+        }
+        check_random_lines(&compile_tree(&lang, &tree, &[]), 40 + found, 60);
+        found += 1;
     }
 }

@@ -16,16 +16,25 @@ use rand::{RngExt, SeedableRng};
 use std::path::Path;
 use std::sync::Arc;
 
-fn nav() -> Language {
-    let g = Arc::new(Grammar::load(Path::new("grammars/nav.cfg")).unwrap());
+fn language(path: &str, subsets: &[u32]) -> Language {
+    let g = Arc::new(Grammar::load(Path::new(path)).unwrap());
     Language::new(
         g,
         &Selection {
-            subsets: vec![1, 2, 3],
+            subsets: subsets.to_vec(),
             inputs: None,
         },
     )
     .unwrap()
+}
+
+fn nav() -> Language {
+    language("grammars/nav.cfg", &[1, 2, 3])
+}
+
+/// nav-plus adds freeHeading, which the JIT calls as a native function.
+fn navplus() -> Language {
+    language("grammars/navplus.cfg", &[1, 2, 3, 4])
 }
 
 /// Trees per CI run; `GPC_JIT_TREES` raises it for a longer opt-in run.
@@ -38,7 +47,20 @@ fn tree_count() -> usize {
 
 #[test]
 fn jit_equals_interpreter_on_grammar_trees() {
-    let lang = nav();
+    let pairs = check_random_trees(&nav(), tree_count());
+    assert!(pairs >= 50_000, "only {pairs} pairs");
+}
+
+#[test]
+fn jit_equals_interpreter_on_navplus_trees() {
+    let lang = navplus();
+    let pairs = check_random_trees(&lang, tree_count() / 4);
+    assert!(pairs >= 10_000, "only {pairs} pairs");
+}
+
+/// Random trees of `lang`, each a few steps on random inputs in both engines; returns the
+/// number of (tree, inputs) pairs compared.
+fn check_random_trees(lang: &Language, count: usize) -> usize {
     let g = &lang.grammar;
     let seed: u64 = std::env::var("GPC_JIT_SEED")
         .ok()
@@ -47,14 +69,14 @@ fn jit_equals_interpreter_on_grammar_trees() {
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
     let mut tree_rng = gp::rng_from_seed(seed);
     let mut pairs = 0usize;
-    for n in 0..tree_count() {
+    for n in 0..count {
         let depth = rng.random_range(2..=7);
         let method = if rng.random_bool(0.5) {
             InitMethod::Grow
         } else {
             InitMethod::Full
         };
-        let tree = gp::individual(&lang, None, method, depth, &mut tree_rng);
+        let tree = gp::individual(lang, None, method, depth, &mut tree_rng);
         let e = Expr::from_tree(g, &tree);
         let prog = expr::lower(&e);
         let mut interp = Interpreter::new(prog.clone());
@@ -78,7 +100,7 @@ fn jit_equals_interpreter_on_grammar_trees() {
             pairs += 1;
         }
     }
-    assert!(pairs >= 50_000, "only {pairs} pairs");
+    pairs
 }
 
 #[test]

@@ -2,11 +2,12 @@
 //! evolutions. Every episode is simulated by an evaluator built from an experiment, so a
 //! run's trees are re-simulated with the run's own robot, control period and engine.
 
-use super::common::{load_tree, outln, GrammarArg};
+use super::common::{load_tree, out, outln, GrammarArg};
 use anyhow::{bail, Context, Result};
 use gpc::backend::Engine;
 use gpc::evolve::{episode_title, Existing, Experiment, Run, RunDir, SimEvaluator};
 use gpc::fitness::FitnessFn;
+use gpc::gp::ga::Evaluator as _;
 use gpc::grammar::Grammar;
 use gpc::render::{self, Panel};
 use gpc::sim::{Episode, Map};
@@ -226,15 +227,24 @@ pub fn evolve(a: EvolveArgs) -> Result<ExitCode> {
         bar.set_position(s.generation);
     }
     bar.finish();
+    let quiet = a.quiet;
+    let bench = run.finish(&|m: &str| {
+        if !quiet {
+            eprintln!("{m}");
+        }
+    })?;
     let eps = run.pictures()?;
     if !a.quiet {
         let dir = run.dir();
         outln!(
             "best fitness {} (generation {}) in {}",
-            run.ga().best().fitness,
-            run.best_generation(),
+            run.best().fitness,
+            run.best().scored_at,
             dir.best_tree().display()
         )?;
+        if let Some(text) = &bench {
+            out!("{text}")?;
+        }
         for (m, e) in run.evaluator().maps().iter().zip(&eps) {
             outln!("  {}", episode_title(m, e))?;
         }
@@ -465,9 +475,14 @@ pub fn rerun_best(dir: &Path) -> Result<Rerun> {
         .zip(eval.maps())
         .map(|(e, m)| eval.summarize(e, m))
         .collect();
-    let rescored = exp
-        .fitness
-        .score(&summaries, tree.meta.generation.unwrap_or(0));
+    let generation = tree.meta.generation.unwrap_or(0);
+    let rescored = if eval.varies_by_generation() {
+        // Scored on that generation's draw of training maps, not on the display maps.
+        exp.fitness
+            .score(&eval.evaluate(&tree.tree, generation), generation)
+    } else {
+        exp.fitness.score(&summaries, generation)
+    };
     Ok(Rerun {
         maps: eval.maps().to_vec(),
         exp,
@@ -517,6 +532,9 @@ pub fn report(a: ReportArgs) -> Result<ExitCode> {
             gens,
             per.join("; ")
         )?;
+        if let Ok(text) = std::fs::read_to_string(RunDir::new(dir).bench_txt()) {
+            out!("{text}")?;
+        }
         if best.to_bits() != r.rescored.to_bits() && !(best.is_nan() && r.rescored.is_nan()) {
             eprintln!(
                 "warning: {}: re-simulating the best tree scores {} instead of {best} (was the \

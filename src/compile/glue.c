@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 #include "controller.h"
 #include "gpc_config.h"
@@ -72,4 +73,59 @@ void gpc_controller_set_goal(double *inputs, double x, double y) {
     inputs[GPC_IN_GOAL_XYZ + 2] = 0.0;
     inputs[GPC_IN_GOAL_TAN] = -tan(atan2(y, x));
     inputs[GPC_IN_GOAL_DIST] = hypot(x, y);
+}
+
+/* freeHeading (nav-plus): ir::semantics::free_heading, step for step, with the same libm
+ * asin and atan2. The generated code calls it by name (jit::FREE_HEADING_SYMBOL). */
+#define GPC_FREE_HEADING_FOV 0x1.0c152382d7366p+2 /* 4 * FRAC_PI_3: 240 degrees */
+#define GPC_PI 0x1.921fb54442d18p+1
+__attribute__((visibility("hidden"))) double gpc_free_heading(const double *s, uint64_t n,
+                                                               double look, double width,
+                                                               const double *g, uint64_t gn) {
+    if (n == 0) return GPC_PI;
+    double half = 0.0, step = 0.0;
+    if (n > 1) {
+        half = GPC_FREE_HEADING_FOV / 2.0;
+        step = GPC_FREE_HEADING_FOV / (double)(n - 1);
+    }
+    int64_t *diff = calloc(n + 1, sizeof *diff);
+    if (!diff) return GPC_PI;
+    if (width > 0.0) {
+        for (uint64_t j = 0; j < n; j++) {
+            double r = s[j];
+            if (!(r < look)) continue;
+            uint64_t m;
+            if (r <= width) {
+                m = n;
+            } else if (n == 1) {
+                m = 0;
+            } else {
+                double q = asin(width / r) / step;
+                m = q >= (double)n ? n : (uint64_t)q;
+            }
+            diff[j >= m ? j - m : 0] += 1;
+            uint64_t hi = j + m < n - 1 ? j + m : n - 1;
+            diff[hi + 1] -= 1;
+        }
+    }
+    double gx = gn > 0 ? g[0] : 0.0;
+    double gy = gn > 1 ? g[1] : 0.0;
+    double target = n > 1 ? (half - atan2(gy, gx)) / step : 0.0;
+    int64_t covered = 0;
+    int found = 0;
+    uint64_t best = 0;
+    double best_dist = 0.0;
+    for (uint64_t k = 0; k < n; k++) {
+        covered += diff[k];
+        if (covered == 0) {
+            double dist = fabs((double)k - target);
+            if (!found || dist < best_dist) {
+                found = 1;
+                best = k;
+                best_dist = dist;
+            }
+        }
+    }
+    free(diff);
+    return found ? -(half - (double)best * step) : GPC_PI;
 }

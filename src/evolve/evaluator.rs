@@ -6,6 +6,7 @@
 use super::experiment::{Experiment, EMBEDDED_MAPS};
 use super::EvolveError;
 use crate::backend::{self, Engine};
+use crate::bench::suite::Suite;
 use crate::expr::{self, Expr};
 use crate::fitness::EpisodeSummary;
 use crate::gp::ga::Evaluator;
@@ -38,10 +39,40 @@ pub fn load_map(path: &Path) -> Result<Map, MapError> {
     Map::load(path)
 }
 
+/// Training maps drawn anew every generation from the experiment's `train_suites`.
+struct MapPool {
+    maps: Vec<Map>,
+    per_generation: usize,
+    seed: u64,
+}
+
+impl MapPool {
+    /// The indices of generation `g`'s maps: a partial Fisher–Yates shuffle seeded by the
+    /// experiment's seed and `g` alone, so a resumed run and any thread count draw the same.
+    fn draw(&self, generation: u64) -> Vec<usize> {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = crate::gp::Rng::seed_from_u64(
+            self.seed
+                ^ generation
+                    .wrapping_add(1)
+                    .wrapping_mul(0x9E37_79B9_7F4A_7C15),
+        );
+        let mut idx: Vec<usize> = (0..self.maps.len()).collect();
+        let k = self.per_generation.min(idx.len());
+        for i in 0..k {
+            let j = rng.random_range(i..idx.len());
+            idx.swap(i, j);
+        }
+        idx.truncate(k);
+        idx
+    }
+}
+
 /// Runs trees on an experiment's maps.
 pub struct SimEvaluator {
     grammar: Arc<Grammar>,
     maps: Vec<Map>,
+    pool: Option<MapPool>,
     episode: EpisodeConfig,
     engine: Engine,
     proximity: Proximity,
@@ -61,15 +92,37 @@ impl SimEvaluator {
             }
             maps.push(map);
         }
+        let pool = if exp.train_suites.is_empty() {
+            None
+        } else {
+            let mut pool = Vec::new();
+            for spec in &exp.train_suites {
+                let suite = load_suite(spec, base)
+                    .map_err(|m| exp.locate_value("train_suites", spec, m))?;
+                for mut map in suite.maps {
+                    if let Some(table) = &exp.robot {
+                        override_robot(&mut map, table).map_err(|msg| exp.locate(msg))?;
+                    }
+                    pool.push(map);
+                }
+            }
+            Some(MapPool {
+                maps: pool,
+                per_generation: exp.maps_per_generation,
+                seed: exp.seed,
+            })
+        };
         Ok(SimEvaluator {
             grammar,
             maps,
+            pool,
             episode: EpisodeConfig {
                 time_limit: exp.t_sim,
                 dt: exp.dt,
                 // Laser-read proximity needs every beam; with true clearance only the beams
                 // the controller reads are cast.
                 scan_all: exp.proximity == Proximity::Laser,
+                end_on_contact: exp.end_on_contact,
                 ..EpisodeConfig::default()
             },
             engine: exp.engine,
@@ -90,20 +143,33 @@ impl SimEvaluator {
 
     /// One episode per map, optionally with traces.
     pub fn episodes(&self, tree: &Tree, trace: bool) -> Vec<Episode> {
+        let maps: Vec<&Map> = self.maps.iter().collect();
+        self.episodes_on(tree, &maps, trace)
+    }
+
+    /// The training maps of `generation`: drawn from the pool, or the experiment's maps.
+    pub fn training_maps(&self, generation: u64) -> Vec<&Map> {
+        match &self.pool {
+            Some(p) => p.draw(generation).into_iter().map(|i| &p.maps[i]).collect(),
+            None => self.maps.iter().collect(),
+        }
+    }
+
+    /// One episode per map of `maps`.
+    fn episodes_on(&self, tree: &Tree, maps: &[&Map], trace: bool) -> Vec<Episode> {
         let program = expr::lower(&Expr::from_tree(&self.grammar, tree));
         let warn = |m: &str| {
             if !self.warned.swap(true, Ordering::Relaxed) {
                 eprintln!("warning: {m}");
             }
         };
-        let steps = self.episode.steps() * self.maps.len();
+        let steps = self.episode.steps() * maps.len();
         let mut ctl = backend::controller(&program, self.engine, steps, &warn);
         let cfg = EpisodeConfig {
             trace,
             ..self.episode
         };
-        self.maps
-            .iter()
+        maps.iter()
             .map(|m| Sim::new(m, &m.robot).run(ctl.as_mut(), &cfg))
             .collect()
     }
@@ -138,13 +204,34 @@ impl SimEvaluator {
 }
 
 impl Evaluator for SimEvaluator {
-    fn evaluate(&self, tree: &Tree) -> Vec<EpisodeSummary> {
-        self.episodes(tree, false)
+    fn evaluate(&self, tree: &Tree, generation: u64) -> Vec<EpisodeSummary> {
+        let maps = self.training_maps(generation);
+        self.episodes_on(tree, &maps, false)
             .iter()
-            .zip(&self.maps)
+            .zip(maps)
             .map(|(e, m)| self.summarize(e, m))
             .collect()
     }
+
+    fn varies_by_generation(&self) -> bool {
+        self.pool.is_some()
+    }
+}
+
+/// A `gpc bench` suite named in an experiment: folders and map lists relative to `base`.
+pub(super) fn load_suite(spec: &str, base: &Path) -> Result<Suite, String> {
+    Suite::parse(&suite_spec(spec, base)).map_err(|e| e.to_string())
+}
+
+/// A suite name with a folder or list made absolute from `base` (named suites unchanged).
+pub(super) fn suite_spec(spec: &str, base: &Path) -> String {
+    let named = spec.starts_with("gen:")
+        || matches!(spec, "barn" | "barn-train" | "barn-val" | "barn-test");
+    if named || Path::new(spec).is_absolute() {
+        return spec.to_string();
+    }
+    let p = base.join(spec);
+    std::path::absolute(&p).unwrap_or(p).display().to_string()
 }
 
 /// A map of `exp` (relative to `base`); a file that cannot be read is reported at the

@@ -53,6 +53,20 @@ pub struct Experiment {
     pub seed: u64,
     /// Overrides of the robot parameters of every map (`[robot]`).
     pub robot: Option<toml::Table>,
+    /// End an episode at the first contact (a collision is a failure, as in `gpc bench`).
+    pub end_on_contact: bool,
+    /// Training suites (`gpc bench` suite names): when given, every generation is scored on
+    /// `maps_per_generation` maps drawn from them anew (from `seed` and the generation), and
+    /// `maps` serve only pictures, `gpc sim` and `gpc report`.
+    pub train_suites: Vec<String>,
+    /// Maps drawn per generation from `train_suites`.
+    pub maps_per_generation: usize,
+    /// Validation suites: at the end, the `validate_top` best distinct trees of the final
+    /// population are benched on them and the best there becomes best.tree.
+    pub validation_suites: Vec<String>,
+    pub validate_top: usize,
+    /// Test suites: the final controller is benched on them (never used to choose it).
+    pub test_suites: Vec<String>,
     /// The file this experiment was read from, to locate later errors at their keys.
     #[serde(skip)]
     pub origin: Option<Origin>,
@@ -123,6 +137,12 @@ impl Default for Experiment {
             engine: Engine::Jit,
             seed: 1,
             robot: None,
+            end_on_contact: false,
+            train_suites: Vec::new(),
+            maps_per_generation: 16,
+            validation_suites: Vec::new(),
+            validate_top: 10,
+            test_suites: Vec::new(),
             origin: None,
         }
     }
@@ -292,6 +312,12 @@ impl Experiment {
         }
         if self.maps.is_empty() {
             return bad("maps", "needs at least one map");
+        }
+        if !self.train_suites.is_empty() && !(1..=100_000).contains(&self.maps_per_generation) {
+            return bad("maps_per_generation", "must be between 1 and 100,000");
+        }
+        if !self.validation_suites.is_empty() && !(1..=1000).contains(&self.validate_top) {
+            return bad("validate_top", "must be between 1 and 1,000");
         }
         if self.init.d_min > self.init.d_max {
             return bad("init.d_min", "must not exceed init.d_max");

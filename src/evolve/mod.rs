@@ -35,6 +35,8 @@ pub enum EvolveError {
     Checkpoint(#[from] CheckpointError),
     #[error(transparent)]
     Picture(#[from] crate::render::WriteError),
+    #[error("{0}")]
+    Bench(String),
     #[error("{path}: {message}")]
     OutDir { path: String, message: String },
     #[error("{path}: {source}")]

@@ -3,12 +3,16 @@
 //! fitness plot, the checkpoint), and resumed exactly from its checkpoint.
 
 use super::checkpoint::Checkpoint;
-use super::evaluator::{load_experiment_map, SimEvaluator};
+use super::evaluator::{load_experiment_map, load_suite, suite_spec, SimEvaluator};
 use super::experiment::{ConfigError, Experiment};
 use super::run_dir::RunDir;
 use super::EvolveError;
+use crate::bench::report::{summary_table, to_json};
+use crate::bench::{run_suite, BenchConfig, Contender, Suite};
+use crate::expr::{self, Expr};
 use crate::files::tree_file::{self, TreeMeta};
 use crate::files::write_atomic;
+use crate::gp::ga::Individual;
 use crate::gp::ga::{EliteRescore, Ga, GenStats};
 use crate::gp::{self};
 use crate::grammar::{Grammar, Language, Selection, Template};
@@ -39,6 +43,8 @@ pub struct Run {
     stats: Vec<GenStats>,
     started: Instant,
     elapsed_before: f64,
+    /// The final controller chosen on the validation suites ([`Run::finish`]).
+    chosen: Option<Individual>,
 }
 
 impl Run {
@@ -68,6 +74,17 @@ impl Run {
             .map(|m| load_experiment_map(&exp, m, base))
             .collect::<Result<Vec<_>, _>>()?;
         let run_dir = RunDir::new(&dir);
+        let mut exp = exp;
+        for suites in [
+            &mut exp.train_suites,
+            &mut exp.validation_suites,
+            &mut exp.test_suites,
+        ] {
+            // Folders and lists travel as absolute paths, so the run loads from anywhere.
+            for s in suites.iter_mut() {
+                *s = suite_spec(s, base);
+            }
+        }
         let effective = copy_inputs(&exp, &run_dir, &gpath, &grammar, &maps)?;
         Self::begin(effective, run_dir, None)
     }
@@ -164,6 +181,7 @@ impl Run {
             stats,
             started: Instant::now(),
             elapsed_before,
+            chosen: None,
         };
         if run.stats.is_empty() {
             let s = run.ga.stats(run.elapsed());
@@ -227,17 +245,140 @@ impl Run {
         write_atomic(&p, checkpoint.to_json().as_bytes()).map_err(super::io_err(&p))
     }
 
+    /// The final controller: the one chosen on the validation suites, else the GA's best.
+    pub fn best(&self) -> &Individual {
+        self.chosen.as_ref().unwrap_or(self.ga.best())
+    }
+
+    /// After the last generation. With validation suites, benches the `validate_top` best
+    /// distinct trees of the final population on them and makes the best there (most
+    /// successes, then the higher BARN score, then the earlier rank) the final controller,
+    /// rewriting best.tree. Then benches the final controller on the validation and test
+    /// suites and writes bench.txt and bench.json. Returns bench.txt's text (`None` when the
+    /// experiment names no suites). The test suites never influence the choice.
+    pub fn finish(&mut self, note: &dyn Fn(&str)) -> Result<Option<String>, EvolveError> {
+        let exp = &self.exp;
+        if exp.validation_suites.is_empty() && exp.test_suites.is_empty() {
+            return Ok(None);
+        }
+        let cfg = BenchConfig {
+            time_limit: exp.t_sim,
+            dt: exp.dt,
+            traces: false,
+        };
+        let load = |key: &str, specs: &[String]| -> Result<Vec<Suite>, EvolveError> {
+            let base = self.dir.root();
+            specs
+                .iter()
+                .map(|s| load_suite(s, base).map_err(|m| ConfigError::new(key, m).into()))
+                .collect()
+        };
+        let val = load("validation_suites", &exp.validation_suites)?;
+        let test = load("test_suites", &exp.test_suites)?;
+        if !val.is_empty() {
+            let f = exp.fitness;
+            let mut ranked: Vec<&Individual> = self.ga.population().iter().collect();
+            ranked.sort_by(|a, b| {
+                if f.better(a.fitness, b.fitness) {
+                    std::cmp::Ordering::Less
+                } else if f.better(b.fitness, a.fitness) {
+                    std::cmp::Ordering::Greater
+                } else {
+                    std::cmp::Ordering::Equal
+                }
+            });
+            let mut candidates: Vec<Individual> = Vec::new();
+            for ind in ranked {
+                if candidates.len() < exp.validate_top
+                    && !candidates.iter().any(|c| c.tree == ind.tree)
+                {
+                    candidates.push(ind.clone());
+                }
+            }
+            note(&format!(
+                "validating the {} best distinct trees on {}",
+                candidates.len(),
+                exp.validation_suites.join(", ")
+            ));
+            let contenders: Vec<Contender> = candidates
+                .iter()
+                .enumerate()
+                .map(|(i, c)| self.contender(&format!("candidate {}", i + 1), &c.tree))
+                .collect();
+            let mut wins = vec![0usize; candidates.len()];
+            let mut score = vec![0.0f64; candidates.len()];
+            for suite in &val {
+                let r = run_suite(&contenders, suite, &cfg).map_err(bench_err)?;
+                for (i, c) in r.contenders.iter().enumerate() {
+                    wins[i] += c.maps.iter().filter(|m| m.outcome.success()).count();
+                    score[i] += c.summary.mean_score.unwrap_or(0.0);
+                }
+            }
+            // `max_by` keeps the last of equals: scan in reverse so the best-ranked wins ties.
+            let pick = (0..candidates.len())
+                .rev()
+                .max_by(|&a, &b| {
+                    (wins[a], score[a])
+                        .partial_cmp(&(wins[b], score[b]))
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+                .expect("a population is never empty");
+            note(&format!(
+                "chose candidate {} of {}: {} validation successes",
+                pick + 1,
+                candidates.len(),
+                wins[pick]
+            ));
+            self.chosen = Some(candidates.swap_remove(pick));
+            self.save_best()?;
+        }
+        note("benching the final controller on the validation and test suites");
+        let final_ctl = [self.contender("final", &self.best().tree)];
+        let mut results = Vec::new();
+        let mut text = String::new();
+        for (role, suites) in [("validation", &val), ("test", &test)] {
+            for suite in suites.iter() {
+                let r = run_suite(&final_ctl, suite, &cfg).map_err(bench_err)?;
+                // The table's first line names the suite: "validation suite barn-val (...)".
+                text.push_str(&format!("{role} "));
+                text.push_str(&summary_table(&r));
+                text.push('\n');
+                results.push(r);
+            }
+        }
+        let files = [
+            (self.dir.bench_txt(), text.clone().into_bytes()),
+            (
+                self.dir.bench_json(),
+                format!("{:#}\n", to_json(&results)).into_bytes(),
+            ),
+        ];
+        for (p, bytes) in files {
+            write_atomic(&p, &bytes).map_err(super::io_err(&p))?;
+        }
+        Ok(Some(text))
+    }
+
+    fn contender(&self, name: &str, tree: &crate::tree::Tree) -> Contender {
+        Contender::Tree {
+            name: name.to_string(),
+            program: expr::lower(&Expr::from_tree(&self.grammar, tree)),
+            engine: self.exp.engine,
+        }
+    }
+
     fn save_best(&self) -> Result<(), EvolveError> {
         let g = &self.grammar;
+        let best = self.best();
         let meta = TreeMeta {
-            fitness: Some(self.ga.best().fitness),
-            generation: Some(self.best_generation()),
+            fitness: Some(best.fitness),
+            generation: Some(best.scored_at),
             seed: Some(self.exp.seed),
             template: self.exp.template.clone(),
             ..TreeMeta::new(g)
         };
-        let best = self.dir.best_tree();
-        tree_file::save(&best, g, &self.ga.best().tree, &meta).map_err(super::io_err(&best))
+        let path = self.dir.best_tree();
+        tree_file::save(&path, g, &best.tree, &meta).map_err(super::io_err(&path))
     }
 
     fn save_stats(&self) -> Result<(), EvolveError> {
@@ -266,7 +407,7 @@ impl Run {
 
     /// Trajectory pictures of the best controller on every map: best.svg and best.png.
     pub fn pictures(&self) -> Result<Vec<Episode>, EvolveError> {
-        let eps = self.eval.episodes(&self.ga.best().tree, true);
+        let eps = self.eval.episodes(&self.best().tree, true);
         let maps = self.eval.maps();
         write_pictures(maps, &eps, &self.dir.best_svg(), &self.dir.best_png())?;
         Ok(eps)
@@ -416,6 +557,10 @@ fn copy_inputs(
     let cfg = dir.config();
     write_atomic(&cfg, effective.to_toml().as_bytes()).map_err(super::io_err(&cfg))?;
     Ok(effective)
+}
+
+fn bench_err(e: crate::bench::BenchError) -> EvolveError {
+    EvolveError::Bench(e.to_string())
 }
 
 fn sanitize(s: &str) -> String {

@@ -63,4 +63,12 @@ impl RunDir {
     pub fn best_png(&self) -> PathBuf {
         self.root.join("best.png")
     }
+    /// The final controller's bench tables on the validation and test suites.
+    pub fn bench_txt(&self) -> PathBuf {
+        self.root.join("bench.txt")
+    }
+    /// The same results with every episode, as `gpc bench --json` writes them.
+    pub fn bench_json(&self) -> PathBuf {
+        self.root.join("bench.json")
+    }
 }

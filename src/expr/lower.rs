@@ -78,6 +78,15 @@ impl Lowering {
                             d: a[3],
                         },
                     ),
+                    Operation::FreeHeading => self.push(
+                        Some(format!("f{a:?}")),
+                        Op::FreeHeading {
+                            s: a[0],
+                            l: a[1],
+                            w: a[2],
+                            g: a[3],
+                        },
+                    ),
                     Operation::IfGrDelay => {
                         let state = self.states;
                         self.states += 1;

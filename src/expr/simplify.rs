@@ -62,6 +62,11 @@ pub fn simplify(e: &Expr) -> Expr {
                 };
             }
         }
+        Operation::FreeHeading => {
+            if let (Some(s), Some(l), Some(w), Some(g)) = (&vals[0], &vals[1], &vals[2], &vals[3]) {
+                return konst(vec![ops::free_heading(s, ops::first(l), ops::first(w), g)]);
+            }
+        }
     }
     Expr {
         kind: ExprKind::Call { op: *op, args },

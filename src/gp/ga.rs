@@ -23,7 +23,16 @@ pub const CACHE_GENERATIONS: u64 = 20;
 
 /// Runs one tree on the experiment's maps.
 pub trait Evaluator: Sync {
-    fn evaluate(&self, tree: &Tree) -> Vec<EpisodeSummary>;
+    /// The episodes of `tree` in `generation` (an evaluator that draws its maps anew each
+    /// generation reads it; others ignore it).
+    fn evaluate(&self, tree: &Tree, generation: u64) -> Vec<EpisodeSummary>;
+
+    /// Whether [`Evaluator::evaluate`] depends on the generation. Then no result is reused
+    /// across generations, the elite is re-scored on the new maps, and [`Ga::best`] is the
+    /// best of the latest generation (scores of different generations are not comparable).
+    fn varies_by_generation(&self) -> bool {
+        false
+    }
 }
 
 /// How parents are chosen.
@@ -331,7 +340,11 @@ impl Ga {
                 self.cache_hits += 1;
             }
         }
-        let results: Vec<Vec<EpisodeSummary>> = todo.par_iter().map(|t| eval.evaluate(t)).collect();
+        let generation = self.generation;
+        let results: Vec<Vec<EpisodeSummary>> = todo
+            .par_iter()
+            .map(|t| eval.evaluate(t, generation))
+            .collect();
         self.evaluations += todo.len() as u64;
         self.steps += results
             .iter()
@@ -374,7 +387,7 @@ impl Ga {
         let mut fresh: Vec<usize> = Vec::new();
         if self.cfg.elitism && n > 0 {
             next.push(self.population[self.best_index()].clone());
-            if self.cfg.rescore == EliteRescore::EveryGeneration {
+            if self.cfg.rescore == EliteRescore::EveryGeneration || eval.varies_by_generation() {
                 fresh.push(0);
             }
         }
@@ -406,14 +419,19 @@ impl Ga {
         self.population = next;
         self.generation += 1;
         let now = self.generation;
-        self.cache
-            .retain(|_, (_, used)| *used + CACHE_GENERATIONS >= now);
+        if eval.varies_by_generation() {
+            self.cache.clear();
+        } else {
+            self.cache
+                .retain(|_, (_, used)| *used + CACHE_GENERATIONS >= now);
+        }
         self.score(&fresh, eval);
         let b = self.best_index();
-        if self
-            .cfg
-            .fitness
-            .better(self.population[b].fitness, self.best.fitness)
+        if eval.varies_by_generation()
+            || self
+                .cfg
+                .fitness
+                .better(self.population[b].fitness, self.best.fitness)
         {
             self.best = self.population[b].clone();
         }
@@ -594,7 +612,7 @@ mod tests {
     struct BySize;
 
     impl Evaluator for BySize {
-        fn evaluate(&self, t: &Tree) -> Vec<EpisodeSummary> {
+        fn evaluate(&self, t: &Tree, _generation: u64) -> Vec<EpisodeSummary> {
             vec![EpisodeSummary {
                 reached: false,
                 time: 30.0,
@@ -641,7 +659,7 @@ mod tests {
             ga.step(&BySize);
             let elite = &ga.population[0];
             assert_eq!(elite.tree, best.tree, "elitism copies the best first");
-            let fresh = FitnessFn::F2.score(&BySize.evaluate(&elite.tree), 1);
+            let fresh = FitnessFn::F2.score(&BySize.evaluate(&elite.tree, 1), 1);
             match rescore {
                 // GAlib: the elite's score is the one it got under generation 0's γ.
                 EliteRescore::Never => {

@@ -52,11 +52,13 @@ pub enum Operation {
     Binary(BinaryOp),
     IfGreater,
     IfGrDelay,
+    /// nav-plus (not in the thesis): the free heading closest to a goal.
+    FreeHeading,
 }
 
 impl Operation {
     /// All operations with their file names, in Table 4 order.
-    pub const ALL: [(&'static str, Operation); 26] = [
+    pub const ALL: [(&'static str, Operation); 27] = [
         ("min", Operation::Unary(UnaryOp::Min)),
         ("max", Operation::Unary(UnaryOp::Max)),
         ("mean", Operation::Unary(UnaryOp::Mean)),
@@ -83,6 +85,7 @@ impl Operation {
         ("plusMinus", Operation::Binary(BinaryOp::PlusMinus)),
         ("ifGreater", Operation::IfGreater),
         ("ifGrDelay", Operation::IfGrDelay),
+        ("freeHeading", Operation::FreeHeading),
     ];
 
     /// The operation called `name` in a grammar or tree file.
@@ -107,7 +110,7 @@ impl Operation {
         match self {
             Operation::Unary(_) => 1,
             Operation::Binary(_) => 2,
-            Operation::IfGreater => 4,
+            Operation::IfGreater | Operation::FreeHeading => 4,
             Operation::IfGrDelay => 5,
         }
     }
@@ -148,6 +151,14 @@ pub enum Op {
         e: Slot,
         state: u32,
     },
+    /// `[the free heading]` of scan `s` towards goal `g` with look-ahead `l1` and half-width
+    /// `w1` ([`semantics::free_heading`]).
+    FreeHeading {
+        s: Slot,
+        l: Slot,
+        w: Slot,
+        g: Slot,
+    },
 }
 
 impl Op {
@@ -159,6 +170,7 @@ impl Op {
             Op::Binary { a, b, .. } => vec![a, b],
             Op::IfGreater { a, b, c, d } => vec![a, b, c, d],
             Op::IfGrDelay { a, b, c, d, e, .. } => vec![a, b, c, d, e],
+            Op::FreeHeading { s, l, w, g } => vec![s, l, w, g],
         }
     }
 }
@@ -233,6 +245,7 @@ impl Program {
                     state_len = state_len.max(*state as usize + 1);
                     join(l(*c), l(*e))
                 }
+                Op::FreeHeading { .. } => LenBound::exact(1),
             };
             lens.push(bound);
         }

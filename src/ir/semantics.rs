@@ -184,3 +184,141 @@ pub fn delay_step(hold: &mut f64, test: bool, d1: f64, dt: f64) -> bool {
         false
     }
 }
+
+/// The laser's field of view that [`free_heading`] spreads its scan over (240°).
+pub const FREE_HEADING_FOV: f64 = 4.0 * std::f64::consts::FRAC_PI_3;
+
+/// freeHeading(S, L, W, G) (nav-plus, `docs/semantics.md`): `s` is read as a scan over the
+/// laser's 240°, leftmost first (beam `k` of `n` at `120° − k·240°/(n − 1)`; a single beam
+/// looks straight ahead). A reading `r < look` blocks the beams within
+/// `⌊asin(width / r) / step⌋` beams of its own (every beam when `r <= width`): the rays that
+/// pass closer than `width` to the point it saw. Of the free beams, the one whose index is
+/// closest to the goal direction `atan2(g2, g1)` (in beams; the first of equals) gives the
+/// result: minus its angle, in radians (in3's sign convention, −tan a: positive to the
+/// right); π when every beam is blocked or `s` is empty. Nothing is blocked
+/// unless `width > 0`; missing elements of `g` read 0.
+///
+/// The C runtime of compiled controllers (`src/compile/glue.c`) implements the same steps
+/// with the same operations, calling the same libm `asin` and `atan2`.
+pub fn free_heading(s: &[f64], look: f64, width: f64, g: &[f64]) -> f64 {
+    let n = s.len();
+    if n == 0 {
+        return std::f64::consts::PI;
+    }
+    let (half, step) = if n > 1 {
+        (FREE_HEADING_FOV / 2.0, FREE_HEADING_FOV / (n - 1) as f64)
+    } else {
+        (0.0, 0.0)
+    };
+    // Blocked intervals as a difference array: +1 at the first blocked beam, −1 past the last.
+    let mut diff = vec![0i64; n + 1];
+    if width > 0.0 {
+        for (j, &r) in s.iter().enumerate() {
+            if !(r < look) {
+                continue;
+            }
+            let m = if r <= width {
+                n
+            } else if n == 1 {
+                0
+            } else {
+                let q = (width / r).asin() / step;
+                if q >= n as f64 {
+                    n
+                } else {
+                    q as usize
+                }
+            };
+            diff[j.saturating_sub(m)] += 1;
+            diff[(j + m).min(n - 1) + 1] -= 1;
+        }
+    }
+    let gx = g.first().copied().unwrap_or(0.0);
+    let gy = g.get(1).copied().unwrap_or(0.0);
+    let target = if n > 1 {
+        (half - gy.atan2(gx)) / step
+    } else {
+        0.0
+    };
+    let mut covered = 0i64;
+    let mut best: Option<(usize, f64)> = None;
+    for (k, d) in diff[..n].iter().enumerate() {
+        covered += d;
+        if covered == 0 {
+            let dist = (k as f64 - target).abs();
+            if best.is_none_or(|(_, b)| dist < b) {
+                best = Some((k, dist));
+            }
+        }
+    }
+    match best {
+        // Negated, in in3's convention (−tan a): positive to the right, so that
+        // plusMinus(speed, freeHeading(...)) turns towards the free direction.
+        Some((k, _)) => -(half - k as f64 * step),
+        None => std::f64::consts::PI,
+    }
+}
+
+#[cfg(test)]
+mod free_heading_tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    const FAR: f64 = 5.6;
+
+    #[test]
+    fn hand_checked_cases() {
+        let third = FREE_HEADING_FOV / 2.0; // 120°
+                                            // Three beams at +120°, 0°, −120° (step 120°).
+        assert_eq!(free_heading(&[], 1.0, 0.3, &[1.0, 0.0]), PI);
+        // Goal to the left (90°): t = (120° − 90°)/120° = 0.25, beam 0.
+        assert_eq!(free_heading(&[FAR; 3], 1.0, 0.3, &[0.0, 1.0]), -third);
+        // Goal ahead, middle beam free: 0.
+        assert_eq!(free_heading(&[FAR; 3], 1.0, 0.3, &[1.0, 0.0]), 0.0);
+        // Middle reading 0.5 < look blocks ⌊asin(0.6)/step⌋ = 0 beams either side: beams 0 and 2
+        // are both one beam from t = 1, the first wins.
+        assert_eq!(
+            free_heading(&[FAR, 0.5, FAR], 1.0, 0.3, &[1.0, 0.0]),
+            -third
+        );
+        // A reading within the half-width blocks every beam.
+        assert_eq!(free_heading(&[FAR, 0.25, FAR], 1.0, 0.3, &[1.0, 0.0]), PI);
+        // Beyond the look-ahead, NaN readings, W ≤ 0 or a NaN look block nothing.
+        assert_eq!(free_heading(&[FAR, 2.0, FAR], 1.0, 0.3, &[1.0, 0.0]), 0.0);
+        assert_eq!(free_heading(&[FAR, f64::NAN, FAR], 1.0, 0.3, &[1.0]), 0.0);
+        assert_eq!(free_heading(&[FAR, 0.1, FAR], 1.0, 0.0, &[1.0, 0.0]), 0.0);
+        assert_eq!(
+            free_heading(&[FAR, 0.1, FAR], f64::NAN, 0.3, &[1.0, 0.0]),
+            0.0
+        );
+        // A missing goal reads [0, 0]: atan2(0, 0) = 0, straight ahead.
+        assert_eq!(free_heading(&[FAR; 3], 1.0, 0.3, &[]), 0.0);
+        // A NaN goal direction takes the first free beam.
+        assert_eq!(free_heading(&[FAR; 3], 1.0, 0.3, &[f64::NAN, 0.0]), -third);
+        // One beam looks straight ahead.
+        assert_eq!(free_heading(&[FAR], 1.0, 0.3, &[0.0, 1.0]), 0.0);
+        assert_eq!(free_heading(&[0.2], 1.0, 0.3, &[0.0, 1.0]), PI);
+    }
+
+    #[test]
+    fn a_wall_ahead_on_the_full_scan_turns_past_its_edge() {
+        // 680 beams; an obstacle 0.8 m away straight ahead spanning beams 300..380.
+        let mut s = vec![FAR; 680];
+        for r in &mut s[300..380] {
+            *r = 0.8;
+        }
+        let step = FREE_HEADING_FOV / 679.0;
+        let m = ((0.3f64 / 0.8).asin() / step) as usize;
+        // Goal straight ahead (t = 339.5): the nearest free beam is just left of the blocked
+        // span (index 300 − m − 1), which is as close to t as the right edge (380 + m) and first.
+        let h = free_heading(&s, 1.0, 0.3, &[1.0, 0.0]);
+        let left = 300 - m - 1;
+        let right = 379 + m + 1;
+        let want = if (left as f64 - 339.5).abs() <= (right as f64 - 339.5).abs() {
+            left
+        } else {
+            right
+        };
+        assert_eq!(h, -(FREE_HEADING_FOV / 2.0 - want as f64 * step));
+    }
+}

@@ -41,6 +41,12 @@ pub(super) fn analyse(program: &Program) -> Vec<Demand> {
         let d = &mut demand[..];
         match *op {
             Op::Input { .. } | Op::Const(_) => {}
+            Op::FreeHeading { s, l, w, g } => {
+                full(d, s);
+                first(d, l);
+                first(d, w);
+                full(d, g);
+            }
             Op::Unary { op, a } => match op {
                 UnaryOp::Double if !here.full => first(d, a),
                 _ => full(d, a),

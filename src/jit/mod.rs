@@ -54,6 +54,48 @@ use cranelift_module::{default_libcall_names, FuncId, Linkage, Module, ModuleErr
 
 use crate::ir::{Op, Program};
 
+/// The symbol the generated code calls for freeHeading: [`gpc_free_heading`] in the JIT, the
+/// C runtime's copy (`src/compile/glue.c`) in compiled controllers.
+pub const FREE_HEADING_SYMBOL: &str = "gpc_free_heading";
+
+/// freeHeading for generated code: [`crate::ir::semantics::free_heading`] on raw parts.
+///
+/// # Safety
+/// `s` must point to `n` readable `f64` and `g` to `gn` (either may be dangling when its
+/// count is 0), valid for the duration of the call.
+pub unsafe extern "C" fn gpc_free_heading(
+    s: *const f64,
+    n: u64,
+    look: f64,
+    width: f64,
+    g: *const f64,
+    gn: u64,
+) -> f64 {
+    // SAFETY: the caller's contract above; empty slices are built without the pointer.
+    let (s, g) = unsafe {
+        (
+            if n == 0 {
+                &[][..]
+            } else {
+                std::slice::from_raw_parts(s, n as usize)
+            },
+            if gn == 0 {
+                &[][..]
+            } else {
+                std::slice::from_raw_parts(g, gn as usize)
+            },
+        )
+    };
+    crate::ir::semantics::free_heading(s, look, width, g)
+}
+
+/// A JIT builder that resolves the natives generated code may call.
+fn jit_builder(isa: OwnedTargetIsa) -> JITBuilder {
+    let mut b = JITBuilder::with_isa(isa, default_libcall_names());
+    b.symbol(FREE_HEADING_SYMBOL, gpc_free_heading as *const u8);
+    b
+}
+
 /// The native step function; see the [module docs](self) for the contract.
 pub type StepFn = unsafe extern "C" fn(
     inputs: *const f64,
@@ -212,7 +254,7 @@ pub fn define_controller_with<M: Module>(
 pub fn clif_text(program: &Program) -> Result<String, JitError> {
     validate(program)?;
     let isa = host_isa(JitOptions::default())?;
-    let mut module = JITModule::new(JITBuilder::with_isa(isa, default_libcall_names()));
+    let mut module = JITModule::new(jit_builder(isa));
     let mut ctx = module.make_context();
     ctx.func.signature = step_signature(&module);
     let translated = translate::translate(
@@ -296,10 +338,7 @@ impl JitCompiler {
     /// Compiles `program` into its own code memory.
     pub fn compile(&mut self, program: &Program) -> Result<CompiledController, JitError> {
         validate(program)?;
-        let module = JITModule::new(JITBuilder::with_isa(
-            self.isa.clone(),
-            default_libcall_names(),
-        ));
+        let module = JITModule::new(jit_builder(self.isa.clone()));
         // From here on the code memory is freed on every exit, error or not.
         let mut code = Code(Some(module));
         let module = code.0.as_mut().expect("just created");

@@ -6,10 +6,10 @@
 //! windows, slices and the chosen branch of ifGreater/ifGrDelay are a pointer and a length.
 
 use cranelift_codegen::ir::condcodes::FloatCC;
-use cranelift_codegen::ir::{types, InstBuilder, MemFlagsData, Value};
+use cranelift_codegen::ir::{types, AbiParam, InstBuilder, MemFlagsData, Value};
 use cranelift_codegen::Context;
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
-use cranelift_module::{DataDescription, Module};
+use cranelift_module::{DataDescription, Linkage, Module};
 
 use super::demand::{self, Demand};
 use super::values::{flags, Dest, Idx, Len, Mem, SlotVal, Vector, UNROLL};
@@ -112,6 +112,9 @@ impl<M: Module> Translator<'_, M> {
                 e,
                 state,
             } => self.translate_if_gr_delay(s, [a, b, c, d, e], state),
+            Op::FreeHeading { s: scan, l, w, g } => {
+                self.translate_free_heading(s, [scan, l, w, g])?
+            }
         }
         Ok(())
     }
@@ -655,6 +658,38 @@ impl<M: Module> Translator<'_, M> {
             }
         };
         self.set(s, len, Some(vec), None);
+    }
+
+    /// freeHeading: a call of the native [`super::FREE_HEADING_SYMBOL`] (one scan pass with a
+    /// difference array is no gain written out in IR, and one implementation of the rule is
+    /// easier to keep bit-identical).
+    fn translate_free_heading(
+        &mut self,
+        s: Slot,
+        [scan, l, w, g]: [Slot; 4],
+    ) -> Result<(), JitError> {
+        let ms = self.mem_of(scan);
+        let mg = self.mem_of(g);
+        let sp = self.addr(ms);
+        let sn = self.len_value(ms.len);
+        let gp = self.addr(mg);
+        let gn = self.len_value(mg.len);
+        let look = self.first(l);
+        let width = self.first(w);
+        let ptr = self.module.target_config().pointer_type();
+        let mut sig = self.module.make_signature();
+        for t in [ptr, types::I64, types::F64, types::F64, ptr, types::I64] {
+            sig.params.push(AbiParam::new(t));
+        }
+        sig.returns.push(AbiParam::new(types::F64));
+        let id = self
+            .module
+            .declare_function(super::FREE_HEADING_SYMBOL, Linkage::Import, &sig)?;
+        let fref = self.module.declare_func_in_func(id, self.b.func);
+        let call = self.b.ins().call(fref, &[sp, sn, look, width, gp, gn]);
+        let v = self.b.inst_results(call)[0];
+        self.set(s, Len::Const(1), Some(Vector::Regs(vec![v])), Some(v));
+        Ok(())
     }
 
     /// Copies the output slot to the caller's `out` buffer, unless it is already there or

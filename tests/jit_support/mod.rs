@@ -154,6 +154,8 @@ impl ProgramGen {
             Operation::IfGreater
         } else if rng.random_bool(0.05) {
             Operation::IfGrDelay
+        } else if rng.random_bool(0.05) {
+            Operation::FreeHeading
         } else if rng.random_bool(0.4) {
             Operation::Unary(UNARY[rng.random_range(0..UNARY.len())])
         } else {
@@ -199,6 +201,12 @@ impl ProgramGen {
                     state: self.states - 1,
                 }
             }
+            Operation::FreeHeading => Op::FreeHeading {
+                s: args[0],
+                l: args[1],
+                w: args[2],
+                g: args[3],
+            },
         };
         self.push(op)
     }
