@@ -1,5 +1,7 @@
-//! Simulator benchmarks: full 680-beam scans on the Fig. 5 maps and a 200-circle map, and whole
-//! control steps (scan + inputs + kinematics + metrics) with a trivial controller.
+//! Simulator benchmarks: 680-beam scans (full, minimum only, one masked fifth, and the
+//! brute-force reference) on the Fig. 5 maps, a generated 200-circle map, the peer worlds
+//! (10 boxes, 200 circles) and two BARN worlds, and whole control steps (scan + inputs +
+//! kinematics + metrics) with a trivial controller.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use gpc::inputs::SCAN_BEAMS;
@@ -7,9 +9,11 @@ use gpc::sim::{ConstantController, EpisodeConfig, Laser, Map, Sim, World};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use std::hint::black_box;
+use std::path::Path;
 
 fn maps() -> Vec<Map> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("maps");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = root.join("maps");
     let mut v: Vec<Map> = ["fig5-random.toml", "fig5-rooms.toml"]
         .iter()
         .map(|f| World::load(dir.join(f)).unwrap())
@@ -34,6 +38,25 @@ fn maps() -> Vec<Map> {
     }
     m.validate().unwrap();
     v.push(m);
+    v.push(World::load(dir.join("barn/barn_1.json")).unwrap());
+    // The shared benchmark worlds live beside the checkout; skip them where they are absent.
+    let shared = root.join("../shared/benchmarks");
+    for f in [
+        "peers/rects.toml",
+        "peers/circles.toml",
+        "barn/barn_250.json", // the densest BARN world (365 cylinders)
+    ] {
+        let p = shared.join(f);
+        if p.exists() {
+            let mut m = World::load(&p).unwrap();
+            if f.starts_with("peers/") {
+                m.name = format!("peers-{}", m.name);
+            }
+            v.push(m);
+        } else {
+            eprintln!("note: {} not found, skipped", p.display());
+        }
+    }
     v
 }
 
@@ -58,6 +81,11 @@ fn poses(m: &Map, n: usize) -> Vec<([f64; 2], f64)> {
 }
 
 fn bench(c: &mut Criterion) {
+    // The middle fifth (in12), as a controller reading one view of the scan would cast.
+    let fifth = SCAN_BEAMS / 5;
+    let mask: Vec<bool> = (0..SCAN_BEAMS)
+        .map(|i| (2 * fifth..3 * fifth).contains(&i))
+        .collect();
     for m in maps() {
         let g = m.geometry();
         let ps = poses(&m, 256);
@@ -71,6 +99,20 @@ fn bench(c: &mut Criterion) {
                 let (p, th) = ps[k & 255];
                 k += 1;
                 black_box(laser.scan(&g, p, th, None, &mut out))
+            })
+        });
+        grp.bench_function("min", |b| {
+            b.iter(|| {
+                let (p, th) = ps[k & 255];
+                k += 1;
+                black_box(laser.scan(&g, p, th, None, &mut out))
+            })
+        });
+        grp.bench_function("masked_fifth", |b| {
+            b.iter(|| {
+                let (p, th) = ps[k & 255];
+                k += 1;
+                black_box(laser.scan(&g, p, th, Some(&mask), &mut out))
             })
         });
         grp.bench_function("reference", |b| {
