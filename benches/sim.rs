@@ -105,7 +105,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let (p, th) = ps[k & 255];
                 k += 1;
-                black_box(laser.scan(&g, p, th, None, &mut out))
+                black_box(laser.scan_min(&g, p, th))
             })
         });
         grp.bench_function("masked_fifth", |b| {
