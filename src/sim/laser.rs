@@ -1,17 +1,22 @@
 //! The Hokuyo URG-04LX laser model: 680 beams over 240°, range 5.6 m, exact f64 ray casts by an
 //! angular sweep (each primitive only meets the beams inside its angular interval, nearest
-//! primitives first, occluded beam blocks skipped), the laser minimum alone (`scan_min`), and the
-//! brute-force reference cast both are tested against.
+//! primitives first, beam chunks already nearer skipped), the laser minimum alone
+//! (`scan_min`), and the brute-force reference cast both are tested against.
 //!
-//! Exactness contract. Every (beam, primitive) pair has one fixed formula (`seg_t`, `circ_t`), and
-//! a beam's range is the minimum of 5.6 and that formula over every primitive it hits. All culling
-//! is conservative: a pair is skipped only when its computed value provably cannot be below what
-//! the beam already holds. So the result does not depend on the order primitives are visited in,
-//! and `scan_min` (which visits far fewer pairs) returns bit for bit the minimum of `scan`.
+//! Exactness contract. Every (beam, primitive) pair has one fixed formula (`seg_t`, `circ_t`),
+//! and a beam's range is the minimum of 5.6 and that formula over every primitive it hits. All
+//! culling is conservative: a pair is skipped only when its computed value provably cannot be
+//! below what the beam already holds. So the result does not depend on the order primitives are
+//! visited in, and `scan_min` (which visits far fewer pairs) returns bit for bit the minimum of
+//! `scan`. On x86-64 CPUs with AVX2 the hot loops run as AVX2 code (`laser/avx2.rs`) doing the
+//! same IEEE operations, so every CPU gets the same bits.
 
-use super::geom::{Circle, Geometry, P2};
+use super::geom::{Circle, Geometry, Segment, P2};
 use crate::inputs::{LASER_RANGE, SCAN_BEAMS};
 use std::f64::consts::PI;
+
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 
 /// Field of view in radians (240°).
 pub const FOV: f64 = 4.0 * PI / 3.0;
@@ -20,8 +25,12 @@ pub const HALF_FOV: f64 = FOV / 2.0;
 /// Angular spacing of the beams: 240° / 679.
 pub const BEAM_STEP: f64 = FOV / (SCAN_BEAMS as f64 - 1.0);
 const INV_STEP: f64 = 1.0 / BEAM_STEP;
-const BLOCK: usize = 16;
-const NBLOCKS: usize = SCAN_BEAMS.div_ceil(BLOCK);
+/// Beams are swept in aligned chunks of 4 (the vector width), each with the largest range it
+/// holds, so a primitive skips chunks already nearer than it; primitives are processed in
+/// groups of 4 (the same width), stored lane by lane.
+const LANES: usize = 4;
+const NCHUNKS: usize = SCAN_BEAMS / LANES;
+const _: () = assert!(SCAN_BEAMS % LANES == 0);
 /// Upper bound of `fast_atan2`'s error, plus slack, used to widen angular intervals.
 const ANGLE_MARGIN: f64 = 1e-4;
 /// Relative slack between a primitive's computed distance and any range computed against it.
@@ -35,6 +44,7 @@ const DIST_SLACK: f64 = 1e-9;
 const WELL_CONDITIONED: f64 = 1e5;
 /// Distance buckets for the near-to-far visiting order (order only affects speed, not results).
 const NBUCKETS: usize = 32;
+const BUCKET_SCALE: f64 = NBUCKETS as f64 / LASER_RANGE;
 
 /// Angle of beam `i` relative to the robot's heading: `+120° − i·240°/679` (beam 0 leftmost,
 /// beam 679 rightmost, beam 339.5 straight ahead).
@@ -46,14 +56,14 @@ pub fn beam_angle(i: usize) -> f64 {
 /// Fast atan2 with absolute error below 1e-5 rad (only used to find beam intervals, which are
 /// widened by more than the error, so ranges stay exact). Branch-free: the octant choices are
 /// data-dependent and would be mispredicted about half the time.
-#[inline]
+#[inline(always)]
 pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
     let ax = x.abs();
     let ay = y.abs();
-    let mx = ax.max(ay);
-    let mn = ax.min(ay);
+    let mx = fmax(ax, ay);
+    let mn = fmin(ax, ay);
     // mx == 0 gives 0/tiny = 0.
-    let a = mn / mx.max(f64::MIN_POSITIVE);
+    let a = mn / fmax(mx, f64::MIN_POSITIVE);
     let s = a * a;
     let r = ((((-0.011_721_20 * s + 0.052_653_32) * s - 0.116_432_87) * s + 0.193_543_46) * s
         - 0.332_623_47)
@@ -72,46 +82,8 @@ fn select(c: bool, a: f64, b: f64) -> f64 {
     f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 
-#[cfg(test)]
-fn wrap(a: f64) -> f64 {
-    let mut a = a;
-    while a > PI {
-        a -= 2.0 * PI;
-    }
-    while a <= -PI {
-        a += 2.0 * PI;
-    }
-    a
-}
-
-/// Beam index span `(lo, hi)` whose angles lie in `[l, h]` (any reals); empty when `lo > hi`.
-/// Branch-free: truncating conversions of clamped values (`ceil`/`floor` would be libm calls on
-/// the baseline x86-64 target, and branches here are data-dependent).
-#[inline(always)]
-fn beam_span(l: f64, h: f64) -> (i32, i32) {
-    let last = (SCAN_BEAMS - 1) as f64;
-    let x = fmin(fmax((HALF_FOV - h) * INV_STEP, 0.0), last + 1.0);
-    let y = fmax(fmin((HALF_FOV - l) * INV_STEP, last), -1.0);
-    let xi = x as i32;
-    let yi = y as i32;
-    (xi + ((xi as f64) < x) as i32, yi - ((yi as f64) > y) as i32)
-}
-
-/// Beam index range `[lo, hi]` whose angles lie in `[l, h]` (any reals), if any.
-#[cfg(test)]
-fn beam_range(l: f64, h: f64) -> Option<(usize, usize)> {
-    let (lo, hi) = beam_span(l, h);
-    (lo <= hi).then_some((lo as usize, hi as usize))
-}
-
-/// `x.floor()` for |x| < 2⁵², without a libm call.
-#[inline]
-fn floor_f(x: f64) -> f64 {
-    let i = x as i64 as f64;
-    i - (i > x) as i64 as f64
-}
-
-/// `max` / `min` as plain compares (no NaN special case, so they stay single instructions).
+/// `max` / `min` as plain compares (`a > b ? a : b`, as `maxpd` computes it): single
+/// instructions, and the same semantics in the AVX2 code.
 #[inline(always)]
 fn fmax(a: f64, b: f64) -> f64 {
     if a > b {
@@ -129,133 +101,95 @@ fn fmin(a: f64, b: f64) -> f64 {
     }
 }
 
-/// A primitive in the sensor frame (x along the heading, y to the left).
-#[derive(Debug, Clone, Copy)]
-enum Prim {
-    /// Segment from `p` to `p + e`; `cpe = p × e`.
-    Seg { p: P2, e: P2, cpe: f64 },
-    /// Disc centred at `w`; `cc = |w|² − r² > 0` (the sensor is outside).
-    Circ { w: P2, cc: f64 },
-}
-
-/// One primitive seen from the sensor.
-#[derive(Debug, Clone, Copy)]
-struct Local {
-    prim: Prim,
-    /// A lower bound of every range computed against it (0 where rounding could be large).
-    lb: f64,
-    /// May come within range (its distance is below 5.6 m, less the slack).
-    live: bool,
-    /// Well conditioned: `lb` is the distance less the slack, and `scan_min` may walk it.
-    well: bool,
-    /// A disc that holds the sensor (every beam reads 0).
-    inside: bool,
-    /// The nearest point (a segment's) or the centre (a disc's).
-    foot: P2,
-    /// Unwrapped angular interval `[l, h]`, widened by the margin; holds `foot`'s angle.
-    l: f64,
-    h: f64,
-}
-
-impl Local {
-    #[inline(always)]
-    fn segment(f: &Frame, a: P2, b: P2) -> Local {
-        let p = f.local(a);
-        let q = f.local(b);
-        let e = [q[0] - p[0], q[1] - p[1]];
-        let ee = e[0] * e[0] + e[1] * e[1];
-        let pe = p[0] * e[0] + p[1] * e[1];
-        let s = fmin(fmax(-pe / fmax(ee, f64::MIN_POSITIVE), 0.0), 1.0);
-        let foot = [p[0] + s * e[0], p[1] + s * e[1]];
-        let dmin = (foot[0] * foot[0] + foot[1] * foot[1]).sqrt();
-        let cpe = p[0] * e[1] - p[1] * e[0];
-        // A range against the segment has relative rounding error of a few ulp times
-        // (|p| + |e|)² / (d⊥·|e|) at worst (near-parallel beams), with d⊥ = |cpe| / |e| the
-        // distance to its line and |p| the farther end point's.
-        let pn = fmax(p[0] * p[0] + p[1] * p[1], q[0] * q[0] + q[1] * q[1]).sqrt();
-        let n = pn + ee.sqrt();
-        let near = dmin <= 1e-9;
-        let well = (n * n <= WELL_CONDITIONED * cpe.abs()) & !near;
-        let a0 = fast_atan2(p[1], p[0]);
-        let a1 = fast_atan2(q[1], q[0]);
-        let d = a1 - a0;
-        let d = select(d > PI, d - 2.0 * PI, select(d <= -PI, d + 2.0 * PI, d));
-        let l = a0 + fmin(d, 0.0);
-        let h = l + d.abs();
-        let lb = dmin * (1.0 - DIST_SLACK);
-        Local {
-            prim: Prim::Seg { p, e, cpe },
-            lb: select(well, lb, 0.0),
-            live: lb < LASER_RANGE,
-            well,
-            inside: false,
-            foot,
-            // On (or within 1e-9 of) the segment every beam may hit it.
-            l: select(near, -PI, l - ANGLE_MARGIN),
-            h: select(near, PI, h + ANGLE_MARGIN),
-        }
+#[cfg(test)]
+fn wrap(a: f64) -> f64 {
+    let mut a = a;
+    while a > PI {
+        a -= 2.0 * PI;
     }
-
-    /// The angle of `foot`, in the same turn as `[l, h]` (it lies inside up to the atan2 error).
-    fn foot_angle(&self) -> f64 {
-        let ft = fast_atan2(self.foot[1], self.foot[0]);
-        if ft < self.l - PI {
-            ft + 2.0 * PI
-        } else if ft > self.h + PI {
-            ft - 2.0 * PI
-        } else {
-            ft
-        }
+    while a <= -PI {
+        a += 2.0 * PI;
     }
-
-    /// The two beam spans of `[l, h]`: as is, and shifted by a turn (an interval across the
-    /// rear ±π shows on both flanks; otherwise the shifted one is empty). With the shift.
-    #[inline(always)]
-    fn spans(&self) -> [((i32, i32), f64); 2] {
-        let s = select(self.h > PI, -2.0 * PI, 2.0 * PI);
-        [
-            (beam_span(self.l, self.h), 0.0),
-            (beam_span(self.l + s, self.h + s), s),
-        ]
-    }
+    a
 }
 
-/// One beam range of one primitive, queued for the sweep.
-#[derive(Debug, Clone, Copy)]
-struct Item {
-    prim: Prim,
-    lb: f64,
-    lo: u16,
-    hi: u16,
+/// Adding and subtracting 2⁵² rounds a value in [0, 2⁵¹) to an integer (to nearest).
+const ROUND: f64 = 4_503_599_627_370_496.0;
+
+/// `x.floor()` for 0 ≤ x < 2⁵¹, in plain arithmetic (`floor` is a libm call on the baseline
+/// x86-64 target).
+#[inline(always)]
+fn floor_pos(x: f64) -> f64 {
+    let r = (x + ROUND) - ROUND;
+    r - select(r > x, 1.0, 0.0)
 }
 
-impl Default for Item {
-    fn default() -> Self {
-        Item {
-            prim: Prim::Circ {
-                w: [0.0; 2],
-                cc: 1.0,
-            },
-            lb: 0.0,
-            lo: 0,
-            hi: 0,
-        }
-    }
+/// `x.ceil()` for 0 ≤ x < 2⁵¹, like [`floor_pos`].
+#[inline(always)]
+fn ceil_pos(x: f64) -> f64 {
+    let r = (x + ROUND) - ROUND;
+    r + select(r < x, 1.0, 0.0)
 }
 
-/// Range along unit direction `d` to segment `(p, e, cpe)` in the sensor frame, or +∞ on a miss.
-/// Division-free hit test (the signs of `t·den` and `u·den`, made positive by multiplying with
-/// the sign of `den`, which is exact), then one correctly rounded quotient; `+ 0.0` turns a −0
-/// into +0 so ties never depend on the order of a `min`. Branch-free, so sweeps vectorise.
+/// `x.floor()` for |x| < 2⁵², without a libm call.
+#[inline]
+fn floor_f(x: f64) -> f64 {
+    let i = x as i64 as f64;
+    i - (i > x) as i64 as f64
+}
+
+/// Beam index span `(lo, hi)` whose angles lie in `[l, h]` (any reals), as integer-valued
+/// floats; empty when `lo > hi`.
+#[inline(always)]
+fn beam_span(l: f64, h: f64) -> (f64, f64) {
+    let last = (SCAN_BEAMS - 1) as f64;
+    let x = fmin(fmax((HALF_FOV - h) * INV_STEP, 0.0), last + 1.0);
+    let y = fmax(fmin((HALF_FOV - l) * INV_STEP, last), -1.0);
+    (ceil_pos(x), floor_pos(y + 1.0) - 1.0)
+}
+
+/// Beam index range `[lo, hi]` whose angles lie in `[l, h]` (any reals), if any.
+#[cfg(test)]
+fn beam_range(l: f64, h: f64) -> Option<(usize, usize)> {
+    let (lo, hi) = beam_span(l, h);
+    (lo <= hi).then_some((lo as usize, hi as usize))
+}
+
+/// The two beam spans of the unwrapped interval `[l, h]` within `[from, to]`: as is, and shifted
+/// by a turn (an interval across the rear ±π shows on both flanks; otherwise the shifted one is
+/// empty). Both empty unless `live`.
+#[inline(always)]
+fn spans(l: f64, h: f64, live: bool, from: f64, to: f64) -> [i32; 4] {
+    let s = select(h > PI, -2.0 * PI, 2.0 * PI);
+    let (lo0, hi0) = beam_span(l, h);
+    let (lo1, hi1) = beam_span(l + s, h + s);
+    let to = select(live, to, -1.0);
+    [
+        fmax(lo0, from) as i32,
+        fmin(hi0, to) as i32,
+        fmax(lo1, from) as i32,
+        fmin(hi1, to) as i32,
+    ]
+}
+
+/// Distance bucket of a lower bound (its visiting order).
+#[inline(always)]
+fn bucket(lb: f64) -> i32 {
+    fmin(lb * BUCKET_SCALE, (NBUCKETS - 1) as f64) as i32
+}
+
+/// Range along unit direction `d` to segment `(p, e, cpe)` in the sensor frame, or +∞ on a miss:
+/// `t = cpe/den`, `u = (p × d)/den` by one reciprocal, a hit when `t ≥ 0` and `0 ≤ u ≤ 1`
+/// (`den = 0` gives ±∞ or NaN, which fail); `+ 0.0` turns a −0 into +0, so ties never depend on
+/// the order of a `min`. Branch-free, so sweeps vectorise.
 #[inline(always)]
 fn seg_t(p: P2, e: P2, cpe: f64, dx: f64, dy: f64) -> f64 {
     let den = dx * e[1] - dy * e[0];
     let nu = p[0] * dy - p[1] * dx;
-    let sg = 1f64.copysign(den);
-    let (c, n, a) = (cpe * sg, nu * sg, den.abs());
-    let t = c / a + 0.0;
-    let hit = (a > 0.0) & (c >= 0.0) & (n >= 0.0) & (n <= a);
-    select(hit, t, f64::INFINITY)
+    let inv = 1.0 / den;
+    let t = cpe * inv + 0.0;
+    let u = nu * inv;
+    select((t >= 0.0) & (u >= 0.0) & (u <= 1.0), t, f64::INFINITY)
 }
 
 /// Range along unit direction `d` to disc `(w, cc)` (sensor outside), or +∞ on a miss; the stable
@@ -269,48 +203,6 @@ fn circ_t(w: P2, cc: f64, dx: f64, dy: f64) -> f64 {
     select(hit, t, f64::INFINITY)
 }
 
-#[inline(always)]
-fn prim_t(prim: &Prim, dx: f64, dy: f64) -> f64 {
-    match *prim {
-        Prim::Seg { p, e, cpe } => seg_t(p, e, cpe, dx, dy),
-        Prim::Circ { w, cc } => circ_t(w, cc, dx, dy),
-    }
-}
-
-/// Lowers `out[i]` to the primitive's range on beam `i` for every beam of the slices. Written as
-/// straight-line selects over equal-length slices so the compiler vectorises it.
-#[inline(always)]
-fn sweep(prim: &Prim, out: &mut [f64], dx: &[f64], dy: &[f64]) {
-    match *prim {
-        Prim::Seg { p, e, cpe } => {
-            for ((o, &x), &y) in out.iter_mut().zip(dx).zip(dy) {
-                *o = fmin(seg_t(p, e, cpe, x, y), *o);
-            }
-        }
-        Prim::Circ { w, cc } => {
-            for ((o, &x), &y) in out.iter_mut().zip(dx).zip(dy) {
-                *o = fmin(circ_t(w, cc, x, y), *o);
-            }
-        }
-    }
-}
-
-/// Largest value of a block (−1 if it is empty or holds only beams not cast).
-#[inline(always)]
-fn block_max_of(c: &[f64]) -> f64 {
-    let mut m = [-1.0f64; 4];
-    let mut it = c.chunks_exact(4);
-    for ch in &mut it {
-        for j in 0..4 {
-            m[j] = fmax(ch[j], m[j]);
-        }
-    }
-    for (j, &v) in it.remainder().iter().enumerate() {
-        m[j] = fmax(v, m[j]);
-    }
-    fmax(fmax(m[0], m[1]), fmax(m[2], m[3]))
-}
-
 /// The world → sensor frame transform.
 #[derive(Clone, Copy)]
 struct Frame {
@@ -320,7 +212,7 @@ struct Frame {
 }
 
 impl Frame {
-    #[inline]
+    #[inline(always)]
     fn new(o: P2, heading: f64) -> Self {
         let (sn, cs) = heading.sin_cos();
         Frame { o, cs, sn }
@@ -333,90 +225,278 @@ impl Frame {
     }
 }
 
-/// Discs in the sensor frame, one array per quantity: the first pass over the discs is
-/// straight-line arithmetic that the compiler vectorises across discs.
-#[derive(Debug, Clone, Default)]
-struct Discs {
-    w0: Vec<f64>,
-    w1: Vec<f64>,
-    cc: Vec<f64>,
-    /// Distance less the slack (not yet zeroed where ill-conditioned).
-    lb: Vec<f64>,
-    l: Vec<f64>,
-    h: Vec<f64>,
+/// Four primitives seen from the sensor, one array per quantity (lane `j` is primitive
+/// `4·group + j`), as the vectorised fill writes them.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(32))]
+struct Group {
+    /// Segment `p`, `e`, `cpe = p × e`; disc `w`, `cc = |w|² − r²` (and two unused).
+    g: [[f64; LANES]; 5],
+    /// A lower bound of every range computed against the primitive: its distance less the slack,
+    /// or 0 where it is ill-conditioned.
+    lb: [f64; LANES],
+    /// 1 where well conditioned: `lb` is the distance less the slack, and `scan_min` may walk it.
+    well: [f64; LANES],
+    /// A segment's nearest point (a disc's is its centre, `g[0..2]`).
+    foot: [[f64; LANES]; 2],
+    /// Unwrapped angular interval, widened by the margin; holds the nearest point's angle.
+    l: [f64; LANES],
+    h: [f64; LANES],
+    /// Scratch for the AVX2 fill's intermediate results.
+    tmp: [[f64; LANES]; 4],
+    /// The beam spans (`spans`: `lo, hi` twice), clipped to the beams cast; empty (`lo > hi`)
+    /// when out of range.
+    span: [[i32; LANES]; 4],
+    /// Distance bucket of `lb`.
+    key: [i32; LANES],
 }
 
-impl Discs {
-    fn fill(&mut self, f: &Frame, circles: &[Circle]) {
-        let n = circles.len();
-        for v in [
-            &mut self.w0,
-            &mut self.w1,
-            &mut self.cc,
-            &mut self.lb,
-            &mut self.l,
-            &mut self.h,
-        ] {
-            v.resize(n, 0.0);
+/// Primitives in the sensor frame: segments at indices `0..ns`, discs at `ds..ds + nc` (`ds` is
+/// `ns` rounded up to a whole group, so no group mixes the two).
+#[derive(Debug, Clone, Default)]
+struct Prims {
+    ns: usize,
+    ds: usize,
+    nc: usize,
+    groups: Vec<Group>,
+}
+
+impl Prims {
+    /// Fills the groups for `geom` seen from `f`, spans clipped to `[from, to]`. Returns whether
+    /// the sensor is inside a disc. `avx` is true only in the AVX2 builds of the scans.
+    #[inline(always)]
+    fn fill(&mut self, f: &Frame, geom: &Geometry, from: f64, to: f64, avx: bool) -> bool {
+        self.ns = geom.segments.len();
+        self.nc = geom.circles.len();
+        self.ds = self.ns.next_multiple_of(LANES);
+        let ng = (self.ds + self.nc).div_ceil(LANES);
+        if self.groups.len() < ng {
+            self.groups.resize(ng, Group::default());
         }
-        let (w0, w1, cc, lb) = (
-            &mut self.w0[..n],
-            &mut self.w1[..n],
-            &mut self.cc[..n],
-            &mut self.lb[..n],
-        );
-        let (l, h) = (&mut self.l[..n], &mut self.h[..n]);
-        for i in 0..n {
-            let c = &circles[i];
-            let r = c.r;
-            let w = f.local(c.c);
-            let dd = w[0] * w[0] + w[1] * w[1];
-            let d = dd.sqrt();
-            // Half-width asin(r/d): asin x ≤ x·(1 + 0.19x²) for x ≤ 0.5 ((asin x / x − 1)/x²
-            // grows with x, to 0.18879 at 0.5); π/2 beyond.
-            let x = r / d;
-            let half = select(x <= 0.5, x * (1.0 + 0.19 * x * x), PI / 2.0) + ANGLE_MARGIN;
-            let ac = fast_atan2(w[1], w[0]);
-            w0[i] = w[0];
-            w1[i] = w[1];
-            cc[i] = dd - r * r;
-            lb[i] = (d - r) * (1.0 - DIST_SLACK);
-            l[i] = ac - half;
-            h[i] = ac + half;
+        #[cfg(target_arch = "x86_64")]
+        if avx {
+            // SAFETY: `avx` is only true in the AVX2 builds of the scans, which run only after
+            // AVX2 was detected.
+            return unsafe { avx2::fill(self, f, geom, from, to) };
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = avx;
+        for (i, s) in geom.segments.iter().enumerate() {
+            self.fill_segment(i, f, s, from, to);
+        }
+        let mut inside = false;
+        for (i, c) in geom.circles.iter().enumerate() {
+            inside |= self.fill_disc(self.ds + i, f, c, from, to);
+        }
+        inside
     }
 
     #[inline(always)]
-    fn local(&self, i: usize) -> Local {
-        let w = [self.w0[i], self.w1[i]];
-        let cc = self.cc[i];
+    fn fill_segment(&mut self, i: usize, f: &Frame, s: &Segment, from: f64, to: f64) {
+        let p = f.local(s.a);
+        let q = f.local(s.b);
+        let e = [q[0] - p[0], q[1] - p[1]];
+        let ee = e[0] * e[0] + e[1] * e[1];
+        let pe = p[0] * e[0] + p[1] * e[1];
+        let t = fmin(fmax(-pe / fmax(ee, f64::MIN_POSITIVE), 0.0), 1.0);
+        let foot = [p[0] + t * e[0], p[1] + t * e[1]];
+        let dmin = (foot[0] * foot[0] + foot[1] * foot[1]).sqrt();
+        let cpe = p[0] * e[1] - p[1] * e[0];
+        // A range against the segment has relative rounding error of a few ulp times
+        // (|p| + |e|)² / (d⊥·|e|) at worst (near-parallel beams), with d⊥ = |cpe| / |e| the
+        // distance to its line and |p| the farther end point's; (a + b)² ≤ 2(a² + b²).
+        let pp = fmax(p[0] * p[0] + p[1] * p[1], q[0] * q[0] + q[1] * q[1]);
+        let near = dmin <= 1e-9;
+        let ok = (2.0 * (pp + ee) <= WELL_CONDITIONED * cpe.abs()) & !near;
+        let a0 = fast_atan2(p[1], p[0]);
+        let a1 = fast_atan2(q[1], q[0]);
+        let d = a1 - a0;
+        let d = select(d > PI, d - 2.0 * PI, select(d <= -PI, d + 2.0 * PI, d));
+        let lo = a0 + fmin(d, 0.0);
+        // On (or within 1e-9 of) the segment every beam may hit it.
+        let lo_a = select(near, -PI, lo - ANGLE_MARGIN);
+        let hi_a = select(near, PI, lo + d.abs() + ANGLE_MARGIN);
+        let lbr = dmin * (1.0 - DIST_SLACK);
+        let lb = select(ok, lbr, 0.0);
+        let (gr, j) = (&mut self.groups[i / LANES], i % LANES);
+        for (a, v) in gr.g.iter_mut().zip([p[0], p[1], e[0], e[1], cpe]) {
+            a[j] = v;
+        }
+        gr.foot[0][j] = foot[0];
+        gr.foot[1][j] = foot[1];
+        gr.lb[j] = lb;
+        gr.well[j] = select(ok, 1.0, 0.0);
+        gr.l[j] = lo_a;
+        gr.h[j] = hi_a;
+        for (a, v) in gr
+            .span
+            .iter_mut()
+            .zip(spans(lo_a, hi_a, lbr < LASER_RANGE, from, to))
+        {
+            a[j] = v;
+        }
+        gr.key[j] = bucket(lb);
+    }
+
+    /// Returns whether the sensor is inside the disc.
+    #[inline(always)]
+    fn fill_disc(&mut self, i: usize, f: &Frame, c: &Circle, from: f64, to: f64) -> bool {
+        let r = c.r;
+        let w = f.local(c.c);
+        let dd = w[0] * w[0] + w[1] * w[1];
+        let cc = dd - r * r;
+        let d = dd.sqrt();
         // Relative rounding error of a range is a few ulp times |w|² / cc.
-        let well = w[0] * w[0] + w[1] * w[1] <= WELL_CONDITIONED * cc;
-        Local {
-            prim: Prim::Circ { w, cc },
-            lb: select(well, self.lb[i], 0.0),
-            live: self.lb[i] < LASER_RANGE,
-            well,
-            inside: cc <= 0.0,
-            foot: w,
-            l: self.l[i],
-            h: self.h[i],
+        let ok = dd <= WELL_CONDITIONED * cc;
+        // Half-width asin(r/d): asin x ≤ x·(1 + 0.19x²) for x ≤ 0.5 ((asin x / x − 1)/x² grows
+        // with x, to 0.18879 at 0.5); π/2 beyond.
+        let x = r / d;
+        let half = select(x <= 0.5, x * (1.0 + 0.19 * x * x), PI / 2.0) + ANGLE_MARGIN;
+        let ac = fast_atan2(w[1], w[0]);
+        let lbr = (d - r) * (1.0 - DIST_SLACK);
+        let lb = select(ok, lbr, 0.0);
+        let (l, h) = (ac - half, ac + half);
+        let (gr, j) = (&mut self.groups[i / LANES], i % LANES);
+        gr.g[0][j] = w[0];
+        gr.g[1][j] = w[1];
+        gr.g[2][j] = cc;
+        gr.lb[j] = lb;
+        gr.well[j] = select(ok, 1.0, 0.0);
+        gr.l[j] = l;
+        gr.h[j] = h;
+        for (a, v) in gr
+            .span
+            .iter_mut()
+            .zip(spans(l, h, lbr < LASER_RANGE, from, to))
+        {
+            a[j] = v;
+        }
+        gr.key[j] = bucket(lb);
+        cc <= 0.0
+    }
+
+    /// Indices of every primitive.
+    #[inline(always)]
+    fn indices(&self) -> impl Iterator<Item = usize> {
+        (0..self.ns).chain(self.ds..self.ds + self.nc)
+    }
+
+    #[inline(always)]
+    fn at(&self, i: usize) -> (&Group, usize) {
+        (&self.groups[i / LANES], i % LANES)
+    }
+
+    /// Range of primitive `i` on the beam with direction `(dx, dy)`.
+    #[inline(always)]
+    fn t(&self, i: usize, dx: f64, dy: f64) -> f64 {
+        let (gr, j) = self.at(i);
+        let g = &gr.g;
+        if i < self.ds {
+            seg_t([g[0][j], g[1][j]], [g[2][j], g[3][j]], g[4][j], dx, dy)
+        } else {
+            circ_t([g[0][j], g[1][j]], g[2][j], dx, dy)
         }
     }
+
+    /// The angle of primitive `i`'s nearest point, in the same turn as its interval (it lies
+    /// inside up to the atan2 error).
+    #[inline(always)]
+    fn foot_angle(&self, i: usize) -> f64 {
+        let (gr, j) = self.at(i);
+        let f = if i < self.ds {
+            &gr.foot
+        } else {
+            &[gr.g[0], gr.g[1]]
+        };
+        let ft = fast_atan2(f[1][j], f[0][j]);
+        if ft < gr.l[j] - PI {
+            ft + 2.0 * PI
+        } else if ft > gr.h[j] + PI {
+            ft - 2.0 * PI
+        } else {
+            ft
+        }
+    }
+
+    /// Lowers `out[k]` to primitive `i`'s range on beam `k` for every beam of chunks `c0..=c1`
+    /// whose largest range is above `lb`, updates those chunks' largest ranges, and lowers the
+    /// lane-wise minimum `acc` over cast beams. Beams of a chunk outside the primitive's span
+    /// are cast too: any (beam, primitive) pair is a true range, so extra pairs change nothing.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn sweep(
+        &self,
+        i: usize,
+        lb: f64,
+        c0: usize,
+        c1: usize,
+        out: &mut [[f64; LANES]],
+        b: &mut Beams,
+        acc: &mut [f64; LANES],
+    ) {
+        let (gr, j) = self.at(i);
+        let g = &gr.g;
+        let (w, e, cpe) = ([g[0][j], g[1][j]], [g[2][j], g[3][j]], g[4][j]);
+        let seg = i < self.ds;
+        for c in c0..=c1 {
+            if b.cmax[c] <= lb {
+                continue;
+            }
+            let (o, x, y) = (&mut out[c], &b.dx[c], &b.dy[c]);
+            let mut v = [0.0; LANES];
+            for k in 0..LANES {
+                let t = if seg {
+                    seg_t(w, e, cpe, x[k], y[k])
+                } else {
+                    circ_t(w, e[0], x[k], y[k])
+                };
+                // `+ 0.0` (a no-op on these values) keeps the store unconditional: a masked
+                // store is slow on some CPUs.
+                v[k] = select(t < o[k], t, o[k]) + 0.0;
+            }
+            *o = v;
+            b.cmax[c] = fmax(fmax(v[0], v[1]), fmax(v[2], v[3]));
+            for k in 0..LANES {
+                acc[k] = fmin(select(v[k] < 0.0, LASER_RANGE, v[k]), acc[k]);
+            }
+        }
+    }
+}
+
+/// One beam range of one primitive, queued for the sweep.
+#[derive(Debug, Clone, Copy, Default)]
+struct Item {
+    lb: f64,
+    idx: u32,
+    lo: i32,
+    hi: i32,
+}
+
+/// Per-beam state of a scan, in chunks.
+#[derive(Debug, Clone)]
+struct Beams {
+    /// Beam directions in the sensor frame, by coordinate.
+    dx: [[f64; LANES]; NCHUNKS],
+    dy: [[f64; LANES]; NCHUNKS],
+    /// Largest range of each chunk (−1 marks a beam not cast: no range is below it, so it is
+    /// never written and never keeps a chunk open).
+    cmax: [f64; NCHUNKS],
+}
+
+/// Whether this CPU runs the AVX2 builds of the scans (`std` caches the answer).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
 }
 
 /// The laser, with its precomputed beam directions and scratch buffers (reuse one per thread).
 #[derive(Debug, Clone)]
 pub struct Laser {
-    /// Beam directions in the sensor frame, split by coordinate so the sweeps vectorise.
-    dx: Vec<f64>,
-    dy: Vec<f64>,
-    block_max: [f64; NBLOCKS],
+    beams: Box<Beams>,
+    prims: Prims,
     items: Vec<Item>,
     order: Vec<u32>,
-    keys: Vec<u8>,
-    locals: Vec<Local>,
-    discs: Discs,
 }
 
 impl Default for Laser {
@@ -428,16 +508,21 @@ impl Default for Laser {
 impl Laser {
     /// A laser with 680 beams over 240°.
     pub fn new() -> Self {
-        let (dy, dx) = (0..SCAN_BEAMS).map(|i| beam_angle(i).sin_cos()).unzip();
+        let mut beams = Box::new(Beams {
+            dx: [[0.0; LANES]; NCHUNKS],
+            dy: [[0.0; LANES]; NCHUNKS],
+            cmax: [0.0; NCHUNKS],
+        });
+        for i in 0..SCAN_BEAMS {
+            let (s, c) = beam_angle(i).sin_cos();
+            beams.dx[i / LANES][i % LANES] = c;
+            beams.dy[i / LANES][i % LANES] = s;
+        }
         Laser {
-            dx,
-            dy,
-            block_max: [0.0; NBLOCKS],
+            beams,
+            prims: Prims::default(),
             items: Vec::new(),
             order: Vec::new(),
-            keys: Vec::new(),
-            locals: Vec::new(),
-            discs: Discs::default(),
         }
     }
 
@@ -452,132 +537,137 @@ impl Laser {
         mask: Option<&[bool]>,
         out: &mut [f64],
     ) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if avx2() {
+            // SAFETY: `scan_avx2` only requires AVX2, and the CPU has it (checked just above).
+            return unsafe { self.scan_avx2(geom, o, heading, mask, out) };
+        }
+        self.scan_impl(geom, o, heading, mask, out, false)
+    }
+
+    /// [`Laser::scan`] compiled for AVX2 (same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn scan_avx2(
+        &mut self,
+        geom: &Geometry,
+        o: P2,
+        heading: f64,
+        mask: Option<&[bool]>,
+        out: &mut [f64],
+    ) -> f64 {
+        self.scan_impl(geom, o, heading, mask, out, true)
+    }
+
+    /// The scan; `avx` is true only in the AVX2 build.
+    #[inline(always)]
+    fn scan_impl(
+        &mut self,
+        geom: &Geometry,
+        o: P2,
+        heading: f64,
+        mask: Option<&[bool]>,
+        out: &mut [f64],
+        avx: bool,
+    ) -> f64 {
         let out = &mut out[..SCAN_BEAMS];
-        // Beams not cast hold −1 while sweeping: no range is below it, so they are never written,
-        // and they never keep a block open. `[from, to]` spans the cast beams.
+        let bm = &mut *self.beams;
+        // Beams not cast hold −1 while sweeping. `[from, to]` spans the cast beams.
         let (from, to) = match mask {
             None => {
                 out.fill(LASER_RANGE);
-                self.block_max.fill(LASER_RANGE);
+                bm.cmax.fill(LASER_RANGE);
                 (0, SCAN_BEAMS - 1)
             }
             Some(m) => {
                 let m = &m[..m.len().min(SCAN_BEAMS)];
-                let (Some(from), Some(to)) =
-                    (m.iter().position(|&b| b), m.iter().rposition(|&b| b))
-                else {
-                    out.fill(LASER_RANGE);
-                    return LASER_RANGE;
-                };
                 for (r, &need) in out.iter_mut().zip(m) {
                     *r = select(need, LASER_RANGE, -1.0);
                 }
                 out[m.len()..].fill(-1.0);
-                for (b, bm) in self.block_max.iter_mut().enumerate() {
-                    *bm = block_max_of(&out[b * BLOCK..((b + 1) * BLOCK).min(SCAN_BEAMS)]);
+                let (chunks, _) = out.as_chunks::<LANES>();
+                for (c, v) in bm.cmax.iter_mut().zip(chunks) {
+                    *c = fmax(fmax(v[0], v[1]), fmax(v[2], v[3]));
                 }
-                (from, to)
+                // Chunk-aligned bounds of the cast beams are tight enough to clip spans with.
+                let (Some(first), Some(last)) = (
+                    bm.cmax.iter().position(|&c| c >= 0.0),
+                    bm.cmax.iter().rposition(|&c| c >= 0.0),
+                ) else {
+                    out.fill(LASER_RANGE);
+                    return LASER_RANGE;
+                };
+                (first * LANES, last * LANES + LANES - 1)
             }
         };
         let frame = Frame::new(o, heading);
-        let need = 2 * (geom.segments.len() + geom.circles.len()) + 2;
-        if self.items.len() < need {
-            self.items.resize(need, Item::default());
-        }
-        // Every primitive writes its two spans into the next slots and advances past the
-        // non-empty ones: no data-dependent branches.
-        let mut k = 0;
-        let (from_i, to_i) = (from as i32, to as i32);
-        let mut inside = false;
-        let items = &mut self.items;
-        let mut push = |l: &Local| {
-            for ((lo, hi), _) in l.spans() {
-                let (lo, hi) = (lo.max(from_i), hi.min(to_i));
-                items[k] = Item {
-                    prim: l.prim,
-                    lb: l.lb,
-                    lo: lo as u16,
-                    hi: hi as u16,
-                };
-                k += (l.live & (lo <= hi)) as usize;
-            }
-        };
-        for s in &geom.segments {
-            push(&Local::segment(&frame, s.a, s.b));
-        }
-        self.discs.fill(&frame, &geom.circles);
-        for i in 0..geom.circles.len() {
-            let l = self.discs.local(i);
-            inside |= l.inside;
-            push(&l);
-        }
-        if inside {
+        let mut acc = [LASER_RANGE; LANES];
+        if self.prims.fill(&frame, geom, from as f64, to as f64, avx) {
             // Inside a disc every cast beam reads 0, the disc's range in every direction.
             for r in out.iter_mut() {
-                *r = select(*r >= 0.0, 0.0, LASER_RANGE);
+                *r = select(*r >= 0.0, 0.0, -1.0);
             }
-            return 0.0;
-        }
-        self.sort_items(k);
-        for &ik in &self.order {
-            let it = self.items[ik as usize];
-            let (lo, hi) = (it.lo as usize, it.hi as usize);
-            let mut b = lo / BLOCK;
-            let last = hi / BLOCK;
-            while b <= last {
-                if self.block_max[b] <= it.lb {
-                    b += 1;
+            acc[0] = 0.0;
+        } else {
+            self.queue();
+            let (chunks, _) = out.as_chunks_mut::<LANES>();
+            for &ik in &self.order {
+                let it = self.items[ik as usize];
+                let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
+                let (i, b) = (it.idx as usize, &mut *self.beams);
+                #[cfg(target_arch = "x86_64")]
+                if avx {
+                    // SAFETY: as in `Prims::fill`.
+                    unsafe { avx2::sweep(&self.prims, i, it.lb, c0, c1, chunks, b, &mut acc) };
                     continue;
                 }
-                // A run of consecutive open blocks, swept in one pass.
-                let first = b;
-                while b < last && self.block_max[b + 1] > it.lb {
-                    b += 1;
-                }
-                let s = lo.max(first * BLOCK);
-                let e = hi.min(b * BLOCK + BLOCK - 1) + 1;
-                sweep(&it.prim, &mut out[s..e], &self.dx[s..e], &self.dy[s..e]);
-                for bb in first..=b {
-                    let end = ((bb + 1) * BLOCK).min(SCAN_BEAMS);
-                    self.block_max[bb] = block_max_of(&out[bb * BLOCK..end]);
-                }
-                b += 1;
+                self.prims.sweep(i, it.lb, c0, c1, chunks, b, &mut acc);
             }
         }
-        let mut m = [LASER_RANGE; 4];
-        let mut it = out.chunks_exact_mut(4);
-        for ch in &mut it {
-            for j in 0..4 {
-                let r = select(ch[j] < 0.0, LASER_RANGE, ch[j]);
-                ch[j] = r;
-                m[j] = fmin(r, m[j]);
+        if mask.is_some() {
+            for r in out.iter_mut() {
+                // `+ 0.0` keeps the store unconditional.
+                *r = select(*r < 0.0, LASER_RANGE, *r) + 0.0;
             }
         }
-        for r in it.into_remainder() {
-            *r = select(*r < 0.0, LASER_RANGE, *r);
-            m[0] = fmin(*r, m[0]);
-        }
-        fmin(fmin(m[0], m[1]), fmin(m[2], m[3]))
+        fmin(fmin(acc[0], acc[1]), fmin(acc[2], acc[3]))
     }
 
-    /// Orders the first `n` queued items near to far by distance bucket (a counting sort:
-    /// stable, so the order is a pure function of the inputs; order only affects speed).
-    fn sort_items(&mut self, n: usize) {
+    /// Queues every non-empty span and orders the queue near to far by distance bucket (a
+    /// counting sort: stable, so the order is a pure function of the inputs; the order only
+    /// affects speed).
+    #[inline(always)]
+    fn queue(&mut self) {
+        let p = &self.prims;
+        self.items.resize(2 * (p.ns + p.nc) + 2, Item::default());
         let mut start = [0u32; NBUCKETS + 1];
-        self.keys.clear();
-        for it in &self.items[..n] {
-            let k = ((it.lb * (NBUCKETS as f64 / LASER_RANGE)) as usize).min(NBUCKETS - 1);
-            self.keys.push(k as u8);
-            start[k + 1] += 1;
+        let mut k = 0;
+        for i in p.indices() {
+            let (gr, j) = p.at(i);
+            let (lb, key) = (gr.lb[j], gr.key[j] as usize);
+            for (lo, hi) in [
+                (gr.span[0][j], gr.span[1][j]),
+                (gr.span[2][j], gr.span[3][j]),
+            ] {
+                let keep = lo <= hi;
+                self.items[k] = Item {
+                    lb,
+                    idx: i as u32,
+                    lo,
+                    hi,
+                };
+                k += keep as usize;
+                start[key + 1] += keep as u32;
+            }
         }
-        for k in 0..NBUCKETS {
-            start[k + 1] += start[k];
+        for b in 0..NBUCKETS {
+            start[b + 1] += start[b];
         }
-        self.order.clear();
-        self.order.resize(n, 0);
-        for (i, &k) in self.keys.iter().enumerate() {
-            let slot = &mut start[k as usize];
-            self.order[*slot as usize] = i as u32;
+        self.order.resize(k, 0);
+        for (n, it) in self.items[..k].iter().enumerate() {
+            let (gr, j) = p.at(it.idx as usize);
+            let slot = &mut start[gr.key[j] as usize];
+            self.order[*slot as usize] = n as u32;
             *slot += 1;
         }
     }
@@ -588,53 +678,80 @@ impl Laser {
     /// nearest point, where the range only grows, and each walk stops once the range exceeds
     /// the minimum (or the beams miss, after which all further ones miss too).
     pub fn scan_min(&mut self, geom: &Geometry, o: P2, heading: f64) -> f64 {
-        let frame = Frame::new(o, heading);
-        self.locals.clear();
-        for s in &geom.segments {
-            let l = Local::segment(&frame, s.a, s.b);
-            if l.live {
-                self.locals.push(l);
-            }
+        #[cfg(target_arch = "x86_64")]
+        if avx2() {
+            // SAFETY: `scan_min_avx2` only requires AVX2, and the CPU has it (checked just above).
+            return unsafe { self.scan_min_avx2(geom, o, heading) };
         }
-        self.discs.fill(&frame, &geom.circles);
-        for i in 0..geom.circles.len() {
-            let l = self.discs.local(i);
-            if l.inside {
-                return 0.0;
-            }
-            if l.live {
-                self.locals.push(l);
+        self.scan_min_impl(geom, o, heading, false)
+    }
+
+    /// [`Laser::scan_min`] compiled for AVX2 (same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn scan_min_avx2(&mut self, geom: &Geometry, o: P2, heading: f64) -> f64 {
+        self.scan_min_impl(geom, o, heading, true)
+    }
+
+    /// `scan_min`; `avx` is true only in the AVX2 build.
+    #[inline(always)]
+    fn scan_min_impl(&mut self, geom: &Geometry, o: P2, heading: f64, avx: bool) -> f64 {
+        let frame = Frame::new(o, heading);
+        if self
+            .prims
+            .fill(&frame, geom, 0.0, (SCAN_BEAMS - 1) as f64, avx)
+        {
+            return 0.0;
+        }
+        // Candidates: primitives with a beam in view, by lower bound.
+        let p = &self.prims;
+        self.items.clear();
+        for i in p.indices() {
+            let (gr, j) = p.at(i);
+            if gr.span[0][j] <= gr.span[1][j] || gr.span[2][j] <= gr.span[3][j] {
+                self.items.push(Item {
+                    lb: gr.lb[j],
+                    idx: i as u32,
+                    lo: 0,
+                    hi: 0,
+                });
             }
         }
         let mut m = LASER_RANGE;
-        while !self.locals.is_empty() {
+        while !self.items.is_empty() {
             let mut k = 0;
-            for (j, l) in self.locals.iter().enumerate() {
-                if l.lb < self.locals[k].lb {
+            for (j, it) in self.items.iter().enumerate() {
+                if it.lb < self.items[k].lb {
                     k = j;
                 }
             }
-            if self.locals[k].lb >= m {
+            if self.items[k].lb >= m {
                 break;
             }
-            let l = self.locals.swap_remove(k);
-            m = self.min_over(&l, m);
+            let i = self.items.swap_remove(k).idx as usize;
+            m = self.min_over(i, m);
         }
         m
     }
 
-    /// `min(m, ranges of l's beams)`, skipping beams that provably cannot go below `m`.
-    fn min_over(&self, l: &Local, mut m: f64) -> f64 {
-        let t = |i: usize| prim_t(&l.prim, self.dx[i], self.dy[i]);
-        let ft = l.foot_angle();
-        for ((lo, hi), s) in l.spans() {
+    /// `min(m, ranges of primitive i's beams)`, skipping beams that provably cannot go below `m`.
+    #[inline(always)]
+    fn min_over(&self, i: usize, mut m: f64) -> f64 {
+        let p = &self.prims;
+        let b = &self.beams;
+        let t = |k: usize| p.t(i, b.dx[k / LANES][k % LANES], b.dy[k / LANES][k % LANES]);
+        let ft = p.foot_angle(i);
+        let (gr, j) = p.at(i);
+        let sp = [gr.span[0][j], gr.span[1][j], gr.span[2][j], gr.span[3][j]];
+        let shift = select(gr.h[j] > PI, -2.0 * PI, 2.0 * PI);
+        for (lo, hi, s) in [(sp[0], sp[1], 0.0), (sp[2], sp[3], shift)] {
             if lo > hi {
                 continue;
             }
             let (lo, hi) = (lo as usize, hi as usize);
-            if !l.well {
-                for i in lo..=hi {
-                    m = fmin(t(i), m);
+            if gr.well[j] == 0.0 {
+                for k in lo..=hi {
+                    m = fmin(t(k), m);
                 }
                 continue;
             }
@@ -643,37 +760,37 @@ impl Laser {
             // exceeds `stop`, every further one provably stays at or above `m` after rounding.
             let f = (HALF_FOV - ft - s) * INV_STEP;
             let a = -floor_f(0.01 - f);
-            let b = floor_f(f + 0.01);
+            let bf = floor_f(f + 0.01);
             let mut stop = m * (1.0 + 8.0 * DIST_SLACK);
-            let take = |ti: f64, m: &mut f64, stop: &mut f64| {
-                if ti < *m {
-                    *m = ti;
-                    *stop = ti * (1.0 + 8.0 * DIST_SLACK);
+            let take = |tk: f64, m: &mut f64, stop: &mut f64| {
+                if tk < *m {
+                    *m = tk;
+                    *stop = tk * (1.0 + 8.0 * DIST_SLACK);
                 }
             };
             let mid_lo = fmax(a, lo as f64);
-            let mid_hi = fmin(b, hi as f64);
+            let mid_hi = fmin(bf, hi as f64);
             if mid_lo <= mid_hi {
-                for i in mid_lo as usize..=mid_hi as usize {
-                    take(t(i), &mut m, &mut stop);
+                for k in mid_lo as usize..=mid_hi as usize {
+                    take(t(k), &mut m, &mut stop);
                 }
             }
             if a - 1.0 >= lo as f64 {
-                for i in (lo..=fmin(a - 1.0, hi as f64) as usize).rev() {
-                    let ti = t(i);
-                    if ti > stop {
+                for k in (lo..=fmin(a - 1.0, hi as f64) as usize).rev() {
+                    let tk = t(k);
+                    if tk > stop {
                         break;
                     }
-                    take(ti, &mut m, &mut stop);
+                    take(tk, &mut m, &mut stop);
                 }
             }
-            if b + 1.0 <= hi as f64 {
-                for i in fmax(b + 1.0, lo as f64) as usize..=hi {
-                    let ti = t(i);
-                    if ti > stop {
+            if bf + 1.0 <= hi as f64 {
+                for k in fmax(bf + 1.0, lo as f64) as usize..=hi {
+                    let tk = t(k);
+                    if tk > stop {
                         break;
                     }
-                    take(ti, &mut m, &mut stop);
+                    take(tk, &mut m, &mut stop);
                 }
             }
         }
@@ -727,6 +844,59 @@ mod tests {
         assert!((beam_angle(679) + 2.0 * PI / 3.0).abs() < 1e-12);
         assert_eq!(beam_range(-1e-12, 1e-12), None); // no beam straight ahead (339.5)
         assert_eq!(beam_range(-0.01, 0.01), Some((338, 341)));
+    }
+
+    /// The AVX2 build and the portable build give the same bits: ranges, minima, and every
+    /// quantity of the fill (on a CPU without AVX2 both are the portable build).
+    #[test]
+    fn avx2_and_portable_builds_agree_bit_for_bit() {
+        use rand::{RngExt, SeedableRng};
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(5);
+        let mut mask = vec![false; SCAN_BEAMS];
+        for m in mask.iter_mut().skip(100).take(250) {
+            *m = true;
+        }
+        for f in [
+            "maps/fig5-random.toml",
+            "maps/fig5-rooms.toml",
+            "maps/fig26-ahead.toml",
+            "maps/barn/barn_1.json",
+        ] {
+            let map = crate::sim::World::load(root.join(f)).unwrap();
+            let g = map.geometry();
+            let [x0, y0, x1, y1] = map.bounds;
+            let (mut a, mut b) = (Laser::new(), Laser::new());
+            let (mut oa, mut ob) = (vec![0.0; SCAN_BEAMS], vec![0.0; SCAN_BEAMS]);
+            for _ in 0..200 {
+                let p = [rng.random_range(x0..x1), rng.random_range(y0..y1)];
+                let th = rng.random_range(-4.0..4.0);
+                for m in [None, Some(&mask[..])] {
+                    let ma = a.scan(&g, p, th, m, &mut oa);
+                    let mb = b.scan_impl(&g, p, th, m, &mut ob, false);
+                    assert_eq!(ma.to_bits(), mb.to_bits(), "{f} {p:?} {th}");
+                    assert!(oa.iter().zip(&ob).all(|(x, y)| x.to_bits() == y.to_bits()));
+                }
+                let (pa, pb) = (&a.prims, &b.prims);
+                for i in pa.indices() {
+                    let ((ga, j), (gb, _)) = (pa.at(i), pb.at(i));
+                    let fa = [
+                        ga.lb[j], ga.well[j], ga.l[j], ga.h[j], ga.g[0][j], ga.g[2][j],
+                    ];
+                    let fb = [
+                        gb.lb[j], gb.well[j], gb.l[j], gb.h[j], gb.g[0][j], gb.g[2][j],
+                    ];
+                    assert!(fa.iter().zip(&fb).all(|(x, y)| x.to_bits() == y.to_bits()));
+                    assert_eq!(
+                        (ga.key[j], ga.span.map(|s| s[j])),
+                        (gb.key[j], gb.span.map(|s| s[j]))
+                    );
+                }
+                let ma = a.scan_min(&g, p, th);
+                let mb = b.scan_min_impl(&g, p, th, false);
+                assert_eq!(ma.to_bits(), mb.to_bits(), "{f} {p:?} {th}");
+            }
+        }
     }
 
     #[test]

@@ -1,0 +1,392 @@
+//! The laser's hot loops written with AVX2 intrinsics, four lanes of f64: the per-primitive
+//! fill and the per-chunk sweep. Each mirrors its portable twin in `laser.rs` operation for
+//! operation (the same IEEE operations on the same operands in the same order; min, max, floor
+//! and ceil are exact, so only their semantics must match), so both give the same bits. Only
+//! called after AVX2 was detected at run time.
+
+use super::{
+    Beams, Frame, Group, Prims, ANGLE_MARGIN, BUCKET_SCALE, DIST_SLACK, HALF_FOV, INV_STEP, LANES,
+    LASER_RANGE, NBUCKETS, SCAN_BEAMS, WELL_CONDITIONED,
+};
+use crate::sim::geom::Geometry;
+use std::arch::x86_64::*;
+use std::f64::consts::PI;
+
+type V = __m256d;
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn ld(a: &[f64; LANES]) -> V {
+    // SAFETY: `a` is a valid, readable [f64; 4]; the load is unaligned.
+    unsafe { _mm256_loadu_pd(a.as_ptr()) }
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn st(a: &mut [f64; LANES], v: V) {
+    // SAFETY: `a` is a valid, writable [f64; 4]; the store is unaligned.
+    unsafe { _mm256_storeu_pd(a.as_mut_ptr(), v) }
+}
+
+/// Stores the lanes of integer-valued `v` (|v| < 2³¹) as i32.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn sti(a: &mut [i32; LANES], v: V) {
+    // SAFETY: `a` is a valid, writable [i32; 4] (16 bytes); the store is unaligned.
+    unsafe { _mm_storeu_si128(a.as_mut_ptr().cast(), _mm256_cvttpd_epi32(v)) }
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn k(x: f64) -> V {
+    _mm256_set1_pd(x)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn zero() -> V {
+    _mm256_setzero_pd()
+}
+
+/// `select(c, a, b)` lane-wise.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn sel(c: V, a: V, b: V) -> V {
+    _mm256_blendv_pd(b, a, c)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn lt(a: V, b: V) -> V {
+    _mm256_cmp_pd::<_CMP_LT_OQ>(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn le(a: V, b: V) -> V {
+    _mm256_cmp_pd::<_CMP_LE_OQ>(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn gt(a: V, b: V) -> V {
+    _mm256_cmp_pd::<_CMP_GT_OQ>(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn ge(a: V, b: V) -> V {
+    _mm256_cmp_pd::<_CMP_GE_OQ>(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn and(a: V, b: V) -> V {
+    _mm256_and_pd(a, b)
+}
+
+/// `fmax`: `a > b ? a : b`, as `vmaxpd` computes it.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn max(a: V, b: V) -> V {
+    _mm256_max_pd(a, b)
+}
+
+/// `fmin`: `a < b ? a : b`, as `vminpd` computes it.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn min(a: V, b: V) -> V {
+    _mm256_min_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn add(a: V, b: V) -> V {
+    _mm256_add_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn sub(a: V, b: V) -> V {
+    _mm256_sub_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn mul(a: V, b: V) -> V {
+    _mm256_mul_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn div(a: V, b: V) -> V {
+    _mm256_div_pd(a, b)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn abs(a: V) -> V {
+    _mm256_andnot_pd(k(-0.0), a)
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn neg(a: V) -> V {
+    _mm256_xor_pd(k(-0.0), a)
+}
+
+/// `fast_atan2` lane-wise.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn atan2(y: V, x: V) -> V {
+    let ax = abs(x);
+    let ay = abs(y);
+    let mx = max(ax, ay);
+    let mn = min(ax, ay);
+    let a = div(mn, max(mx, k(f64::MIN_POSITIVE)));
+    let s = mul(a, a);
+    let mut r = add(mul(k(-0.011_721_20), s), k(0.052_653_32));
+    r = sub(mul(r, s), k(0.116_432_87));
+    r = add(mul(r, s), k(0.193_543_46));
+    r = sub(mul(r, s), k(0.332_623_47));
+    r = add(mul(mul(r, s), a), mul(k(0.999_977_26), a));
+    let r = sel(gt(ay, ax), sub(k(PI / 2.0), r), r);
+    let r = sel(lt(x, zero()), sub(k(PI), r), r);
+    sel(lt(y, zero()), neg(r), r)
+}
+
+/// `beam_span` lane-wise (`vroundpd` gives the same floor and ceil; the `+ 1`, `− 1` around the
+/// floor are kept, as its rounding could matter).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn beam_span(l: V, h: V) -> (V, V) {
+    let last = (SCAN_BEAMS - 1) as f64;
+    let x = min(
+        max(mul(sub(k(HALF_FOV), h), k(INV_STEP)), zero()),
+        k(last + 1.0),
+    );
+    let y = max(min(mul(sub(k(HALF_FOV), l), k(INV_STEP)), k(last)), k(-1.0));
+    (
+        _mm256_round_pd::<{ _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC }>(x),
+        sub(
+            _mm256_round_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(add(y, k(1.0))),
+            k(1.0),
+        ),
+    )
+}
+
+/// `spans` and `bucket` lane-wise, stored into `gr`. The shifted span is only computed when a
+/// lane's interval crosses ±π; otherwise it is the empty `(from, −1)` that computing it gives.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn store_spans(gr: &mut Group, l: V, h: V, lbr: V, lb: V, from: V, to: V) {
+    let live = lt(lbr, k(LASER_RANGE));
+    let to = sel(live, to, k(-1.0));
+    let (lo0, hi0) = beam_span(l, h);
+    sti(&mut gr.span[0], max(lo0, from));
+    sti(&mut gr.span[1], min(hi0, to));
+    let above = gt(h, k(PI));
+    if _mm256_movemask_pd(_mm256_or_pd(above, lt(l, k(-PI)))) != 0 {
+        let s = sel(above, k(-2.0 * PI), k(2.0 * PI));
+        let (lo1, hi1) = beam_span(add(l, s), add(h, s));
+        sti(&mut gr.span[2], max(lo1, from));
+        sti(&mut gr.span[3], min(hi1, to));
+    } else {
+        sti(&mut gr.span[2], from);
+        sti(&mut gr.span[3], min(k(-1.0), to));
+    }
+    sti(
+        &mut gr.key,
+        min(mul(lb, k(BUCKET_SCALE)), k((NBUCKETS - 1) as f64)),
+    );
+}
+
+/// The sensor-frame transform of points `(x, y)`, lane-wise (`Frame::local`).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn local(f: &Frame, x: V, y: V) -> (V, V) {
+    let dx = sub(x, k(f.o[0]));
+    let dy = sub(y, k(f.o[1]));
+    (
+        add(mul(k(f.cs), dx), mul(k(f.sn), dy)),
+        add(mul(neg(k(f.sn)), dx), mul(k(f.cs), dy)),
+    )
+}
+
+/// `Prims::fill`: every group of four (a last partial group repeats its last primitive in the
+/// spare lanes, which nothing reads). Three passes with short dependency chains each, so the
+/// processor overlaps groups (one pass doing everything is too long for its reorder window).
+#[target_feature(enable = "avx2")]
+pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64) -> bool {
+    let (from, to) = (k(from), k(to));
+    let (segs, discs) = (&geom.segments, &geom.circles);
+    let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
+    let (sgroups, dgroups) = p.groups[..dg].split_at_mut(sg);
+    for (gi, gr) in sgroups.iter_mut().enumerate() {
+        let s = |j: usize| &segs[(LANES * gi + j).min(segs.len() - 1)];
+        let (s0, s1, s2, s3) = (s(0), s(1), s(2), s(3));
+        macro_rules! lane {
+            ($($f:tt)*) => {
+                _mm256_set_pd(s3.$($f)*, s2.$($f)*, s1.$($f)*, s0.$($f)*)
+            };
+        }
+        let (p0, p1) = local(f, lane!(a[0]), lane!(a[1]));
+        let (q0, q1) = local(f, lane!(b[0]), lane!(b[1]));
+        let e0 = sub(q0, p0);
+        let e1 = sub(q1, p1);
+        let ee = add(mul(e0, e0), mul(e1, e1));
+        let pe = add(mul(p0, e0), mul(p1, e1));
+        let t = min(
+            max(div(neg(pe), max(ee, k(f64::MIN_POSITIVE))), zero()),
+            k(1.0),
+        );
+        let f0 = add(p0, mul(t, e0));
+        let f1 = add(p1, mul(t, e1));
+        let dmin = _mm256_sqrt_pd(add(mul(f0, f0), mul(f1, f1)));
+        let cpe = sub(mul(p0, e1), mul(p1, e0));
+        let pp = max(add(mul(p0, p0), mul(p1, p1)), add(mul(q0, q0), mul(q1, q1)));
+        let near = le(dmin, k(1e-9));
+        let cond = le(mul(k(2.0), add(pp, ee)), mul(k(WELL_CONDITIONED), abs(cpe)));
+        let ok = _mm256_andnot_pd(near, cond);
+        let lbr = mul(dmin, k(1.0 - DIST_SLACK));
+        for (a, v) in gr.g.iter_mut().zip([p0, p1, e0, e1, cpe]) {
+            st(a, v);
+        }
+        st(&mut gr.foot[0], f0);
+        st(&mut gr.foot[1], f1);
+        st(&mut gr.lb, sel(ok, lbr, zero()));
+        st(&mut gr.well, sel(ok, k(1.0), zero()));
+        for (a, v) in gr.tmp.iter_mut().zip([lbr, near, q0, q1]) {
+            st(a, v);
+        }
+    }
+    for gr in sgroups.iter_mut() {
+        st(&mut gr.l, atan2(ld(&gr.g[1]), ld(&gr.g[0])));
+        st(&mut gr.h, atan2(ld(&gr.tmp[3]), ld(&gr.tmp[2])));
+    }
+    for gr in sgroups.iter_mut() {
+        let (a0, a1) = (ld(&gr.l), ld(&gr.h));
+        let (lbr, near) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]));
+        let d = sub(a1, a0);
+        let wrapped = sel(le(d, k(-PI)), add(d, k(2.0 * PI)), d);
+        let d = sel(gt(d, k(PI)), sub(d, k(2.0 * PI)), wrapped);
+        let lo = add(a0, min(d, zero()));
+        let l = sel(near, k(-PI), sub(lo, k(ANGLE_MARGIN)));
+        let h = sel(near, k(PI), add(add(lo, abs(d)), k(ANGLE_MARGIN)));
+        st(&mut gr.l, l);
+        st(&mut gr.h, h);
+        store_spans(gr, l, h, lbr, ld(&gr.lb), from, to);
+    }
+    let mut inside = zero();
+    for (gi, gr) in dgroups.iter_mut().enumerate() {
+        let c = |j: usize| &discs[(LANES * gi + j).min(discs.len() - 1)];
+        let (c0, c1, c2, c3) = (c(0), c(1), c(2), c(3));
+        macro_rules! lane {
+            ($($f:tt)*) => {
+                _mm256_set_pd(c3.$($f)*, c2.$($f)*, c1.$($f)*, c0.$($f)*)
+            };
+        }
+        let r = lane!(r);
+        let (w0, w1) = local(f, lane!(c[0]), lane!(c[1]));
+        let dd = add(mul(w0, w0), mul(w1, w1));
+        let cc = sub(dd, mul(r, r));
+        let d = _mm256_sqrt_pd(dd);
+        let ok = le(dd, mul(k(WELL_CONDITIONED), cc));
+        let x = div(r, d);
+        let lbr = mul(sub(d, r), k(1.0 - DIST_SLACK));
+        inside = _mm256_or_pd(inside, le(cc, zero()));
+        st(&mut gr.g[0], w0);
+        st(&mut gr.g[1], w1);
+        st(&mut gr.g[2], cc);
+        st(&mut gr.lb, sel(ok, lbr, zero()));
+        st(&mut gr.well, sel(ok, k(1.0), zero()));
+        st(&mut gr.tmp[0], lbr);
+        st(&mut gr.tmp[1], x);
+    }
+    for gr in dgroups.iter_mut() {
+        st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
+    }
+    for gr in dgroups.iter_mut() {
+        let (lbr, x, ac) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]), ld(&gr.tmp[2]));
+        let poly = mul(x, add(k(1.0), mul(mul(k(0.19), x), x)));
+        let half = add(sel(le(x, k(0.5)), poly, k(PI / 2.0)), k(ANGLE_MARGIN));
+        let (l, h) = (sub(ac, half), add(ac, half));
+        st(&mut gr.l, l);
+        st(&mut gr.h, h);
+        store_spans(gr, l, h, lbr, ld(&gr.lb), from, to);
+    }
+    _mm256_movemask_pd(inside) != 0
+}
+
+/// `Prims::sweep`, with chunks skipped outright (no division or root) when no lane both hits
+/// and may improve: a lane holding no more than `lb` cannot be improved by this primitive.
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn sweep(
+    p: &Prims,
+    i: usize,
+    lb: f64,
+    c0: usize,
+    c1: usize,
+    out: &mut [[f64; LANES]],
+    b: &mut Beams,
+    acc: &mut [f64; LANES],
+) {
+    let (gr, j) = p.at(i);
+    let g = &gr.g;
+    let (lbv, inf, range) = (k(lb), k(f64::INFINITY), k(LASER_RANGE));
+    let mut m = ld(acc);
+    let (w0, w1, g2) = (k(g[0][j]), k(g[1][j]), k(g[2][j]));
+    // Chunk `c`'s new ranges `v`: stored, its largest range, the lane-wise minimum.
+    macro_rules! finish {
+        ($c:ident, $v:ident) => {
+            st(&mut out[$c], $v);
+            let h2 = _mm_max_pd(_mm256_castpd256_pd128($v), _mm256_extractf128_pd::<1>($v));
+            b.cmax[$c] = _mm_cvtsd_f64(_mm_max_sd(h2, _mm_unpackhi_pd(h2, h2)));
+            m = min(sel(lt($v, zero()), range, $v), m);
+        };
+    }
+    if i < p.ds {
+        let (e0, e1, cpe) = (g2, k(g[3][j]), k(g[4][j]));
+        for c in c0..=c1 {
+            if b.cmax[c] <= lb {
+                continue;
+            }
+            let o = ld(&out[c]);
+            let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
+            let den = sub(mul(x, e1), mul(y, e0));
+            let nu = sub(mul(w0, y), mul(w1, x));
+            let inv = div(k(1.0), den);
+            let t = add(mul(cpe, inv), zero());
+            let u = mul(nu, inv);
+            let hit = and(ge(t, zero()), and(ge(u, zero()), le(u, k(1.0))));
+            let t = sel(hit, t, inf);
+            // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into
+            // a masked one (slow on some CPUs).
+            let v = min(t, o);
+            finish!(c, v);
+        }
+    } else {
+        let cc = g2;
+        for c in c0..=c1 {
+            if b.cmax[c] <= lb {
+                continue;
+            }
+            let o = ld(&out[c]);
+            let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
+            let bb = add(mul(w0, x), mul(w1, y));
+            let disc = sub(mul(bb, bb), cc);
+            let hit = and(gt(bb, zero()), ge(disc, zero()));
+            if _mm256_movemask_pd(and(hit, gt(o, lbv))) == 0 {
+                continue;
+            }
+            let t = div(cc, add(bb, _mm256_sqrt_pd(sel(hit, disc, zero()))));
+            let t = sel(hit, t, inf);
+            // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into
+            // a masked one (slow on some CPUs).
+            let v = min(t, o);
+            finish!(c, v);
+        }
+    }
+    st(acc, m);
+}
