@@ -42,6 +42,11 @@ const DIST_SLACK: f64 = 1e-9;
 /// primitive worse than this (the sensor almost on a segment's line, or almost touching a disc)
 /// gets no distance culling at all.
 const WELL_CONDITIONED: f64 = 1e5;
+/// A disc is behind the sensor, in the 120° no beam sees, when its centre `w` has
+/// `−(√3/2)·w.x − |w.y|/2 ≥ r + BLIND_MARGIN` (its distance inside both edges of that wedge; the
+/// margin is far above rounding, so no beam could hit it).
+const BLIND_SLOPE: f64 = 0.866_025_403_784_438_6;
+const BLIND_MARGIN: f64 = 1e-6;
 /// Distance buckets for the near-to-far visiting order (order only affects speed, not results).
 const NBUCKETS: usize = 32;
 const BUCKET_SCALE: f64 = NBUCKETS as f64 / LASER_RANGE;
@@ -245,7 +250,8 @@ struct Group {
     /// Scratch for the AVX2 fill's intermediate results.
     tmp: [[f64; LANES]; 4],
     /// The beam spans (`spans`: `lo, hi` twice), clipped to the beams cast; empty (`lo > hi`)
-    /// when out of range.
+    /// when out of range or behind (and then, like every other field here, possibly different
+    /// between the two builds: nothing reads them).
     span: [[i32; LANES]; 4],
     /// Distance bucket of `lb`.
     key: [i32; LANES],
@@ -355,6 +361,8 @@ impl Prims {
         let ac = fast_atan2(w[1], w[0]);
         let lbr = (d - r) * (1.0 - DIST_SLACK);
         let lb = select(ok, lbr, 0.0);
+        let behind = -BLIND_SLOPE * w[0] - 0.5 * w[1].abs();
+        let live = (lbr < LASER_RANGE) & !(behind >= r + BLIND_MARGIN);
         let (l, h) = (ac - half, ac + half);
         let (gr, j) = (&mut self.groups[i / LANES], i % LANES);
         gr.g[0][j] = w[0];
@@ -364,11 +372,7 @@ impl Prims {
         gr.well[j] = select(ok, 1.0, 0.0);
         gr.l[j] = l;
         gr.h[j] = h;
-        for (a, v) in gr
-            .span
-            .iter_mut()
-            .zip(spans(l, h, lbr < LASER_RANGE, from, to))
-        {
+        for (a, v) in gr.span.iter_mut().zip(spans(l, h, live, from, to)) {
             a[j] = v;
         }
         gr.key[j] = bucket(lb);
@@ -472,6 +476,17 @@ struct Item {
     hi: i32,
 }
 
+/// End of a queue list.
+const NONE: u32 = u32::MAX;
+
+/// The spans to sweep: `items` linked into one list per distance bucket (`head`, `next`).
+#[derive(Debug, Clone)]
+struct Queue {
+    items: Vec<Item>,
+    next: Vec<u32>,
+    head: [u32; NBUCKETS],
+}
+
 /// Per-beam state of a scan, in chunks.
 #[derive(Debug, Clone)]
 struct Beams {
@@ -495,8 +510,9 @@ fn avx2() -> bool {
 pub struct Laser {
     beams: Box<Beams>,
     prims: Prims,
-    items: Vec<Item>,
-    order: Vec<u32>,
+    queue: Queue,
+    /// `scan_min`'s candidates.
+    cand: Vec<Item>,
 }
 
 impl Default for Laser {
@@ -521,8 +537,12 @@ impl Laser {
         Laser {
             beams,
             prims: Prims::default(),
-            items: Vec::new(),
-            order: Vec::new(),
+            queue: Queue {
+                items: Vec::new(),
+                next: Vec::new(),
+                head: [NONE; NBUCKETS],
+            },
+            cand: Vec::new(),
         }
     }
 
@@ -611,17 +631,22 @@ impl Laser {
         } else {
             self.queue();
             let (chunks, _) = out.as_chunks_mut::<LANES>();
-            for &ik in &self.order {
-                let it = self.items[ik as usize];
-                let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
-                let (i, b) = (it.idx as usize, &mut *self.beams);
-                #[cfg(target_arch = "x86_64")]
-                if avx {
-                    // SAFETY: as in `Prims::fill`.
-                    unsafe { avx2::sweep(&self.prims, i, it.lb, c0, c1, chunks, b, &mut acc) };
-                    continue;
+            let (p, q, b) = (&self.prims, &self.queue, &mut *self.beams);
+            #[cfg(target_arch = "x86_64")]
+            if avx {
+                // SAFETY: as in `Prims::fill`.
+                unsafe { avx2::sweep_all(p, q, chunks, b, &mut acc) };
+            }
+            if !avx {
+                for &h in &q.head {
+                    let mut k = h;
+                    while k != NONE {
+                        let it = &q.items[k as usize];
+                        let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
+                        p.sweep(it.idx as usize, it.lb, c0, c1, chunks, b, &mut acc);
+                        k = q.next[k as usize];
+                    }
                 }
-                self.prims.sweep(i, it.lb, c0, c1, chunks, b, &mut acc);
             }
         }
         if mask.is_some() {
@@ -633,42 +658,44 @@ impl Laser {
         fmin(fmin(acc[0], acc[1]), fmin(acc[2], acc[3]))
     }
 
-    /// Queues every non-empty span and orders the queue near to far by distance bucket (a
-    /// counting sort: stable, so the order is a pure function of the inputs; the order only
-    /// affects speed).
+    /// Queues every non-empty span, in one list per distance bucket (near buckets are swept
+    /// first; within a bucket the order is the reverse of the primitives'; the order only affects
+    /// speed). Groups with nothing to sweep are passed over whole; within a group the pushes are
+    /// branch-free.
     #[inline(always)]
     fn queue(&mut self) {
         let p = &self.prims;
-        self.items.resize(2 * (p.ns + p.nc) + 2, Item::default());
-        let mut start = [0u32; NBUCKETS + 1];
+        let q = &mut self.queue;
+        let cap = 2 * (p.ds + p.nc) + 2 * LANES;
+        if q.items.len() < cap {
+            q.items.resize(cap, Item::default());
+            q.next.resize(cap, NONE);
+        }
+        q.head = [NONE; NBUCKETS];
         let mut k = 0;
-        for i in p.indices() {
-            let (gr, j) = p.at(i);
-            let (lb, key) = (gr.lb[j], gr.key[j] as usize);
-            for (lo, hi) in [
-                (gr.span[0][j], gr.span[1][j]),
-                (gr.span[2][j], gr.span[3][j]),
-            ] {
-                let keep = lo <= hi;
-                self.items[k] = Item {
-                    lb,
-                    idx: i as u32,
-                    lo,
-                    hi,
-                };
-                k += keep as usize;
-                start[key + 1] += keep as u32;
+        let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
+        for (gi, gr) in p.groups[..dg].iter().enumerate() {
+            let end = if gi < sg { p.ns } else { p.ds + p.nc };
+            let lanes = (end - LANES * gi).min(LANES);
+            for part in [0, 2] {
+                let (lo, hi) = (&gr.span[part], &gr.span[part + 1]);
+                if (0..lanes).all(|j| lo[j] > hi[j]) {
+                    continue;
+                }
+                for j in 0..lanes {
+                    let keep = lo[j] <= hi[j];
+                    let key = gr.key[j] as usize;
+                    q.items[k] = Item {
+                        lb: gr.lb[j],
+                        idx: (LANES * gi + j) as u32,
+                        lo: lo[j],
+                        hi: hi[j],
+                    };
+                    q.next[k] = q.head[key];
+                    q.head[key] = if keep { k as u32 } else { q.head[key] };
+                    k += keep as usize;
+                }
             }
-        }
-        for b in 0..NBUCKETS {
-            start[b + 1] += start[b];
-        }
-        self.order.resize(k, 0);
-        for (n, it) in self.items[..k].iter().enumerate() {
-            let (gr, j) = p.at(it.idx as usize);
-            let slot = &mut start[gr.key[j] as usize];
-            self.order[*slot as usize] = n as u32;
-            *slot += 1;
         }
     }
 
@@ -705,11 +732,11 @@ impl Laser {
         }
         // Candidates: primitives with a beam in view, by lower bound.
         let p = &self.prims;
-        self.items.clear();
+        self.cand.clear();
         for i in p.indices() {
             let (gr, j) = p.at(i);
             if gr.span[0][j] <= gr.span[1][j] || gr.span[2][j] <= gr.span[3][j] {
-                self.items.push(Item {
+                self.cand.push(Item {
                     lb: gr.lb[j],
                     idx: i as u32,
                     lo: 0,
@@ -718,17 +745,17 @@ impl Laser {
             }
         }
         let mut m = LASER_RANGE;
-        while !self.items.is_empty() {
+        while !self.cand.is_empty() {
             let mut k = 0;
-            for (j, it) in self.items.iter().enumerate() {
-                if it.lb < self.items[k].lb {
+            for (j, it) in self.cand.iter().enumerate() {
+                if it.lb < self.cand[k].lb {
                     k = j;
                 }
             }
-            if self.items[k].lb >= m {
+            if self.cand[k].lb >= m {
                 break;
             }
-            let i = self.items.swap_remove(k).idx as usize;
+            let i = self.cand.swap_remove(k).idx as usize;
             m = self.min_over(i, m);
         }
         m
@@ -880,6 +907,12 @@ mod tests {
                 let (pa, pb) = (&a.prims, &b.prims);
                 for i in pa.indices() {
                     let ((ga, j), (gb, _)) = (pa.at(i), pb.at(i));
+                    let empty =
+                        |g: &Group| g.span[0][j] > g.span[1][j] && g.span[2][j] > g.span[3][j];
+                    assert_eq!(empty(ga), empty(gb));
+                    if empty(ga) {
+                        continue;
+                    }
                     let fa = [
                         ga.lb[j], ga.well[j], ga.l[j], ga.h[j], ga.g[0][j], ga.g[2][j],
                     ];

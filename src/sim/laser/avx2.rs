@@ -5,8 +5,9 @@
 //! called after AVX2 was detected at run time.
 
 use super::{
-    Beams, Frame, Group, Prims, ANGLE_MARGIN, BUCKET_SCALE, DIST_SLACK, HALF_FOV, INV_STEP, LANES,
-    LASER_RANGE, NBUCKETS, SCAN_BEAMS, WELL_CONDITIONED,
+    Beams, Frame, Group, Prims, Queue, ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE, BUCKET_SCALE,
+    DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NONE, SCAN_BEAMS,
+    WELL_CONDITIONED,
 };
 use crate::sim::geom::Geometry;
 use std::arch::x86_64::*;
@@ -179,8 +180,7 @@ fn beam_span(l: V, h: V) -> (V, V) {
 /// lane's interval crosses ±π; otherwise it is the empty `(from, −1)` that computing it gives.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn store_spans(gr: &mut Group, l: V, h: V, lbr: V, lb: V, from: V, to: V) {
-    let live = lt(lbr, k(LASER_RANGE));
+fn store_spans(gr: &mut Group, l: V, h: V, live: V, lb: V, from: V, to: V) {
     let to = sel(live, to, k(-1.0));
     let (lo0, hi0) = beam_span(l, h);
     sti(&mut gr.span[0], max(lo0, from));
@@ -213,6 +213,14 @@ fn local(f: &Frame, x: V, y: V) -> (V, V) {
     )
 }
 
+/// `v` in groups of four, a last partial group padded with copies of its last element.
+#[inline]
+fn padded<T: Copy>(v: &[T]) -> impl Iterator<Item = [T; LANES]> + '_ {
+    let (full, rest) = v.as_chunks::<LANES>();
+    let last = (!rest.is_empty()).then(|| std::array::from_fn(|j| rest[j.min(rest.len() - 1)]));
+    full.iter().copied().chain(last)
+}
+
 /// `Prims::fill`: every group of four (a last partial group repeats its last primitive in the
 /// spare lanes, which nothing reads). Three passes with short dependency chains each, so the
 /// processor overlaps groups (one pass doing everything is too long for its reorder window).
@@ -222,9 +230,7 @@ pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64
     let (segs, discs) = (&geom.segments, &geom.circles);
     let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
     let (sgroups, dgroups) = p.groups[..dg].split_at_mut(sg);
-    for (gi, gr) in sgroups.iter_mut().enumerate() {
-        let s = |j: usize| &segs[(LANES * gi + j).min(segs.len() - 1)];
-        let (s0, s1, s2, s3) = (s(0), s(1), s(2), s(3));
+    for (gr, [s0, s1, s2, s3]) in sgroups.iter_mut().zip(padded(segs)) {
         macro_rules! lane {
             ($($f:tt)*) => {
                 _mm256_set_pd(s3.$($f)*, s2.$($f)*, s1.$($f)*, s0.$($f)*)
@@ -275,12 +281,10 @@ pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64
         let h = sel(near, k(PI), add(add(lo, abs(d)), k(ANGLE_MARGIN)));
         st(&mut gr.l, l);
         st(&mut gr.h, h);
-        store_spans(gr, l, h, lbr, ld(&gr.lb), from, to);
+        store_spans(gr, l, h, lt(lbr, k(LASER_RANGE)), ld(&gr.lb), from, to);
     }
     let mut inside = zero();
-    for (gi, gr) in dgroups.iter_mut().enumerate() {
-        let c = |j: usize| &discs[(LANES * gi + j).min(discs.len() - 1)];
-        let (c0, c1, c2, c3) = (c(0), c(1), c(2), c(3));
+    for (gr, [c0, c1, c2, c3]) in dgroups.iter_mut().zip(padded(discs)) {
         macro_rules! lane {
             ($($f:tt)*) => {
                 _mm256_set_pd(c3.$($f)*, c2.$($f)*, c1.$($f)*, c0.$($f)*)
@@ -294,35 +298,66 @@ pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64
         let ok = le(dd, mul(k(WELL_CONDITIONED), cc));
         let x = div(r, d);
         let lbr = mul(sub(d, r), k(1.0 - DIST_SLACK));
+        let behind = sub(mul(k(-BLIND_SLOPE), w0), mul(k(0.5), abs(w1)));
+        let live = _mm256_andnot_pd(ge(behind, add(r, k(BLIND_MARGIN))), lt(lbr, k(LASER_RANGE)));
         inside = _mm256_or_pd(inside, le(cc, zero()));
         st(&mut gr.g[0], w0);
         st(&mut gr.g[1], w1);
         st(&mut gr.g[2], cc);
         st(&mut gr.lb, sel(ok, lbr, zero()));
         st(&mut gr.well, sel(ok, k(1.0), zero()));
-        st(&mut gr.tmp[0], lbr);
+        st(&mut gr.tmp[0], live);
         st(&mut gr.tmp[1], x);
     }
+    // Groups of discs all out of range or behind need no interval.
+    let dead = |gr: &Group| _mm256_movemask_pd(ld(&gr.tmp[0])) == 0;
     for gr in dgroups.iter_mut() {
-        st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
+        if !dead(gr) {
+            st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
+        }
     }
     for gr in dgroups.iter_mut() {
-        let (lbr, x, ac) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]), ld(&gr.tmp[2]));
+        if dead(gr) {
+            gr.span = [[0; LANES], [-1; LANES], [0; LANES], [-1; LANES]];
+            continue;
+        }
+        let (live, x, ac) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]), ld(&gr.tmp[2]));
         let poly = mul(x, add(k(1.0), mul(mul(k(0.19), x), x)));
         let half = add(sel(le(x, k(0.5)), poly, k(PI / 2.0)), k(ANGLE_MARGIN));
         let (l, h) = (sub(ac, half), add(ac, half));
         st(&mut gr.l, l);
         st(&mut gr.h, h);
-        store_spans(gr, l, h, lbr, ld(&gr.lb), from, to);
+        store_spans(gr, l, h, live, ld(&gr.lb), from, to);
     }
     _mm256_movemask_pd(inside) != 0
 }
 
+/// The sweep of every queued span (`Laser::scan_impl`'s loop).
+#[target_feature(enable = "avx2")]
+pub(super) fn sweep_all(
+    p: &Prims,
+    q: &Queue,
+    out: &mut [[f64; LANES]],
+    b: &mut Beams,
+    acc: &mut [f64; LANES],
+) {
+    for &h in &q.head {
+        let mut k = h;
+        while k != NONE {
+            let it = &q.items[k as usize];
+            let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
+            sweep(p, it.idx as usize, it.lb, c0, c1, out, b, acc);
+            k = q.next[k as usize];
+        }
+    }
+}
+
 /// `Prims::sweep`, with chunks skipped outright (no division or root) when no lane both hits
 /// and may improve: a lane holding no more than `lb` cannot be improved by this primitive.
+#[inline]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn sweep(
+fn sweep(
     p: &Prims,
     i: usize,
     lb: f64,
