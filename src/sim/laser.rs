@@ -197,15 +197,16 @@ fn seg_t(p: P2, e: P2, cpe: f64, dx: f64, dy: f64) -> f64 {
     select((t >= 0.0) & (u >= 0.0) & (u <= 1.0), t, f64::INFINITY)
 }
 
-/// Range along unit direction `d` to disc `(w, cc)` (sensor outside), or +∞ on a miss; the stable
-/// smaller root `cc / (b + √disc)`.
+/// Range along unit direction `d` to disc `(w, cc)` (sensor outside), or +∞ on a miss: the
+/// smaller root `b − √disc`. Its cancellation costs at most a few ulp of `b` (about 1e-15 m), far
+/// below the tolerance, and no division (the slowest operation here); a well-conditioned disc
+/// (see `fill_disc`) is at least 5e-6·|w| away, so the distance bound still holds after it.
 #[inline(always)]
 fn circ_t(w: P2, cc: f64, dx: f64, dy: f64) -> f64 {
     let b = w[0] * dx + w[1] * dy;
     let disc = b * b - cc;
     let hit = (b > 0.0) & (disc >= 0.0);
-    let t = cc / (b + select(hit, disc, 0.0).sqrt());
-    select(hit, t, f64::INFINITY)
+    select(hit, b - select(hit, disc, 0.0).sqrt(), f64::INFINITY)
 }
 
 /// The world → sensor frame transform.
@@ -352,7 +353,8 @@ impl Prims {
         let dd = w[0] * w[0] + w[1] * w[1];
         let cc = dd - r * r;
         let d = dd.sqrt();
-        // Relative rounding error of a range is a few ulp times |w|² / cc.
+        // Relative rounding error of a range is a few ulp times |w|² / cc; and then
+        // d − r = cc / (d + r) ≥ d / 2e5, far above `circ_t`'s cancellation.
         let ok = dd <= WELL_CONDITIONED * cc;
         // Half-width asin(r/d): asin x ≤ x·(1 + 0.19x²) for x ≤ 0.5 ((asin x / x − 1)/x² grows
         // with x, to 0.18879 at 0.5); π/2 beyond.
@@ -362,7 +364,8 @@ impl Prims {
         let lbr = (d - r) * (1.0 - DIST_SLACK);
         let lb = select(ok, lbr, 0.0);
         let behind = -BLIND_SLOPE * w[0] - 0.5 * w[1].abs();
-        let live = (lbr < LASER_RANGE) & !(behind >= r + BLIND_MARGIN);
+        let lim = LASER_RANGE + r;
+        let live = (dd < lim * lim) & !(behind >= r + BLIND_MARGIN);
         let (l, h) = (ac - half, ac + half);
         let (gr, j) = (&mut self.groups[i / LANES], i % LANES);
         gr.g[0][j] = w[0];

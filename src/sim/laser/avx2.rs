@@ -294,27 +294,32 @@ pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64
         let (w0, w1) = local(f, lane!(c[0]), lane!(c[1]));
         let dd = add(mul(w0, w0), mul(w1, w1));
         let cc = sub(dd, mul(r, r));
-        let d = _mm256_sqrt_pd(dd);
         let ok = le(dd, mul(k(WELL_CONDITIONED), cc));
-        let x = div(r, d);
-        let lbr = mul(sub(d, r), k(1.0 - DIST_SLACK));
+        let lim = add(k(LASER_RANGE), r);
         let behind = sub(mul(k(-BLIND_SLOPE), w0), mul(k(0.5), abs(w1)));
-        let live = _mm256_andnot_pd(ge(behind, add(r, k(BLIND_MARGIN))), lt(lbr, k(LASER_RANGE)));
+        let live = _mm256_andnot_pd(ge(behind, add(r, k(BLIND_MARGIN))), lt(dd, mul(lim, lim)));
         inside = _mm256_or_pd(inside, le(cc, zero()));
         st(&mut gr.g[0], w0);
         st(&mut gr.g[1], w1);
         st(&mut gr.g[2], cc);
-        st(&mut gr.lb, sel(ok, lbr, zero()));
         st(&mut gr.well, sel(ok, k(1.0), zero()));
         st(&mut gr.tmp[0], live);
-        st(&mut gr.tmp[1], x);
+        st(&mut gr.tmp[1], r);
+        st(&mut gr.tmp[3], dd);
     }
-    // Groups of discs all out of range or behind need no interval.
+    // Groups of discs all out of range or behind need no interval (nor the root and quotient
+    // below, the fill's slowest operations).
     let dead = |gr: &Group| _mm256_movemask_pd(ld(&gr.tmp[0])) == 0;
     for gr in dgroups.iter_mut() {
-        if !dead(gr) {
-            st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
+        if dead(gr) {
+            continue;
         }
+        let (r, dd) = (ld(&gr.tmp[1]), ld(&gr.tmp[3]));
+        let d = _mm256_sqrt_pd(dd);
+        let lbr = mul(sub(d, r), k(1.0 - DIST_SLACK));
+        st(&mut gr.lb, sel(gt(ld(&gr.well), zero()), lbr, zero()));
+        st(&mut gr.tmp[1], div(r, d));
+        st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
     }
     for gr in dgroups.iter_mut() {
         if dead(gr) {
@@ -415,7 +420,7 @@ fn sweep(
             if _mm256_movemask_pd(and(hit, gt(o, lbv))) == 0 {
                 continue;
             }
-            let t = div(cc, add(bb, _mm256_sqrt_pd(sel(hit, disc, zero()))));
+            let t = sub(bb, _mm256_sqrt_pd(sel(hit, disc, zero())));
             let t = sel(hit, t, inf);
             // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into
             // a masked one (slow on some CPUs).
