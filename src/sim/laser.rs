@@ -272,7 +272,16 @@ impl Prims {
     /// Fills the groups for `geom` seen from `f`, spans clipped to `[from, to]`. Returns whether
     /// the sensor is inside a disc. `avx` is true only in the AVX2 builds of the scans.
     #[inline(always)]
-    fn fill(&mut self, f: &Frame, geom: &Geometry, from: f64, to: f64, avx: bool) -> bool {
+    #[allow(clippy::too_many_arguments)]
+    fn fill(
+        &mut self,
+        q: &mut Queue,
+        f: &Frame,
+        geom: &Geometry,
+        from: f64,
+        to: f64,
+        avx: bool,
+    ) -> bool {
         self.ns = geom.segments.len();
         self.nc = geom.circles.len();
         self.ds = self.ns.next_multiple_of(LANES);
@@ -280,11 +289,12 @@ impl Prims {
         if self.groups.len() < ng {
             self.groups.resize(ng, Group::default());
         }
+        q.reset(2 * (self.ds + self.nc) + 2 * LANES);
         #[cfg(target_arch = "x86_64")]
         if avx {
             // SAFETY: `avx` is only true in the AVX2 builds of the scans, which run only after
             // AVX2 was detected.
-            return unsafe { avx2::fill(self, f, geom, from, to) };
+            return unsafe { avx2::fill(self, q, f, geom, from, to) };
         }
         #[cfg(not(target_arch = "x86_64"))]
         let _ = avx;
@@ -294,6 +304,16 @@ impl Prims {
         let mut inside = false;
         for (i, c) in geom.circles.iter().enumerate() {
             inside |= self.fill_disc(self.ds + i, f, c, from, to);
+        }
+        let sg = self.ds / LANES;
+        for (gi, gr) in self.groups[..ng].iter().enumerate() {
+            let (kind, base, n) = if gi < sg {
+                (0, 0, self.ns)
+            } else {
+                (1, self.ds, self.nc)
+            };
+            let start = LANES * gi - base;
+            q.push_group(gr, LANES * gi, (n - start).min(LANES), kind);
         }
         inside
     }
@@ -383,7 +403,7 @@ impl Prims {
     }
 
     /// Indices of every primitive.
-    #[inline(always)]
+    #[cfg(test)]
     fn indices(&self) -> impl Iterator<Item = usize> {
         (0..self.ns).chain(self.ds..self.ds + self.nc)
     }
@@ -482,12 +502,63 @@ struct Item {
 /// End of a queue list.
 const NONE: u32 = u32::MAX;
 
-/// The spans to sweep: `items` linked into one list per distance bucket (`head`, `next`).
+/// The spans to sweep: `items` linked into one list per kind (segments, discs) and distance
+/// bucket (`head`, `next`). Near buckets are swept first, and within a bucket segments then
+/// discs (so the kind of the next primitive is predictable); the order only affects speed.
 #[derive(Debug, Clone)]
 struct Queue {
     items: Vec<Item>,
     next: Vec<u32>,
-    head: [u32; NBUCKETS],
+    len: usize,
+    head: [[u32; NBUCKETS]; 2],
+}
+
+impl Queue {
+    fn new() -> Self {
+        Queue {
+            items: Vec::new(),
+            next: Vec::new(),
+            len: 0,
+            head: [[NONE; NBUCKETS]; 2],
+        }
+    }
+
+    #[inline(always)]
+    fn reset(&mut self, cap: usize) {
+        if self.items.len() < cap {
+            self.items.resize(cap, Item::default());
+            self.next.resize(cap, NONE);
+        }
+        self.len = 0;
+        self.head = [[NONE; NBUCKETS]; 2];
+    }
+
+    /// Queues the non-empty spans of the first `lanes` primitives of `gr` (index `base + j`,
+    /// `kind` 0 for segments, 1 for discs).
+    #[inline(always)]
+    fn push_group(&mut self, gr: &Group, base: usize, lanes: usize, kind: usize) {
+        for part in [0, 2] {
+            let (lo, hi) = (&gr.span[part], &gr.span[part + 1]);
+            if (0..lanes).all(|j| lo[j] > hi[j]) {
+                continue;
+            }
+            // Branch-free within the group: every lane is written, only kept ones advance.
+            let head = &mut self.head[kind];
+            for j in 0..lanes {
+                let (k, key) = (self.len, gr.key[j] as usize);
+                let keep = lo[j] <= hi[j];
+                self.items[k] = Item {
+                    lb: gr.lb[j],
+                    idx: (base + j) as u32,
+                    lo: lo[j],
+                    hi: hi[j],
+                };
+                self.next[k] = head[key];
+                head[key] = if keep { k as u32 } else { head[key] };
+                self.len += keep as usize;
+            }
+        }
+    }
 }
 
 /// Per-beam state of a scan, in chunks.
@@ -514,8 +585,6 @@ pub struct Laser {
     beams: Box<Beams>,
     prims: Prims,
     queue: Queue,
-    /// `scan_min`'s candidates.
-    cand: Vec<Item>,
 }
 
 impl Default for Laser {
@@ -540,12 +609,7 @@ impl Laser {
         Laser {
             beams,
             prims: Prims::default(),
-            queue: Queue {
-                items: Vec::new(),
-                next: Vec::new(),
-                head: [NONE; NBUCKETS],
-            },
-            cand: Vec::new(),
+            queue: Queue::new(),
         }
     }
 
@@ -625,14 +689,17 @@ impl Laser {
         };
         let frame = Frame::new(o, heading);
         let mut acc = [LASER_RANGE; LANES];
-        if self.prims.fill(&frame, geom, from as f64, to as f64, avx) {
+        let (from, to) = (from as f64, to as f64);
+        if self
+            .prims
+            .fill(&mut self.queue, &frame, geom, from, to, avx)
+        {
             // Inside a disc every cast beam reads 0, the disc's range in every direction.
             for r in out.iter_mut() {
                 *r = select(*r >= 0.0, 0.0, -1.0);
             }
             acc[0] = 0.0;
         } else {
-            self.queue();
             let (chunks, _) = out.as_chunks_mut::<LANES>();
             let (p, q, b) = (&self.prims, &self.queue, &mut *self.beams);
             #[cfg(target_arch = "x86_64")]
@@ -641,13 +708,15 @@ impl Laser {
                 unsafe { avx2::sweep_all(p, q, chunks, b, &mut acc) };
             }
             if !avx {
-                for &h in &q.head {
-                    let mut k = h;
-                    while k != NONE {
-                        let it = &q.items[k as usize];
-                        let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
-                        p.sweep(it.idx as usize, it.lb, c0, c1, chunks, b, &mut acc);
-                        k = q.next[k as usize];
+                for key in 0..NBUCKETS {
+                    for heads in &q.head {
+                        let mut k = heads[key];
+                        while k != NONE {
+                            let it = &q.items[k as usize];
+                            let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
+                            p.sweep(it.idx as usize, it.lb, c0, c1, chunks, b, &mut acc);
+                            k = q.next[k as usize];
+                        }
                     }
                 }
             }
@@ -659,47 +728,6 @@ impl Laser {
             }
         }
         fmin(fmin(acc[0], acc[1]), fmin(acc[2], acc[3]))
-    }
-
-    /// Queues every non-empty span, in one list per distance bucket (near buckets are swept
-    /// first; within a bucket the order is the reverse of the primitives'; the order only affects
-    /// speed). Groups with nothing to sweep are passed over whole; within a group the pushes are
-    /// branch-free.
-    #[inline(always)]
-    fn queue(&mut self) {
-        let p = &self.prims;
-        let q = &mut self.queue;
-        let cap = 2 * (p.ds + p.nc) + 2 * LANES;
-        if q.items.len() < cap {
-            q.items.resize(cap, Item::default());
-            q.next.resize(cap, NONE);
-        }
-        q.head = [NONE; NBUCKETS];
-        let mut k = 0;
-        let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
-        for (gi, gr) in p.groups[..dg].iter().enumerate() {
-            let end = if gi < sg { p.ns } else { p.ds + p.nc };
-            let lanes = (end - LANES * gi).min(LANES);
-            for part in [0, 2] {
-                let (lo, hi) = (&gr.span[part], &gr.span[part + 1]);
-                if (0..lanes).all(|j| lo[j] > hi[j]) {
-                    continue;
-                }
-                for j in 0..lanes {
-                    let keep = lo[j] <= hi[j];
-                    let key = gr.key[j] as usize;
-                    q.items[k] = Item {
-                        lb: gr.lb[j],
-                        idx: (LANES * gi + j) as u32,
-                        lo: lo[j],
-                        hi: hi[j],
-                    };
-                    q.next[k] = q.head[key];
-                    q.head[key] = if keep { k as u32 } else { q.head[key] };
-                    k += keep as usize;
-                }
-            }
-        }
     }
 
     /// The laser minimum over all 680 beams: bit for bit the value [`Laser::scan`] returns
@@ -727,39 +755,31 @@ impl Laser {
     #[inline(always)]
     fn scan_min_impl(&mut self, geom: &Geometry, o: P2, heading: f64, avx: bool) -> f64 {
         let frame = Frame::new(o, heading);
+        let last = (SCAN_BEAMS - 1) as f64;
         if self
             .prims
-            .fill(&frame, geom, 0.0, (SCAN_BEAMS - 1) as f64, avx)
+            .fill(&mut self.queue, &frame, geom, 0.0, last, avx)
         {
             return 0.0;
         }
-        // Candidates: primitives with a beam in view, by lower bound.
-        let p = &self.prims;
-        self.cand.clear();
-        for i in p.indices() {
-            let (gr, j) = p.at(i);
-            if gr.span[0][j] <= gr.span[1][j] || gr.span[2][j] <= gr.span[3][j] {
-                self.cand.push(Item {
-                    lb: gr.lb[j],
-                    idx: i as u32,
-                    lo: 0,
-                    hi: 0,
-                });
-            }
-        }
+        // Near buckets first; every primitive of a bucket whose lower edge is past the minimum
+        // has a lower bound past it too (`bucket` is monotone), so the search stops there.
+        let q = &self.queue;
         let mut m = LASER_RANGE;
-        while !self.cand.is_empty() {
-            let mut k = 0;
-            for (j, it) in self.cand.iter().enumerate() {
-                if it.lb < self.cand[k].lb {
-                    k = j;
-                }
-            }
-            if self.cand[k].lb >= m {
+        for key in 0..NBUCKETS {
+            if key as f64 > m * BUCKET_SCALE {
                 break;
             }
-            let i = self.cand.swap_remove(k).idx as usize;
-            m = self.min_over(i, m);
+            for heads in &q.head {
+                let mut k = heads[key];
+                while k != NONE {
+                    let it = &q.items[k as usize];
+                    if it.lb < m {
+                        m = self.min_over(it.idx as usize, m);
+                    }
+                    k = q.next[k as usize];
+                }
+            }
         }
         m
     }

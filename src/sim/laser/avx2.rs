@@ -225,7 +225,14 @@ fn padded<T: Copy>(v: &[T]) -> impl Iterator<Item = [T; LANES]> + '_ {
 /// spare lanes, which nothing reads). Three passes with short dependency chains each, so the
 /// processor overlaps groups (one pass doing everything is too long for its reorder window).
 #[target_feature(enable = "avx2")]
-pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64) -> bool {
+pub(super) fn fill(
+    p: &mut Prims,
+    q: &mut Queue,
+    f: &Frame,
+    geom: &Geometry,
+    from: f64,
+    to: f64,
+) -> bool {
     let (from, to) = (k(from), k(to));
     let (segs, discs) = (&geom.segments, &geom.circles);
     let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
@@ -270,7 +277,7 @@ pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64
         st(&mut gr.l, atan2(ld(&gr.g[1]), ld(&gr.g[0])));
         st(&mut gr.h, atan2(ld(&gr.tmp[3]), ld(&gr.tmp[2])));
     }
-    for gr in sgroups.iter_mut() {
+    for (gi, gr) in sgroups.iter_mut().enumerate() {
         let (a0, a1) = (ld(&gr.l), ld(&gr.h));
         let (lbr, near) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]));
         let d = sub(a1, a0);
@@ -282,6 +289,7 @@ pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64
         st(&mut gr.l, l);
         st(&mut gr.h, h);
         store_spans(gr, l, h, lt(lbr, k(LASER_RANGE)), ld(&gr.lb), from, to);
+        q.push_group(gr, LANES * gi, (p.ns - LANES * gi).min(LANES), 0);
     }
     let mut inside = zero();
     for (gr, [c0, c1, c2, c3]) in dgroups.iter_mut().zip(padded(discs)) {
@@ -321,7 +329,7 @@ pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64
         st(&mut gr.tmp[1], div(r, d));
         st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
     }
-    for gr in dgroups.iter_mut() {
+    for (gi, gr) in dgroups.iter_mut().enumerate() {
         if dead(gr) {
             gr.span = [[0; LANES], [-1; LANES], [0; LANES], [-1; LANES]];
             continue;
@@ -333,6 +341,8 @@ pub(super) fn fill(p: &mut Prims, f: &Frame, geom: &Geometry, from: f64, to: f64
         st(&mut gr.l, l);
         st(&mut gr.h, h);
         store_spans(gr, l, h, live, ld(&gr.lb), from, to);
+        let i = LANES * gi;
+        q.push_group(gr, p.ds + i, (p.nc - i).min(LANES), 1);
     }
     _mm256_movemask_pd(inside) != 0
 }
@@ -346,13 +356,15 @@ pub(super) fn sweep_all(
     b: &mut Beams,
     acc: &mut [f64; LANES],
 ) {
-    for &h in &q.head {
-        let mut k = h;
-        while k != NONE {
-            let it = &q.items[k as usize];
-            let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
-            sweep(p, it.idx as usize, it.lb, c0, c1, out, b, acc);
-            k = q.next[k as usize];
+    for key in 0..NBUCKETS {
+        for heads in &q.head {
+            let mut k = heads[key];
+            while k != NONE {
+                let it = &q.items[k as usize];
+                let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
+                sweep(p, it.idx as usize, it.lb, c0, c1, out, b, acc);
+                k = q.next[k as usize];
+            }
         }
     }
 }
