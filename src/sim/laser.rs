@@ -705,7 +705,7 @@ impl Laser {
             #[cfg(target_arch = "x86_64")]
             if avx {
                 // SAFETY: as in `Prims::fill`.
-                unsafe { avx2::sweep_all(p, q, chunks, b, &mut acc) };
+                unsafe { avx2::sweep_all(p, q, chunks, b, &mut acc, mask.is_some()) };
             }
             if !avx {
                 for key in 0..NBUCKETS {

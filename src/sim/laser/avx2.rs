@@ -347,64 +347,74 @@ pub(super) fn fill(
     _mm256_movemask_pd(inside) != 0
 }
 
-/// The sweep of every queued span (`Laser::scan_impl`'s loop).
+/// The sweep of every queued span (`Laser::scan_impl`'s loop). `masked`: some beams are not
+/// cast (they hold −1 and must stay out of the minimum).
 #[target_feature(enable = "avx2")]
 pub(super) fn sweep_all(
     p: &Prims,
     q: &Queue,
     out: &mut [[f64; LANES]],
-    b: &mut Beams,
+    b: &Beams,
     acc: &mut [f64; LANES],
+    masked: bool,
 ) {
+    let mut m = ld(acc);
     for key in 0..NBUCKETS {
         for heads in &q.head {
             let mut k = heads[key];
             while k != NONE {
                 let it = &q.items[k as usize];
                 let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
-                sweep(p, it.idx as usize, it.lb, c0, c1, out, b, acc);
+                if masked {
+                    sweep::<true>(p, it.idx as usize, it.lb, c0, c1, out, b, &mut m);
+                } else {
+                    sweep::<false>(p, it.idx as usize, it.lb, c0, c1, out, b, &mut m);
+                }
                 k = q.next[k as usize];
             }
         }
     }
+    st(acc, m);
 }
 
-/// `Prims::sweep`, with chunks skipped outright (no division or root) when no lane both hits
-/// and may improve: a lane holding no more than `lb` cannot be improved by this primitive.
+/// `Prims::sweep`, but a chunk is passed over when none of its beams holds more than `lb` (then
+/// no range of this primitive can be below them) by testing the beams themselves, which keeps
+/// no per-chunk maximum to update.
 #[inline]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
-fn sweep(
+fn sweep<const MASKED: bool>(
     p: &Prims,
     i: usize,
     lb: f64,
     c0: usize,
     c1: usize,
     out: &mut [[f64; LANES]],
-    b: &mut Beams,
-    acc: &mut [f64; LANES],
+    b: &Beams,
+    m: &mut V,
 ) {
     let (gr, j) = p.at(i);
     let g = &gr.g;
-    let (lbv, inf, range) = (k(lb), k(f64::INFINITY), k(LASER_RANGE));
-    let mut m = ld(acc);
+    let (inf, lbv) = (k(f64::INFINITY), k(lb));
     let (w0, w1, g2) = (k(g[0][j]), k(g[1][j]), k(g[2][j]));
-    // Chunk `c`'s new ranges `v`: stored, its largest range, the lane-wise minimum.
+    // Chunk `c`'s new ranges `v`: stored, and the lane-wise minimum (over cast beams).
     macro_rules! finish {
         ($c:ident, $v:ident) => {
             st(&mut out[$c], $v);
-            let h2 = _mm_max_pd(_mm256_castpd256_pd128($v), _mm256_extractf128_pd::<1>($v));
-            b.cmax[$c] = _mm_cvtsd_f64(_mm_max_sd(h2, _mm_unpackhi_pd(h2, h2)));
-            m = min(sel(lt($v, zero()), range, $v), m);
+            *m = if MASKED {
+                min(sel(lt($v, zero()), k(LASER_RANGE), $v), *m)
+            } else {
+                min($v, *m)
+            };
         };
     }
     if i < p.ds {
         let (e0, e1, cpe) = (g2, k(g[3][j]), k(g[4][j]));
         for c in c0..=c1 {
-            if b.cmax[c] <= lb {
+            let o = ld(&out[c]);
+            if _mm256_movemask_pd(gt(o, lbv)) == 0 {
                 continue;
             }
-            let o = ld(&out[c]);
             let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
             let den = sub(mul(x, e1), mul(y, e0));
             let nu = sub(mul(w0, y), mul(w1, x));
@@ -421,24 +431,18 @@ fn sweep(
     } else {
         let cc = g2;
         for c in c0..=c1 {
-            if b.cmax[c] <= lb {
+            let o = ld(&out[c]);
+            if _mm256_movemask_pd(gt(o, lbv)) == 0 {
                 continue;
             }
-            let o = ld(&out[c]);
             let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
             let bb = add(mul(w0, x), mul(w1, y));
             let disc = sub(mul(bb, bb), cc);
             let hit = and(gt(bb, zero()), ge(disc, zero()));
-            if _mm256_movemask_pd(and(hit, gt(o, lbv))) == 0 {
-                continue;
-            }
             let t = sub(bb, _mm256_sqrt_pd(sel(hit, disc, zero())));
             let t = sel(hit, t, inf);
-            // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into
-            // a masked one (slow on some CPUs).
             let v = min(t, o);
             finish!(c, v);
         }
     }
-    st(acc, m);
 }
