@@ -1,10 +1,22 @@
 //! The Hokuyo URG-04LX laser model: 680 beams over 240°, range 5.6 m, exact f64 ray casts by an
-//! angular sweep (each primitive only meets the beams inside its angular interval), plus the
-//! brute-force reference cast it is tested against.
+//! angular sweep (each primitive only meets the beams inside its angular interval, nearest
+//! primitives first, beam chunks already nearer skipped), the laser minimum alone
+//! (`scan_min`), and the brute-force reference cast both are tested against.
+//!
+//! Exactness contract. Every (beam, primitive) pair has one fixed formula (`seg_t`, `circ_t`),
+//! and a beam's range is the minimum of 5.6 and that formula over every primitive it hits. All
+//! culling is conservative: a pair is skipped only when its computed value provably cannot be
+//! below what the beam already holds. So the result does not depend on the order primitives are
+//! visited in, and `scan_min` (which visits far fewer pairs) returns bit for bit the minimum of
+//! `scan`. On x86-64 CPUs with AVX2 the hot loops run as AVX2 code (`laser/avx2.rs`) doing the
+//! same IEEE operations, so every CPU gets the same bits.
 
-use super::geom::{Geometry, P2};
+use super::geom::{Circle, Geometry, Segment, P2};
 use crate::inputs::{LASER_RANGE, SCAN_BEAMS};
 use std::f64::consts::PI;
+
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 
 /// Field of view in radians (240°).
 pub const FOV: f64 = 4.0 * PI / 3.0;
@@ -12,10 +24,32 @@ pub const FOV: f64 = 4.0 * PI / 3.0;
 pub const HALF_FOV: f64 = FOV / 2.0;
 /// Angular spacing of the beams: 240° / 679.
 pub const BEAM_STEP: f64 = FOV / (SCAN_BEAMS as f64 - 1.0);
-const BLOCK: usize = 16;
-const NBLOCKS: usize = SCAN_BEAMS.div_ceil(BLOCK);
+const INV_STEP: f64 = 1.0 / BEAM_STEP;
+/// Beams are swept in aligned chunks of 4 (the vector width), each with the largest range it
+/// holds, so a primitive skips chunks already nearer than it; primitives are processed in
+/// groups of 4 (the same width), stored lane by lane.
+const LANES: usize = 4;
+const NCHUNKS: usize = SCAN_BEAMS / LANES;
+const _: () = assert!(SCAN_BEAMS.is_multiple_of(LANES));
 /// Upper bound of `fast_atan2`'s error, plus slack, used to widen angular intervals.
 const ANGLE_MARGIN: f64 = 1e-4;
+/// Relative slack between a primitive's computed distance and any range computed against it.
+/// Rounding moves both by far less (see `WELL_CONDITIONED`), so `dmin·(1 − DIST_SLACK)` is a
+/// lower bound of every computed range, and culling against it never drops a pair that matters.
+const DIST_SLACK: f64 = 1e-9;
+/// Largest condition number (relative rounding error of a range over the unit roundoff, up to a
+/// small constant) for which `DIST_SLACK` holds with a wide margin: 1e5 · 16 ulp ≈ 2e-10. A
+/// primitive worse than this (the sensor almost on a segment's line, or almost touching a disc)
+/// gets no distance culling at all.
+const WELL_CONDITIONED: f64 = 1e5;
+/// A disc is behind the sensor, in the 120° no beam sees, when its centre `w` has
+/// `−(√3/2)·w.x − |w.y|/2 ≥ r + BLIND_MARGIN` (its distance inside both edges of that wedge; the
+/// margin is far above rounding, so no beam could hit it).
+const BLIND_SLOPE: f64 = 0.866_025_403_784_438_6;
+const BLIND_MARGIN: f64 = 1e-6;
+/// Distance buckets for the near-to-far visiting order (order only affects speed, not results).
+const NBUCKETS: usize = 32;
+const BUCKET_SCALE: f64 = NBUCKETS as f64 / LASER_RANGE;
 
 /// Angle of beam `i` relative to the robot's heading: `+120° − i·240°/679` (beam 0 leftmost,
 /// beam 679 rightmost, beam 339.5 straight ahead).
@@ -25,36 +59,54 @@ pub fn beam_angle(i: usize) -> f64 {
 }
 
 /// Fast atan2 with absolute error below 1e-5 rad (only used to find beam intervals, which are
-/// widened by more than the error, so ranges stay exact).
-#[inline]
+/// widened by more than the error, so ranges stay exact). Branch-free: the octant choices are
+/// data-dependent and would be mispredicted about half the time.
+#[inline(always)]
 pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
     let ax = x.abs();
     let ay = y.abs();
-    let mx = ax.max(ay);
-    if mx == 0.0 {
-        return 0.0;
-    }
-    let a = ax.min(ay) / mx;
+    let mx = fmax(ax, ay);
+    let mn = fmin(ax, ay);
+    // mx == 0 gives 0/tiny = 0.
+    let a = mn / fmax(mx, f64::MIN_POSITIVE);
     let s = a * a;
-    let mut r = ((((-0.011_721_20 * s + 0.052_653_32) * s - 0.116_432_87) * s + 0.193_543_46) * s
+    let r = ((((-0.011_721_20 * s + 0.052_653_32) * s - 0.116_432_87) * s + 0.193_543_46) * s
         - 0.332_623_47)
         * s
         * a
         + 0.999_977_26 * a;
-    if ay > ax {
-        r = PI / 2.0 - r;
-    }
-    if x < 0.0 {
-        r = PI - r;
-    }
-    if y < 0.0 {
-        -r
+    let r = select(ay > ax, PI / 2.0 - r, r);
+    let r = select(x < 0.0, PI - r, r);
+    select(y < 0.0, -r, r)
+}
+
+/// `if c { a } else { b }` for cheap operands, written so it compiles to a blend, not a branch.
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    let m = (c as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+}
+
+/// `max` / `min` as plain compares (`a > b ? a : b`, as `maxpd` computes it): single
+/// instructions, and the same semantics in the AVX2 code.
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
     } else {
-        r
+        b
+    }
+}
+#[inline(always)]
+fn fmin(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
     }
 }
 
-#[inline]
+#[cfg(test)]
 fn wrap(a: f64) -> f64 {
     let mut a = a;
     while a > PI {
@@ -66,25 +118,478 @@ fn wrap(a: f64) -> f64 {
     a
 }
 
-/// Beam index range `[lo, hi]` whose angles lie in `[l, h]` (both within `[-π, π]`), if any.
+/// Adding and subtracting 2⁵² rounds a value in [0, 2⁵¹) to an integer (to nearest).
+const ROUND: f64 = 4_503_599_627_370_496.0;
+
+/// `x.floor()` for 0 ≤ x < 2⁵¹, in plain arithmetic (`floor` is a libm call on the baseline
+/// x86-64 target).
+#[inline(always)]
+fn floor_pos(x: f64) -> f64 {
+    let r = (x + ROUND) - ROUND;
+    r - select(r > x, 1.0, 0.0)
+}
+
+/// `x.ceil()` for 0 ≤ x < 2⁵¹, like [`floor_pos`].
+#[inline(always)]
+fn ceil_pos(x: f64) -> f64 {
+    let r = (x + ROUND) - ROUND;
+    r + select(r < x, 1.0, 0.0)
+}
+
+/// `x.floor()` for |x| < 2⁵², without a libm call.
 #[inline]
+fn floor_f(x: f64) -> f64 {
+    let i = x as i64 as f64;
+    i - (i > x) as i64 as f64
+}
+
+/// Beam index span `(lo, hi)` whose angles lie in `[l, h]` (any reals), as integer-valued
+/// floats; empty when `lo > hi`.
+#[inline(always)]
+fn beam_span(l: f64, h: f64) -> (f64, f64) {
+    let last = (SCAN_BEAMS - 1) as f64;
+    let x = fmin(fmax((HALF_FOV - h) * INV_STEP, 0.0), last + 1.0);
+    let y = fmax(fmin((HALF_FOV - l) * INV_STEP, last), -1.0);
+    (ceil_pos(x), floor_pos(y + 1.0) - 1.0)
+}
+
+/// Beam index range `[lo, hi]` whose angles lie in `[l, h]` (any reals), if any.
+#[cfg(test)]
 fn beam_range(l: f64, h: f64) -> Option<(usize, usize)> {
-    let h = h.min(HALF_FOV);
-    let l = l.max(-HALF_FOV);
-    if l > h {
-        return None;
+    let (lo, hi) = beam_span(l, h);
+    (lo <= hi).then_some((lo as usize, hi as usize))
+}
+
+/// The two beam spans of the unwrapped interval `[l, h]` within `[from, to]`: as is, and shifted
+/// by a turn (an interval across the rear ±π shows on both flanks; otherwise the shifted one is
+/// empty). Both empty unless `live`.
+#[inline(always)]
+fn spans(l: f64, h: f64, live: bool, from: f64, to: f64) -> [i32; 4] {
+    let s = select(h > PI, -2.0 * PI, 2.0 * PI);
+    let (lo0, hi0) = beam_span(l, h);
+    let (lo1, hi1) = beam_span(l + s, h + s);
+    let to = select(live, to, -1.0);
+    [
+        fmax(lo0, from) as i32,
+        fmin(hi0, to) as i32,
+        fmax(lo1, from) as i32,
+        fmin(hi1, to) as i32,
+    ]
+}
+
+/// Distance bucket of a lower bound (its visiting order).
+#[inline(always)]
+fn bucket(lb: f64) -> i32 {
+    fmin(lb * BUCKET_SCALE, (NBUCKETS - 1) as f64) as i32
+}
+
+/// Range along unit direction `d` to segment `(p, e, cpe)` in the sensor frame, or +∞ on a miss:
+/// `t = cpe/den`, `u = (p × d)/den` by one reciprocal, a hit when `t ≥ 0` and `0 ≤ u ≤ 1`
+/// (`den = 0` gives ±∞ or NaN, which fail); `+ 0.0` turns a −0 into +0, so ties never depend on
+/// the order of a `min`. Branch-free, so sweeps vectorise.
+// `&` of the comparisons, not `contains`: no branch in the hot loop.
+#[allow(clippy::manual_range_contains)]
+#[inline(always)]
+fn seg_t(p: P2, e: P2, cpe: f64, dx: f64, dy: f64) -> f64 {
+    let den = dx * e[1] - dy * e[0];
+    let nu = p[0] * dy - p[1] * dx;
+    let inv = 1.0 / den;
+    let t = cpe * inv + 0.0;
+    let u = nu * inv;
+    select((t >= 0.0) & (u >= 0.0) & (u <= 1.0), t, f64::INFINITY)
+}
+
+/// Range along unit direction `d` to disc `(w, cc)` (sensor outside), or +∞ on a miss: the
+/// smaller root `b − √disc`. Its cancellation costs at most a few ulp of `b` (about 1e-15 m), far
+/// below the tolerance, and no division (the slowest operation here); a well-conditioned disc
+/// (see `fill_disc`) is at least 5e-6·|w| away, so the distance bound still holds after it.
+#[inline(always)]
+fn circ_t(w: P2, cc: f64, dx: f64, dy: f64) -> f64 {
+    let b = w[0] * dx + w[1] * dy;
+    let disc = b * b - cc;
+    let hit = (b > 0.0) & (disc >= 0.0);
+    select(hit, b - select(hit, disc, 0.0).sqrt(), f64::INFINITY)
+}
+
+/// The world → sensor frame transform.
+#[derive(Clone, Copy)]
+struct Frame {
+    o: P2,
+    cs: f64,
+    sn: f64,
+}
+
+impl Frame {
+    #[inline(always)]
+    fn new(o: P2, heading: f64) -> Self {
+        let (sn, cs) = heading.sin_cos();
+        Frame { o, cs, sn }
     }
-    let lo = ((HALF_FOV - h) / BEAM_STEP).ceil().max(0.0) as usize;
-    let hi = (((HALF_FOV - l) / BEAM_STEP).floor() as usize).min(SCAN_BEAMS - 1);
-    (lo <= hi).then_some((lo, hi))
+    #[inline(always)]
+    fn local(&self, p: P2) -> P2 {
+        let dx = p[0] - self.o[0];
+        let dy = p[1] - self.o[1];
+        [self.cs * dx + self.sn * dy, -self.sn * dx + self.cs * dy]
+    }
+}
+
+/// Four primitives seen from the sensor, one array per quantity (lane `j` is primitive
+/// `4·group + j`), as the vectorised fill writes them.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(32))]
+struct Group {
+    /// Segment `p`, `e`, `cpe = p × e`; disc `w`, `cc = |w|² − r²` (and two unused).
+    g: [[f64; LANES]; 5],
+    /// A lower bound of every range computed against the primitive: its distance less the slack,
+    /// or 0 where it is ill-conditioned.
+    lb: [f64; LANES],
+    /// 1 where well conditioned: `lb` is the distance less the slack, and `scan_min` may walk it.
+    well: [f64; LANES],
+    /// A segment's nearest point (a disc's is its centre, `g[0..2]`).
+    foot: [[f64; LANES]; 2],
+    /// Unwrapped angular interval, widened by the margin; holds the nearest point's angle.
+    l: [f64; LANES],
+    h: [f64; LANES],
+    /// Scratch for the AVX2 fill's intermediate results.
+    tmp: [[f64; LANES]; 4],
+    /// The beam spans (`spans`: `lo, hi` twice), clipped to the beams cast; empty (`lo > hi`)
+    /// when out of range or behind (and then, like every other field here, possibly different
+    /// between the two builds: nothing reads them).
+    span: [[i32; LANES]; 4],
+    /// Distance bucket of `lb`.
+    key: [i32; LANES],
+}
+
+/// Primitives in the sensor frame: segments at indices `0..ns`, discs at `ds..ds + nc` (`ds` is
+/// `ns` rounded up to a whole group, so no group mixes the two).
+#[derive(Debug, Clone, Default)]
+struct Prims {
+    ns: usize,
+    ds: usize,
+    nc: usize,
+    groups: Vec<Group>,
+}
+
+impl Prims {
+    /// Fills the groups for `geom` seen from `f`, spans clipped to `[from, to]`. Returns whether
+    /// the sensor is inside a disc. `avx` is true only in the AVX2 builds of the scans.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn fill(
+        &mut self,
+        q: &mut Queue,
+        f: &Frame,
+        geom: &Geometry,
+        from: f64,
+        to: f64,
+        avx: bool,
+    ) -> bool {
+        self.ns = geom.segments.len();
+        self.nc = geom.circles.len();
+        self.ds = self.ns.next_multiple_of(LANES);
+        let ng = (self.ds + self.nc).div_ceil(LANES);
+        if self.groups.len() < ng {
+            self.groups.resize(ng, Group::default());
+        }
+        q.reset(2 * (self.ds + self.nc) + 2 * LANES);
+        #[cfg(target_arch = "x86_64")]
+        if avx {
+            // SAFETY: `avx` is only true in the AVX2 builds of the scans, which run only after
+            // AVX2 was detected.
+            return unsafe { avx2::fill(self, q, f, geom, from, to) };
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = avx;
+        for (i, s) in geom.segments.iter().enumerate() {
+            self.fill_segment(i, f, s, from, to);
+        }
+        let mut inside = false;
+        for (i, c) in geom.circles.iter().enumerate() {
+            inside |= self.fill_disc(self.ds + i, f, c, from, to);
+        }
+        let sg = self.ds / LANES;
+        for (gi, gr) in self.groups[..ng].iter().enumerate() {
+            let (kind, base, n) = if gi < sg {
+                (0, 0, self.ns)
+            } else {
+                (1, self.ds, self.nc)
+            };
+            let start = LANES * gi - base;
+            q.push_group(gr, LANES * gi, (n - start).min(LANES), kind);
+        }
+        inside
+    }
+
+    #[inline(always)]
+    fn fill_segment(&mut self, i: usize, f: &Frame, s: &Segment, from: f64, to: f64) {
+        let p = f.local(s.a);
+        let q = f.local(s.b);
+        let e = [q[0] - p[0], q[1] - p[1]];
+        let ee = e[0] * e[0] + e[1] * e[1];
+        let pe = p[0] * e[0] + p[1] * e[1];
+        let t = fmin(fmax(-pe / fmax(ee, f64::MIN_POSITIVE), 0.0), 1.0);
+        let foot = [p[0] + t * e[0], p[1] + t * e[1]];
+        let dmin = (foot[0] * foot[0] + foot[1] * foot[1]).sqrt();
+        let cpe = p[0] * e[1] - p[1] * e[0];
+        // A range against the segment has relative rounding error of a few ulp times
+        // (|p| + |e|)² / (d⊥·|e|) at worst (near-parallel beams), with d⊥ = |cpe| / |e| the
+        // distance to its line and |p| the farther end point's; (a + b)² ≤ 2(a² + b²).
+        let pp = fmax(p[0] * p[0] + p[1] * p[1], q[0] * q[0] + q[1] * q[1]);
+        let near = dmin <= 1e-9;
+        let ok = (2.0 * (pp + ee) <= WELL_CONDITIONED * cpe.abs()) & !near;
+        let a0 = fast_atan2(p[1], p[0]);
+        let a1 = fast_atan2(q[1], q[0]);
+        let d = a1 - a0;
+        let d = select(d > PI, d - 2.0 * PI, select(d <= -PI, d + 2.0 * PI, d));
+        let lo = a0 + fmin(d, 0.0);
+        // On (or within 1e-9 of) the segment every beam may hit it.
+        let lo_a = select(near, -PI, lo - ANGLE_MARGIN);
+        let hi_a = select(near, PI, lo + d.abs() + ANGLE_MARGIN);
+        let lbr = dmin * (1.0 - DIST_SLACK);
+        let lb = select(ok, lbr, 0.0);
+        let (gr, j) = (&mut self.groups[i / LANES], i % LANES);
+        for (a, v) in gr.g.iter_mut().zip([p[0], p[1], e[0], e[1], cpe]) {
+            a[j] = v;
+        }
+        gr.foot[0][j] = foot[0];
+        gr.foot[1][j] = foot[1];
+        gr.lb[j] = lb;
+        gr.well[j] = select(ok, 1.0, 0.0);
+        gr.l[j] = lo_a;
+        gr.h[j] = hi_a;
+        for (a, v) in gr
+            .span
+            .iter_mut()
+            .zip(spans(lo_a, hi_a, lbr < LASER_RANGE, from, to))
+        {
+            a[j] = v;
+        }
+        gr.key[j] = bucket(lb);
+    }
+
+    /// Returns whether the sensor is inside the disc.
+    #[inline(always)]
+    fn fill_disc(&mut self, i: usize, f: &Frame, c: &Circle, from: f64, to: f64) -> bool {
+        let r = c.r;
+        let w = f.local(c.c);
+        let dd = w[0] * w[0] + w[1] * w[1];
+        let cc = dd - r * r;
+        let d = dd.sqrt();
+        // Relative rounding error of a range is a few ulp times |w|² / cc; and then
+        // d − r = cc / (d + r) ≥ d / 2e5, far above `circ_t`'s cancellation.
+        let ok = dd <= WELL_CONDITIONED * cc;
+        // Half-width asin(r/d): asin x ≤ x·(1 + 0.19x²) for x ≤ 0.5 ((asin x / x − 1)/x² grows
+        // with x, to 0.18879 at 0.5); π/2 beyond.
+        let x = r / d;
+        let half = select(x <= 0.5, x * (1.0 + 0.19 * x * x), PI / 2.0) + ANGLE_MARGIN;
+        let ac = fast_atan2(w[1], w[0]);
+        let lbr = (d - r) * (1.0 - DIST_SLACK);
+        let lb = select(ok, lbr, 0.0);
+        let behind = -BLIND_SLOPE * w[0] - 0.5 * w[1].abs();
+        let lim = LASER_RANGE + r;
+        // Not `behind < …`: a NaN `behind` keeps the disc live.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let live = (dd < lim * lim) & !(behind >= r + BLIND_MARGIN);
+        let (l, h) = (ac - half, ac + half);
+        let (gr, j) = (&mut self.groups[i / LANES], i % LANES);
+        gr.g[0][j] = w[0];
+        gr.g[1][j] = w[1];
+        gr.g[2][j] = cc;
+        gr.lb[j] = lb;
+        gr.well[j] = select(ok, 1.0, 0.0);
+        gr.l[j] = l;
+        gr.h[j] = h;
+        for (a, v) in gr.span.iter_mut().zip(spans(l, h, live, from, to)) {
+            a[j] = v;
+        }
+        gr.key[j] = bucket(lb);
+        cc <= 0.0
+    }
+
+    /// Indices of every primitive.
+    #[cfg(test)]
+    fn indices(&self) -> impl Iterator<Item = usize> {
+        (0..self.ns).chain(self.ds..self.ds + self.nc)
+    }
+
+    #[inline(always)]
+    fn at(&self, i: usize) -> (&Group, usize) {
+        (&self.groups[i / LANES], i % LANES)
+    }
+
+    /// Range of primitive `i` on the beam with direction `(dx, dy)`.
+    #[inline(always)]
+    fn t(&self, i: usize, dx: f64, dy: f64) -> f64 {
+        let (gr, j) = self.at(i);
+        let g = &gr.g;
+        if i < self.ds {
+            seg_t([g[0][j], g[1][j]], [g[2][j], g[3][j]], g[4][j], dx, dy)
+        } else {
+            circ_t([g[0][j], g[1][j]], g[2][j], dx, dy)
+        }
+    }
+
+    /// The angle of primitive `i`'s nearest point, in the same turn as its interval (it lies
+    /// inside up to the atan2 error).
+    #[inline(always)]
+    fn foot_angle(&self, i: usize) -> f64 {
+        let (gr, j) = self.at(i);
+        let f = if i < self.ds {
+            &gr.foot
+        } else {
+            &[gr.g[0], gr.g[1]]
+        };
+        let ft = fast_atan2(f[1][j], f[0][j]);
+        if ft < gr.l[j] - PI {
+            ft + 2.0 * PI
+        } else if ft > gr.h[j] + PI {
+            ft - 2.0 * PI
+        } else {
+            ft
+        }
+    }
+
+    /// Lowers `out[k]` to primitive `i`'s range on beam `k` for every beam of chunks `c0..=c1`
+    /// whose largest range is above `lb`, updates those chunks' largest ranges, and lowers the
+    /// lane-wise minimum `acc` over cast beams. Beams of a chunk outside the primitive's span
+    /// are cast too: any (beam, primitive) pair is a true range, so extra pairs change nothing.
+    #[inline(always)]
+    // Chunk `c` indexes several parallel arrays (out, ranges, beam directions).
+    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+    fn sweep(
+        &self,
+        i: usize,
+        lb: f64,
+        c0: usize,
+        c1: usize,
+        out: &mut [[f64; LANES]],
+        b: &mut Beams,
+        acc: &mut [f64; LANES],
+    ) {
+        let (gr, j) = self.at(i);
+        let g = &gr.g;
+        let (w, e, cpe) = ([g[0][j], g[1][j]], [g[2][j], g[3][j]], g[4][j]);
+        let seg = i < self.ds;
+        for c in c0..=c1 {
+            if b.cmax[c] <= lb {
+                continue;
+            }
+            let (o, x, y) = (&mut out[c], &b.dx[c], &b.dy[c]);
+            let mut v = [0.0; LANES];
+            for k in 0..LANES {
+                let t = if seg {
+                    seg_t(w, e, cpe, x[k], y[k])
+                } else {
+                    circ_t(w, e[0], x[k], y[k])
+                };
+                // `+ 0.0` (a no-op on these values) keeps the store unconditional: a masked
+                // store is slow on some CPUs.
+                v[k] = select(t < o[k], t, o[k]) + 0.0;
+            }
+            *o = v;
+            b.cmax[c] = fmax(fmax(v[0], v[1]), fmax(v[2], v[3]));
+            for k in 0..LANES {
+                acc[k] = fmin(select(v[k] < 0.0, LASER_RANGE, v[k]), acc[k]);
+            }
+        }
+    }
+}
+
+/// One beam range of one primitive, queued for the sweep.
+#[derive(Debug, Clone, Copy, Default)]
+struct Item {
+    lb: f64,
+    idx: u32,
+    lo: i32,
+    hi: i32,
+}
+
+/// End of a queue list.
+const NONE: u32 = u32::MAX;
+
+/// The spans to sweep: `items` linked into one list per kind (segments, discs) and distance
+/// bucket (`head`, `next`). Near buckets are swept first, and within a bucket segments then
+/// discs (so the kind of the next primitive is predictable); the order only affects speed.
+#[derive(Debug, Clone)]
+struct Queue {
+    items: Vec<Item>,
+    next: Vec<u32>,
+    len: usize,
+    head: [[u32; NBUCKETS]; 2],
+}
+
+impl Queue {
+    fn new() -> Self {
+        Queue {
+            items: Vec::new(),
+            next: Vec::new(),
+            len: 0,
+            head: [[NONE; NBUCKETS]; 2],
+        }
+    }
+
+    #[inline(always)]
+    fn reset(&mut self, cap: usize) {
+        if self.items.len() < cap {
+            self.items.resize(cap, Item::default());
+            self.next.resize(cap, NONE);
+        }
+        self.len = 0;
+        self.head = [[NONE; NBUCKETS]; 2];
+    }
+
+    /// Queues the non-empty spans of the first `lanes` primitives of `gr` (index `base + j`,
+    /// `kind` 0 for segments, 1 for discs).
+    #[inline(always)]
+    fn push_group(&mut self, gr: &Group, base: usize, lanes: usize, kind: usize) {
+        for part in [0, 2] {
+            let (lo, hi) = (&gr.span[part], &gr.span[part + 1]);
+            if (0..lanes).all(|j| lo[j] > hi[j]) {
+                continue;
+            }
+            // Branch-free within the group: every lane is written, only kept ones advance.
+            let head = &mut self.head[kind];
+            for j in 0..lanes {
+                let (k, key) = (self.len, gr.key[j] as usize);
+                let keep = lo[j] <= hi[j];
+                self.items[k] = Item {
+                    lb: gr.lb[j],
+                    idx: (base + j) as u32,
+                    lo: lo[j],
+                    hi: hi[j],
+                };
+                self.next[k] = head[key];
+                head[key] = if keep { k as u32 } else { head[key] };
+                self.len += keep as usize;
+            }
+        }
+    }
+}
+
+/// Per-beam state of a scan, in chunks.
+#[derive(Debug, Clone)]
+struct Beams {
+    /// Beam directions in the sensor frame, by coordinate.
+    dx: [[f64; LANES]; NCHUNKS],
+    dy: [[f64; LANES]; NCHUNKS],
+    /// Largest range of each chunk (−1 marks a beam not cast: no range is below it, so it is
+    /// never written and never keeps a chunk open).
+    cmax: [f64; NCHUNKS],
+}
+
+/// Whether this CPU runs the AVX2 builds of the scans (`std` caches the answer).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
 }
 
 /// The laser, with its precomputed beam directions and scratch buffers (reuse one per thread).
 #[derive(Debug, Clone)]
 pub struct Laser {
-    dirs: Vec<P2>,
-    block_max: [f64; NBLOCKS],
-    cand: Vec<(f64, u32)>,
+    beams: Box<Beams>,
+    prims: Prims,
+    queue: Queue,
 }
 
 impl Default for Laser {
@@ -93,24 +598,23 @@ impl Default for Laser {
     }
 }
 
-enum Prim {
-    Seg { p: P2, e: P2, cpe: f64 },
-    Circ { w: P2, cc: f64 },
-}
-
 impl Laser {
     /// A laser with 680 beams over 240°.
     pub fn new() -> Self {
-        let dirs = (0..SCAN_BEAMS)
-            .map(|i| {
-                let (s, c) = beam_angle(i).sin_cos();
-                [c, s]
-            })
-            .collect();
+        let mut beams = Box::new(Beams {
+            dx: [[0.0; LANES]; NCHUNKS],
+            dy: [[0.0; LANES]; NCHUNKS],
+            cmax: [0.0; NCHUNKS],
+        });
+        for i in 0..SCAN_BEAMS {
+            let (s, c) = beam_angle(i).sin_cos();
+            beams.dx[i / LANES][i % LANES] = c;
+            beams.dy[i / LANES][i % LANES] = s;
+        }
         Laser {
-            dirs,
-            block_max: [0.0; NBLOCKS],
-            cand: Vec::with_capacity(256),
+            beams,
+            prims: Prims::default(),
+            queue: Queue::new(),
         }
     }
 
@@ -125,151 +629,227 @@ impl Laser {
         mask: Option<&[bool]>,
         out: &mut [f64],
     ) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if avx2() {
+            // SAFETY: `scan_avx2` only requires AVX2, and the CPU has it (checked just above).
+            return unsafe { self.scan_avx2(geom, o, heading, mask, out) };
+        }
+        self.scan_impl(geom, o, heading, mask, out, false)
+    }
+
+    /// [`Laser::scan`] compiled for AVX2 (same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn scan_avx2(
+        &mut self,
+        geom: &Geometry,
+        o: P2,
+        heading: f64,
+        mask: Option<&[bool]>,
+        out: &mut [f64],
+    ) -> f64 {
+        self.scan_impl(geom, o, heading, mask, out, true)
+    }
+
+    /// The scan; `avx` is true only in the AVX2 build.
+    #[inline(always)]
+    fn scan_impl(
+        &mut self,
+        geom: &Geometry,
+        o: P2,
+        heading: f64,
+        mask: Option<&[bool]>,
+        out: &mut [f64],
+        avx: bool,
+    ) -> f64 {
         let out = &mut out[..SCAN_BEAMS];
-        match mask {
-            None => out.fill(LASER_RANGE),
+        let bm = &mut *self.beams;
+        // Beams not cast hold −1 while sweeping. `[from, to]` spans the cast beams.
+        let (from, to) = match mask {
+            None => {
+                out.fill(LASER_RANGE);
+                bm.cmax.fill(LASER_RANGE);
+                (0, SCAN_BEAMS - 1)
+            }
             Some(m) => {
-                for (r, &need) in out
-                    .iter_mut()
-                    .zip(m.iter().chain(std::iter::repeat(&false)))
-                {
-                    *r = if need { LASER_RANGE } else { -1.0 };
+                let m = &m[..m.len().min(SCAN_BEAMS)];
+                for (r, &need) in out.iter_mut().zip(m) {
+                    *r = select(need, LASER_RANGE, -1.0);
                 }
+                out[m.len()..].fill(-1.0);
+                let (chunks, _) = out.as_chunks::<LANES>();
+                for (c, v) in bm.cmax.iter_mut().zip(chunks) {
+                    *c = fmax(fmax(v[0], v[1]), fmax(v[2], v[3]));
+                }
+                // Chunk-aligned bounds of the cast beams are tight enough to clip spans with.
+                let (Some(first), Some(last)) = (
+                    bm.cmax.iter().position(|&c| c >= 0.0),
+                    bm.cmax.iter().rposition(|&c| c >= 0.0),
+                ) else {
+                    out.fill(LASER_RANGE);
+                    return LASER_RANGE;
+                };
+                (first * LANES, last * LANES + LANES - 1)
             }
-        }
-        for (b, bm) in self.block_max.iter_mut().enumerate() {
-            let end = ((b + 1) * BLOCK).min(SCAN_BEAMS);
-            *bm = out[b * BLOCK..end].iter().copied().fold(-1.0, f64::max);
-        }
-        let (sn, cs) = heading.sin_cos();
-        let to_local = |p: P2| -> P2 {
-            let dx = p[0] - o[0];
-            let dy = p[1] - o[1];
-            [cs * dx + sn * dy, -sn * dx + cs * dy]
         };
-        self.cand.clear();
-        let nseg = geom.segments.len();
-        for (k, s) in geom.segments.iter().enumerate() {
-            let d = super::geom::point_segment_distance(o, s);
-            if d < LASER_RANGE {
-                self.cand.push((d, k as u32));
+        let frame = Frame::new(o, heading);
+        let mut acc = [LASER_RANGE; LANES];
+        let (from, to) = (from as f64, to as f64);
+        if self
+            .prims
+            .fill(&mut self.queue, &frame, geom, from, to, avx)
+        {
+            // Inside a disc every cast beam reads 0, the disc's range in every direction.
+            for r in out.iter_mut() {
+                *r = select(*r >= 0.0, 0.0, -1.0);
             }
-        }
-        for (k, c) in geom.circles.iter().enumerate() {
-            let d = ((c.c[0] - o[0]).hypot(c.c[1] - o[1]) - c.r).max(0.0);
-            if d < LASER_RANGE {
-                self.cand.push((d, (nseg + k) as u32));
+            acc[0] = 0.0;
+        } else {
+            let (chunks, _) = out.as_chunks_mut::<LANES>();
+            let (p, q, b) = (&self.prims, &self.queue, &mut *self.beams);
+            #[cfg(target_arch = "x86_64")]
+            if avx {
+                // SAFETY: as in `Prims::fill`.
+                unsafe { avx2::sweep_all(p, q, chunks, b, &mut acc, mask.is_some()) };
             }
-        }
-        self.cand.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        for ci in 0..self.cand.len() {
-            let (dmin, k) = self.cand[ci];
-            let k = k as usize;
-            // Angular interval (local frame) and the per-beam primitive data.
-            let (lo, hi, prim) = if k < nseg {
-                let s = &geom.segments[k];
-                let p = to_local(s.a);
-                let q = to_local(s.b);
-                let e = [q[0] - p[0], q[1] - p[1]];
-                let cpe = p[0] * e[1] - p[1] * e[0];
-                let prim = Prim::Seg { p, e, cpe };
-                if dmin < 1e-9 {
-                    (-PI, PI, prim)
-                } else {
-                    let a0 = fast_atan2(p[1], p[0]);
-                    let a1 = fast_atan2(q[1], q[0]);
-                    let diff = wrap(a1 - a0);
-                    let lo = a0 + diff.min(0.0);
-                    (lo, lo + diff.abs(), prim)
-                }
-            } else {
-                let c = &geom.circles[k - nseg];
-                let w = to_local(c.c);
-                let dd = w[0] * w[0] + w[1] * w[1];
-                let cc = dd - c.r * c.r;
-                let prim = Prim::Circ { w, cc };
-                if cc <= 0.0 {
-                    (-PI, PI, prim)
-                } else {
-                    let ac = fast_atan2(w[1], w[0]);
-                    let half = (c.r / dd.sqrt()).min(1.0).asin();
-                    (ac - half, ac + half, prim)
-                }
-            };
-            let width = (hi - lo + 2.0 * ANGLE_MARGIN).min(2.0 * PI);
-            let lo = wrap(lo - ANGLE_MARGIN);
-            let hi = lo + width;
-            let mut parts = [None, None];
-            if hi > PI {
-                parts[0] = beam_range(lo, PI);
-                parts[1] = beam_range(-PI, hi - 2.0 * PI);
-            } else {
-                parts[0] = beam_range(lo, hi);
-            }
-            for (ilo, ihi) in parts.into_iter().flatten() {
-                for b in ilo / BLOCK..=ihi / BLOCK {
-                    if self.block_max[b] <= dmin {
-                        continue;
-                    }
-                    let from = ilo.max(b * BLOCK);
-                    let to = ihi.min(b * BLOCK + BLOCK - 1);
-                    let mut changed = false;
-                    #[allow(clippy::needless_range_loop)]
-                    for i in from..=to {
-                        let d = self.dirs[i];
-                        let t = match prim {
-                            Prim::Seg { p, e, cpe } => {
-                                let den = d[0] * e[1] - d[1] * e[0];
-                                if den == 0.0 {
-                                    continue;
-                                }
-                                let inv = 1.0 / den;
-                                let t = cpe * inv;
-                                let u = (p[0] * d[1] - p[1] * d[0]) * inv;
-                                if t >= 0.0 && (0.0..=1.0).contains(&u) {
-                                    t
-                                } else {
-                                    continue;
-                                }
-                            }
-                            Prim::Circ { w, cc } => {
-                                if cc <= 0.0 {
-                                    0.0
-                                } else {
-                                    let bb = w[0] * d[0] + w[1] * d[1];
-                                    if bb <= 0.0 {
-                                        continue;
-                                    }
-                                    let disc = bb * bb - cc;
-                                    if disc < 0.0 {
-                                        continue;
-                                    }
-                                    cc / (bb + disc.sqrt())
-                                }
-                            }
-                        };
-                        if t < out[i] {
-                            out[i] = t;
-                            changed = true;
+            if !avx {
+                for key in 0..NBUCKETS {
+                    for heads in &q.head {
+                        let mut k = heads[key];
+                        while k != NONE {
+                            let it = &q.items[k as usize];
+                            let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
+                            p.sweep(it.idx as usize, it.lb, c0, c1, chunks, b, &mut acc);
+                            k = q.next[k as usize];
                         }
                     }
-                    if changed {
-                        let end = ((b + 1) * BLOCK).min(SCAN_BEAMS);
-                        self.block_max[b] =
-                            out[b * BLOCK..end].iter().copied().fold(-1.0, f64::max);
-                    }
                 }
             }
         }
-        let mut min = LASER_RANGE;
-        for r in out.iter_mut() {
-            if *r < 0.0 {
-                *r = LASER_RANGE;
-            } else if *r < min {
-                min = *r;
+        if mask.is_some() {
+            for r in out.iter_mut() {
+                // `+ 0.0` keeps the store unconditional.
+                *r = select(*r < 0.0, LASER_RANGE, *r) + 0.0;
             }
         }
-        min
+        fmin(fmin(acc[0], acc[1]), fmin(acc[2], acc[3]))
+    }
+
+    /// The laser minimum over all 680 beams: bit for bit the value [`Laser::scan`] returns
+    /// without a mask, while casting only a few beams. Primitives are visited nearest first
+    /// until none can beat the running minimum; within one, beams are walked outward from its
+    /// nearest point, where the range only grows, and each walk stops once the range exceeds
+    /// the minimum (or the beams miss, after which all further ones miss too).
+    pub fn scan_min(&mut self, geom: &Geometry, o: P2, heading: f64) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if avx2() {
+            // SAFETY: `scan_min_avx2` only requires AVX2, and the CPU has it (checked just above).
+            return unsafe { self.scan_min_avx2(geom, o, heading) };
+        }
+        self.scan_min_impl(geom, o, heading, false)
+    }
+
+    /// [`Laser::scan_min`] compiled for AVX2 (same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn scan_min_avx2(&mut self, geom: &Geometry, o: P2, heading: f64) -> f64 {
+        self.scan_min_impl(geom, o, heading, true)
+    }
+
+    /// `scan_min`; `avx` is true only in the AVX2 build.
+    #[inline(always)]
+    fn scan_min_impl(&mut self, geom: &Geometry, o: P2, heading: f64, avx: bool) -> f64 {
+        let frame = Frame::new(o, heading);
+        let last = (SCAN_BEAMS - 1) as f64;
+        if self
+            .prims
+            .fill(&mut self.queue, &frame, geom, 0.0, last, avx)
+        {
+            return 0.0;
+        }
+        // Near buckets first; every primitive of a bucket whose lower edge is past the minimum
+        // has a lower bound past it too (`bucket` is monotone), so the search stops there.
+        let q = &self.queue;
+        let mut m = LASER_RANGE;
+        for key in 0..NBUCKETS {
+            if key as f64 > m * BUCKET_SCALE {
+                break;
+            }
+            for heads in &q.head {
+                let mut k = heads[key];
+                while k != NONE {
+                    let it = &q.items[k as usize];
+                    if it.lb < m {
+                        m = self.min_over(it.idx as usize, m);
+                    }
+                    k = q.next[k as usize];
+                }
+            }
+        }
+        m
+    }
+
+    /// `min(m, ranges of primitive i's beams)`, skipping beams that provably cannot go below `m`.
+    #[inline(always)]
+    fn min_over(&self, i: usize, mut m: f64) -> f64 {
+        let p = &self.prims;
+        let b = &self.beams;
+        let t = |k: usize| p.t(i, b.dx[k / LANES][k % LANES], b.dy[k / LANES][k % LANES]);
+        let ft = p.foot_angle(i);
+        let (gr, j) = p.at(i);
+        let sp = [gr.span[0][j], gr.span[1][j], gr.span[2][j], gr.span[3][j]];
+        let shift = select(gr.h[j] > PI, -2.0 * PI, 2.0 * PI);
+        for (lo, hi, s) in [(sp[0], sp[1], 0.0), (sp[2], sp[3], shift)] {
+            if lo > hi {
+                continue;
+            }
+            let (lo, hi) = (lo as usize, hi as usize);
+            if gr.well[j] == 0.0 {
+                for k in lo..=hi {
+                    m = fmin(t(k), m);
+                }
+                continue;
+            }
+            // Beams within 0.01 of the nearest point's (approximate, to 0.002) index are cast
+            // outright; beyond them the range grows away from it on both sides. Once a range
+            // exceeds `stop`, every further one provably stays at or above `m` after rounding.
+            let f = (HALF_FOV - ft - s) * INV_STEP;
+            let a = -floor_f(0.01 - f);
+            let bf = floor_f(f + 0.01);
+            let mut stop = m * (1.0 + 8.0 * DIST_SLACK);
+            let take = |tk: f64, m: &mut f64, stop: &mut f64| {
+                if tk < *m {
+                    *m = tk;
+                    *stop = tk * (1.0 + 8.0 * DIST_SLACK);
+                }
+            };
+            let mid_lo = fmax(a, lo as f64);
+            let mid_hi = fmin(bf, hi as f64);
+            if mid_lo <= mid_hi {
+                for k in mid_lo as usize..=mid_hi as usize {
+                    take(t(k), &mut m, &mut stop);
+                }
+            }
+            if a - 1.0 >= lo as f64 {
+                for k in (lo..=fmin(a - 1.0, hi as f64) as usize).rev() {
+                    let tk = t(k);
+                    if tk > stop {
+                        break;
+                    }
+                    take(tk, &mut m, &mut stop);
+                }
+            }
+            if bf + 1.0 <= hi as f64 {
+                for k in fmax(bf + 1.0, lo as f64) as usize..=hi {
+                    let tk = t(k);
+                    if tk > stop {
+                        break;
+                    }
+                    take(tk, &mut m, &mut stop);
+                }
+            }
+        }
+        m
     }
 
     /// Reference scan: every beam cast in the world frame against every primitive (brute force).
@@ -319,6 +899,65 @@ mod tests {
         assert!((beam_angle(679) + 2.0 * PI / 3.0).abs() < 1e-12);
         assert_eq!(beam_range(-1e-12, 1e-12), None); // no beam straight ahead (339.5)
         assert_eq!(beam_range(-0.01, 0.01), Some((338, 341)));
+    }
+
+    /// The AVX2 build and the portable build give the same bits: ranges, minima, and every
+    /// quantity of the fill (on a CPU without AVX2 both are the portable build).
+    #[test]
+    fn avx2_and_portable_builds_agree_bit_for_bit() {
+        use rand::{RngExt, SeedableRng};
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(5);
+        let mut mask = vec![false; SCAN_BEAMS];
+        for m in mask.iter_mut().skip(100).take(250) {
+            *m = true;
+        }
+        for f in [
+            "maps/fig5-random.toml",
+            "maps/fig5-rooms.toml",
+            "maps/fig26-ahead.toml",
+            "maps/barn/barn_1.json",
+        ] {
+            let map = crate::sim::Map::load(root.join(f)).unwrap();
+            let g = map.geometry();
+            let [x0, y0, x1, y1] = map.bounds;
+            let (mut a, mut b) = (Laser::new(), Laser::new());
+            let (mut oa, mut ob) = (vec![0.0; SCAN_BEAMS], vec![0.0; SCAN_BEAMS]);
+            for _ in 0..200 {
+                let p = [rng.random_range(x0..x1), rng.random_range(y0..y1)];
+                let th = rng.random_range(-4.0..4.0);
+                for m in [None, Some(&mask[..])] {
+                    let ma = a.scan(&g, p, th, m, &mut oa);
+                    let mb = b.scan_impl(&g, p, th, m, &mut ob, false);
+                    assert_eq!(ma.to_bits(), mb.to_bits(), "{f} {p:?} {th}");
+                    assert!(oa.iter().zip(&ob).all(|(x, y)| x.to_bits() == y.to_bits()));
+                }
+                let (pa, pb) = (&a.prims, &b.prims);
+                for i in pa.indices() {
+                    let ((ga, j), (gb, _)) = (pa.at(i), pb.at(i));
+                    let empty =
+                        |g: &Group| g.span[0][j] > g.span[1][j] && g.span[2][j] > g.span[3][j];
+                    assert_eq!(empty(ga), empty(gb));
+                    if empty(ga) {
+                        continue;
+                    }
+                    let fa = [
+                        ga.lb[j], ga.well[j], ga.l[j], ga.h[j], ga.g[0][j], ga.g[2][j],
+                    ];
+                    let fb = [
+                        gb.lb[j], gb.well[j], gb.l[j], gb.h[j], gb.g[0][j], gb.g[2][j],
+                    ];
+                    assert!(fa.iter().zip(&fb).all(|(x, y)| x.to_bits() == y.to_bits()));
+                    assert_eq!(
+                        (ga.key[j], ga.span.map(|s| s[j])),
+                        (gb.key[j], gb.span.map(|s| s[j]))
+                    );
+                }
+                let ma = a.scan_min(&g, p, th);
+                let mb = b.scan_min_impl(&g, p, th, false);
+                assert_eq!(ma.to_bits(), mb.to_bits(), "{f} {p:?} {th}");
+            }
+        }
     }
 
     #[test]
