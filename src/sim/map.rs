@@ -237,6 +237,57 @@ impl RobotSection {
     }
 }
 
+/// An invalid robot parameter, at its key in the `[robot]` table (else at the table).
+fn robot_error(
+    src: &str,
+    path: &str,
+    table: std::ops::Range<usize>,
+    key: &str,
+    msg: String,
+) -> MapError {
+    let at = crate::syntax::keys::toml_key(src, &format!("robot.{key}"))
+        .filter(|s| table.contains(&s.start))
+        .map_or(table.start, |s| s.start);
+    MapError::at(path, src, at, "robot", msg)
+}
+
+/// Robot parameters from the `[robot]` table of a TOML file: a map, or a file of its own
+/// holding only that table (`gpc compile --robot`). The table's names and defaults are the
+/// map format's; other tables and `start` are ignored; a bad value is an error at its key.
+pub fn robot_params_from_toml_str(src: &str, path: &str) -> Result<RobotParams, MapError> {
+    #[derive(Deserialize)]
+    struct RobotFile {
+        robot: Option<Spanned<RobotSection>>,
+    }
+    let f: RobotFile = toml::from_str(src).map_err(|e| {
+        let at = e.span().map_or(0, |s| s.start);
+        MapError::at(path, src, at, "", e.message().trim().to_string())
+    })?;
+    let robot = f.robot.ok_or_else(|| {
+        MapError::at(
+            path,
+            src,
+            0,
+            "robot",
+            "no [robot] table (wheel_radius, axle_length, body_radius, max_wheel_speed, \
+             laser_offset; each defaults to the simulator's robot)"
+                .into(),
+        )
+    })?;
+    let span = robot.span();
+    let params = robot.into_inner().params();
+    params
+        .check()
+        .map_err(|(key, msg)| robot_error(src, path, span, key, msg))?;
+    Ok(params)
+}
+
+/// [`robot_params_from_toml_str`] of a file.
+pub fn load_robot_params(path: &Path) -> Result<RobotParams, MapError> {
+    let src = read_text(path)?;
+    robot_params_from_toml_str(&src, &path.display().to_string())
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct GoalFile {
@@ -346,6 +397,9 @@ impl Map {
                 message: msg,
             },
         };
+        if let (Err((key, msg)), Some(span)) = (params.check(), &rspan) {
+            return Err(robot_error(src, path, span.clone(), key, msg));
+        }
         params.validate().map_err(|m| rerr("robot", m))?;
         let start = robot
             .start
@@ -818,6 +872,34 @@ points = [[3.0, 4.0], [3.0, 5.0]]
         let back = Map::from_toml_str(&m.to_toml(), "t2.toml").unwrap();
         assert_eq!(back, m);
         assert!((m.d_max() - (5.5f64.hypot(5.5))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn robot_tables_give_parameters_and_located_errors() {
+        let p = robot_params_from_toml_str("[robot]\nwheel_radius = 0.05\n", "r.toml").unwrap();
+        assert_eq!(p.wheel_radius, 0.05);
+        assert_eq!(p.axle_length, RobotParams::default().axle_length);
+        // A whole map works too: its other tables are not the robot's business.
+        let m = robot_params_from_toml_str(OK, "m.toml").unwrap();
+        assert_eq!(m, RobotParams::default());
+        let e = robot_params_from_toml_str(
+            "[robot]\nbody_radius = 0.1\naxle_length = -1.0\n",
+            "r.toml",
+        )
+        .unwrap_err();
+        assert_eq!(e.position(), Some((3, 1)), "{e}");
+        assert!(
+            e.to_string()
+                .contains("robot.axle_length must be finite and > 0"),
+            "{e}"
+        );
+        let e =
+            robot_params_from_toml_str("[robot]\nwheel_radius = \"big\"\n", "r.toml").unwrap_err();
+        assert_eq!(e.position().map(|p| p.0), Some(2), "{e}");
+        let e = robot_params_from_toml_str("[robot]\nwheel_radiu = 1.0\n", "r.toml").unwrap_err();
+        assert!(e.to_string().contains("unknown field"), "{e}");
+        let e = robot_params_from_toml_str("[robt]\nwheel_radius = 1.0\n", "r.toml").unwrap_err();
+        assert!(e.to_string().contains("no [robot] table"), "{e}");
     }
 
     #[test]

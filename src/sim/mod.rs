@@ -69,6 +69,12 @@ impl Default for RobotParams {
 impl RobotParams {
     /// Checks that every parameter is finite and positive where it must be.
     pub fn validate(&self) -> Result<(), String> {
+        self.check().map_err(|(_, message)| message)
+    }
+
+    /// [`RobotParams::validate`] with the offending field's name (`wheel_radius`, …), so that
+    /// a file's error can point at its key.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
         let pos = [
             ("wheel_radius", self.wheel_radius),
             ("axle_length", self.axle_length),
@@ -77,16 +83,23 @@ impl RobotParams {
         ];
         for (name, v) in pos {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("robot.{name} must be finite and > 0, got {v}"));
+                return Err((
+                    name,
+                    format!("robot.{name} must be finite and > 0, got {v}"),
+                ));
             }
         }
         if !self.laser_offset.iter().all(|v| v.is_finite()) {
-            return Err("robot.laser_offset must be finite".into());
+            return Err(("laser_offset", "robot.laser_offset must be finite".into()));
         }
         Ok(())
     }
 
     /// Forward speed (m/s) and yaw rate (rad/s) for wheel speeds `[left, right]` in rad/s.
+    ///
+    /// The one definition of the conversion: compiled `--drive twist` controllers compute it
+    /// with the same IEEE operations in the same order (`src/compile/glue.c`), so their
+    /// `[v, ω]` is bit for bit this function of the interpreter's wheel speeds.
     #[inline]
     pub fn body_velocity(&self, wheels: [f64; 2]) -> (f64, f64) {
         let v = self.wheel_radius * 0.5 * (wheels[0] + wheels[1]);
@@ -94,9 +107,30 @@ impl RobotParams {
         (v, w)
     }
 
+    /// Wheel speeds `[left, right]` (rad/s) for a forward speed `v` (m/s) and yaw rate `w`
+    /// (rad/s): the inverse of [`RobotParams::body_velocity`], up to rounding (a round trip
+    /// may differ in the last bits). Compiled controllers read a `twist` input with it.
+    #[inline]
+    pub fn wheels_for_velocity(&self, v: f64, w: f64) -> [f64; 2] {
+        let half = w * self.axle_length * 0.5;
+        [
+            (v - half) / self.wheel_radius,
+            (v + half) / self.wheel_radius,
+        ]
+    }
+
     /// Largest forward speed in m/s.
     pub fn max_linear_speed(&self) -> f64 {
         self.wheel_radius * self.max_wheel_speed
+    }
+
+    /// The largest `|v|` (m/s) and `|ω|` (rad/s) the output rule allows: both wheels at the
+    /// maximum, and the wheels at opposite maxima. Computed by [`RobotParams::body_velocity`],
+    /// so they are exactly what a controller answers at those extremes; `(v, ω)` pairs lie
+    /// in the diamond `|v|/v_max + |ω|/ω_max ≤ 1`.
+    pub fn velocity_limits(&self) -> (f64, f64) {
+        let m = self.max_wheel_speed;
+        (self.body_velocity([m, m]).0, self.body_velocity([-m, m]).1)
     }
 }
 
@@ -161,5 +195,24 @@ mod tests {
         assert_eq!(p.body_radius, 0.2);
         assert_eq!(p.wheel_radius, DEFAULT_WHEEL_RADIUS);
         assert!(toml::from_str::<RobotParams>("bogus = 1").is_err());
+    }
+
+    #[test]
+    fn twist_conversion_round_trips_and_limits_are_extremes() {
+        let p = RobotParams::default();
+        for wheels in [[1.0, 2.0], [-3.5, 6.0], [0.0, -0.0], [6.9, 6.9]] {
+            let (v, w) = p.body_velocity(wheels);
+            let back = p.wheels_for_velocity(v, w);
+            assert!((back[0] - wheels[0]).abs() < 1e-12 && (back[1] - wheels[1]).abs() < 1e-12);
+        }
+        let (vmax, wmax) = p.velocity_limits();
+        assert!((vmax - 0.043 * DEFAULT_MAX_WHEEL_SPEED).abs() < 1e-15);
+        assert!((wmax - 2.0 * 0.043 * DEFAULT_MAX_WHEEL_SPEED / 0.154).abs() < 1e-12);
+        assert!(p.check().is_ok());
+        let bad = RobotParams {
+            axle_length: -1.0,
+            ..p
+        };
+        assert_eq!(bad.check().unwrap_err().0, "axle_length");
     }
 }
