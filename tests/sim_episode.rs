@@ -114,9 +114,39 @@ fn collision_stops_and_is_counted() {
     assert!((ep.sum_ds - (ep.final_distance - 3.0)).abs() < 1e-9);
     assert!((ep.progress - ep.regress + ep.sum_ds).abs() < 1e-9);
     assert_eq!(ep.d_max, (3.5f64).hypot(1.0));
-    let csv = trace_csv(ep.trace.as_ref().unwrap());
-    assert!(csv.starts_with("t,x,y,theta,wheel_l,wheel_r,laser_min,goal_dist,contact\n"));
-    assert_eq!(csv.lines().count(), ep.steps as usize + 2);
+    let trace = ep.trace.as_ref().unwrap();
+    let csv = trace_csv(trace);
+    // `#` comments explain the columns, then the header, then one row per step and the final
+    // row, every number reading back to the exact value.
+    let mut lines = csv.lines().skip_while(|l| l.starts_with('#'));
+    assert!(csv
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .any(|l| l.contains("contact")));
+    assert_eq!(
+        lines.next(),
+        Some("t,x,y,theta,wheel_l,wheel_r,laser_min,goal_dist,contact")
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), ep.steps as usize + 1);
+    for (line, row) in rows.iter().zip(trace) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let want = [
+            row.t,
+            row.x,
+            row.y,
+            row.theta,
+            row.wheel_l,
+            row.wheel_r,
+            row.laser_min,
+            row.goal_dist,
+            f64::from(u8::from(row.contact)),
+        ];
+        assert!(
+            v.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{line} vs {row:?}"
+        );
+    }
 }
 
 #[test]

@@ -256,8 +256,9 @@ pub struct SimArgs {
     /// Print results as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write a per-step CSV (time, pose, wheels, laser minimum, goal distance); with several
-    /// maps, one file per map with the map's index before the extension.
+    /// Write a per-step CSV (time, pose, wheels, laser minimum, goal distance, contact), full
+    /// precision, with `#` lines explaining each column; with several maps, one file per map
+    /// with the map's index before the extension.
     #[arg(long)]
     pub trace: Option<PathBuf>,
     /// interp, jit, or auto (default: the run's engine, else jit).

@@ -8,6 +8,7 @@ use super::map::{write_atomic, Map, MapError};
 use super::motion::{centre_distance, step, MotionScratch, Pose, CONTACT_EPS};
 use super::{wheels_from_output, RobotParams};
 use crate::inputs::{self, INPUT_LEN, LASER_RANGE, SCAN, SCAN_BEAMS, WHEELS};
+use crate::syntax::fmt_num;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -394,22 +395,52 @@ pub fn run_episode(
     Sim::new(map, params).run(controller, cfg)
 }
 
-/// Writes a trace as CSV (header `t,x,y,theta,wheel_l,wheel_r,laser_min,goal_dist,contact`),
-/// atomically.
+/// Writes a trace as CSV ([`trace_csv`]), atomically.
 pub fn write_trace_csv(path: &Path, trace: &[TraceRow]) -> Result<(), MapError> {
     write_atomic(path, trace_csv(trace).as_bytes())
 }
 
-/// A trace as CSV text.
+/// The `#` lines that open a trace CSV: what each column is, and which move `contact` belongs
+/// to (a reader that skips `#` comments, such as pandas' `comment="#"`, reads the table).
+pub const TRACE_CSV_COMMENT: &str = "\
+# gpc trace: one row per control step, the state where the step began, then a final row with
+# the state at the end. Numbers are shortest round-trip: they read back to the exact f64.
+# t          time at the start of the step (s); the final row: the end of the episode
+# x, y       the robot's centre (m), world frame
+# theta      heading (rad, counter-clockwise from +x, not wrapped)
+# wheel_l    left and right wheel speeds commanded in this step, after the output rule
+# wheel_r    (rad/s); the final row repeats the last command
+# laser_min  the smallest laser range sensed at this row's pose (m)
+# goal_dist  distance from the centre to the goal at this row's pose (m)
+# contact    1 if this step's move (from this row's pose to the next row's) ended in contact
+#            with an obstacle, else 0; the final row repeats the last step's
+";
+
+/// The column names of a trace CSV, after [`TRACE_CSV_COMMENT`].
+pub const TRACE_CSV_HEADER: &str = "t,x,y,theta,wheel_l,wheel_r,laser_min,goal_dist,contact";
+
+/// A trace as CSV text: [`TRACE_CSV_COMMENT`], [`TRACE_CSV_HEADER`], one line per row.
 pub fn trace_csv(trace: &[TraceRow]) -> String {
-    let mut s = String::with_capacity(64 * (trace.len() + 1));
-    s.push_str("t,x,y,theta,wheel_l,wheel_r,laser_min,goal_dist,contact\n");
+    let mut s = String::with_capacity(160 * (trace.len() + 1));
+    s.push_str(TRACE_CSV_COMMENT);
+    s.push_str(TRACE_CSV_HEADER);
+    s.push('\n');
     for r in trace {
-        let _ = writeln!(
-            s,
-            "{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{}",
-            r.t, r.x, r.y, r.theta, r.wheel_l, r.wheel_r, r.laser_min, r.goal_dist, r.contact as u8
-        );
+        let nums = [
+            r.t,
+            r.x,
+            r.y,
+            r.theta,
+            r.wheel_l,
+            r.wheel_r,
+            r.laser_min,
+            r.goal_dist,
+        ];
+        for x in nums {
+            s.push_str(&fmt_num(x));
+            s.push(',');
+        }
+        let _ = writeln!(s, "{}", r.contact as u8);
     }
     s
 }
