@@ -1,7 +1,8 @@
 //! `gpc compile` end to end through the real binary: compiled controllers against the
 //! interpreter plus the output rule, bit for bit (random trees, adversarial values, ifGrDelay
-//! sequences with resets, a recorded episode, ROS scans), the C example, bad input lines, and
-//! a missing C compiler.
+//! sequences with resets, a recorded episode, ROS scans), `--drive twist` against
+//! `RobotParams::body_velocity` bit for bit, `--robot`, `{"describe": true}`, scan orders, the
+//! C example, bad input lines, and a missing C compiler.
 
 mod jit_support;
 
@@ -215,15 +216,77 @@ fn random_dt(rng: &mut ChaCha8Rng) -> f64 {
     }
 }
 
+/// What a compiled controller was built for, and so what it must answer.
+#[derive(Clone, Copy)]
+struct Expect {
+    robot: RobotParams,
+    /// `--drive twist`: answers are `robot.body_velocity(wheels)`.
+    twist: bool,
+    /// Some lines give in1 as `"twist": [v, ω]`, which the controller converts with
+    /// `robot.wheels_for_velocity`.
+    twist_inputs: bool,
+}
+
+impl Expect {
+    fn wheels() -> Expect {
+        Expect {
+            robot: RobotParams::default(),
+            twist: false,
+            twist_inputs: false,
+        }
+    }
+
+    /// The answer for the interpreter's raw output vector.
+    fn answer(&self, raw: &[f64]) -> [f64; 2] {
+        let w = wheels_from_output(raw, self.robot.max_wheel_speed);
+        if self.twist {
+            let (v, omega) = self.robot.body_velocity(w);
+            [v, omega]
+        } else {
+            w
+        }
+    }
+}
+
+/// `line` with its `"wheels":[..]` replaced by `"twist":[v, ω]`; in1 of `buf` becomes what the
+/// controller derives from it.
+fn with_twist(line: &str, buf: &mut [f64], twist: [f64; 2], robot: &RobotParams) -> String {
+    let from = line.find("\"wheels\":").expect("a wheels field");
+    let end = from + line[from..].find(']').expect("its end") + 1;
+    let w = robot.wheels_for_velocity(twist[0], twist[1]);
+    buf[0] = w[0];
+    buf[1] = w[1];
+    format!(
+        "{}\"twist\":{}{}",
+        &line[..from],
+        nums(&twist),
+        &line[end..]
+    )
+}
+
 /// Drives the controller and the interpreter through the same random lines, resets included.
 /// Returns how many wheel speeds were neither 0 nor clamped (so the test is not vacuous).
 fn check_random_lines(ctl: &Ctl, seed: u64, lines: usize) -> usize {
+    check_random_lines_as(ctl, seed, lines, &Expect::wheels())
+}
+
+/// [`check_random_lines`] for a controller built as `expect` says.
+fn check_random_lines_as(ctl: &Ctl, seed: u64, lines: usize, expect: &Expect) -> usize {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut interp = Interpreter::new(ctl.program.clone());
     let mut input = String::new();
     let mut want = Vec::new();
     for _ in 0..lines {
         let mut buf = random_buffer(&mut rng);
+        let twist_in = expect.twist_inputs && rng.random_bool(0.5);
+        let twist = [value(&mut rng), value(&mut rng)];
+        let add = |input: &mut String, line: String, buf: &mut Vec<f64>| {
+            if twist_in {
+                input.push_str(&with_twist(&line, buf, twist, &expect.robot));
+            } else {
+                input.push_str(&line);
+            }
+        };
         match rng.random_range(0..12) {
             0 => {
                 input.push('\n');
@@ -239,20 +302,24 @@ fn check_random_lines(ctl: &Ctl, seed: u64, lines: usize) -> usize {
                 // No goal_tan/goal_dist: the C side derives them from x, y like fill_goal.
                 let (x, y) = (buf[GOAL_XYZ], buf[GOAL_XYZ + 1]);
                 inputs::fill_goal(&mut buf, x, y);
-                input.push_str(&derived_line(&buf));
-                want.push(wheels_from_output(interp.step(&buf, 0.1), max_speed()));
+                add(&mut input, derived_line(&buf), &mut buf);
+                want.push(expect.answer(interp.step(&buf, 0.1)));
             }
             4 => {
                 let dt = random_dt(&mut rng);
                 let line = exact_line(&buf, dt);
-                input.push_str(&format!("{{\"reset\":true,{}", &line[1..]));
+                add(
+                    &mut input,
+                    format!("{{\"reset\":true,{}", &line[1..]),
+                    &mut buf,
+                );
                 interp.reset();
-                want.push(wheels_from_output(interp.step(&buf, dt), max_speed()));
+                want.push(expect.answer(interp.step(&buf, dt)));
             }
             _ => {
                 let dt = random_dt(&mut rng);
-                input.push_str(&exact_line(&buf, dt));
-                want.push(wheels_from_output(interp.step(&buf, dt), max_speed()));
+                add(&mut input, exact_line(&buf, dt), &mut buf);
+                want.push(expect.answer(interp.step(&buf, dt)));
             }
         }
         input.push('\n');
@@ -263,10 +330,12 @@ fn check_random_lines(ctl: &Ctl, seed: u64, lines: usize) -> usize {
     for (i, (o, w)) in out.iter().zip(&want).enumerate() {
         assert_same(o, *w, &format!("seed {seed}, output {i}"));
     }
-    let m = max_speed();
+    // Answers that are neither 0 nor at a limit: the clamp's, or for twist v_max and ω_max.
+    let m = expect.robot.max_wheel_speed;
+    let (vm, wm) = expect.robot.velocity_limits();
     want.iter()
         .flatten()
-        .filter(|x| **x != 0.0 && x.abs() != m)
+        .filter(|x| **x != 0.0 && ![m, vm, wm].contains(&x.abs()))
         .count()
 }
 
@@ -788,4 +857,452 @@ fn gpc_eval_input_lines_drive_the_compiled_controller() {
         let w = wheels_from_output(interp.step(&buf, v["dt"].as_f64().unwrap()), max_speed());
         assert_same(&out[i], w, &format!("line {}", i + 1));
     }
+}
+
+/// A robot unlike the simulator's: other wheels, axle and clamp.
+const OTHER_ROBOT: &str = "# a larger robot\n[robot]\nwheel_radius = 0.0975\naxle_length = 0.331\n\
+body_radius = 0.2\nmax_wheel_speed = 9.5\nlaser_offset = [0.05, 0.0]\n";
+
+fn other_robot() -> RobotParams {
+    RobotParams {
+        wheel_radius: 0.0975,
+        axle_length: 0.331,
+        body_radius: 0.2,
+        max_wheel_speed: 9.5,
+        laser_offset: [0.05, 0.0],
+    }
+}
+
+/// Compiles `tree` with `--robot` (OTHER_ROBOT) and the extra flags.
+fn compile_for_other_robot(lang: &Language, tree: &Tree, extra: &[&str]) -> Ctl {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = dir.path().join("robot.toml");
+    std::fs::write(&robot, OTHER_ROBOT).unwrap();
+    let path = dir.path().join("t.tree");
+    let g = &lang.grammar;
+    treefile::save(&path, g, tree, &TreeMeta::new(g)).unwrap();
+    let mut args = vec!["--robot", robot.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    compile_file(path, dir, &args)
+}
+
+#[test]
+fn twist_answers_are_the_body_velocity_of_the_wheels_bit_for_bit() {
+    let lang = nav();
+    let mut rng = gp::rng_from_seed(11);
+    let trees: Vec<Tree> = (0..5)
+        .map(|n| gp::individual(&lang, None, InitMethod::Grow, 3 + n, &mut rng))
+        .collect();
+    let plain: usize = std::thread::scope(|s| {
+        let mut jobs: Vec<_> = trees
+            .iter()
+            .enumerate()
+            .map(|(n, tree)| {
+                let lang = &lang;
+                s.spawn(move || {
+                    // The simulator's robot and another one (--robot), twist inputs or not.
+                    let (ctl, robot) = if n % 2 == 0 {
+                        (
+                            compile_tree(lang, tree, &["--drive", "twist"]),
+                            RobotParams::default(),
+                        )
+                    } else {
+                        (
+                            compile_for_other_robot(lang, tree, &["--drive", "twist"]),
+                            other_robot(),
+                        )
+                    };
+                    let expect = Expect {
+                        robot,
+                        twist: true,
+                        twist_inputs: n >= 2,
+                    };
+                    check_random_lines_as(&ctl, 200 + n as u64, 60, &expect)
+                })
+            })
+            .collect();
+        jobs.push(s.spawn(|| {
+            // All operations, the other robot, twist in and out.
+            let text = std::fs::read_to_string("tests/data/trees/good_all_ops.tree").unwrap();
+            let dir = tempfile::tempdir().unwrap();
+            let robot = dir.path().join("robot.toml");
+            std::fs::write(&robot, OTHER_ROBOT).unwrap();
+            let ctl = compile_file(
+                write_tree_text(dir.path(), &text),
+                dir,
+                &["--drive", "twist", "--robot", robot.to_str().unwrap()],
+            );
+            let expect = Expect {
+                robot: other_robot(),
+                twist: true,
+                twist_inputs: true,
+            };
+            check_random_lines_as(&ctl, 300, 80, &expect)
+        }));
+        jobs.into_iter().map(|j| j.join().unwrap()).sum()
+    });
+    assert!(
+        plain > 100,
+        "only {plain} answers were neither 0 nor at a limit"
+    );
+}
+
+#[test]
+fn twist_of_extreme_wheel_speeds_is_exact() {
+    // Constant trees hit the clamp, ±0, NaN and one-element outputs; each answer is
+    // body_velocity of the clamped wheels, bit for bit, and the extremes are describe's limits.
+    let robot = RobotParams::default();
+    let (vm, wm) = robot.velocity_limits();
+    for (body, wheels) in [
+        ("mergeVectors(max(laser_range), zeros)", [5.6, 0.0]),
+        ("minusLong(zeros, double(ones))", [-2.0, -2.0]),
+        ("productNumber(ones, ratioNumber(ones, zeros))", [robot.max_wheel_speed; 2]),
+        ("minusLong(zeros, ratioNumber(ones, zeros))", [-robot.max_wheel_speed; 2]),
+        (
+            "mergeVectors(minusShort(zeros, max(ratioNumber(ones, zeros))), max(ratioNumber(ones, zeros)))",
+            [-robot.max_wheel_speed, robot.max_wheel_speed],
+        ),
+        ("ratioNumber(zeros, zeros)", [0.0, 0.0]),
+        ("minusLong(max(zeros), zeros)", [0.0, -0.0]),
+        ("cutRight(danger)", [0.0, 0.0]),
+    ] {
+        let ctl = compile_text(
+            &format!("# gpc tree\ngrammar = \"nav\"\n---\n{body}\n"),
+            &["--drive", "twist"],
+        );
+        let mut buf = inputs::new_buffer();
+        inputs::fill_goal(&mut buf, 1.0, 1.0);
+        buf[SCAN..].fill(1.0);
+        let mut interp = Interpreter::new(ctl.program.clone());
+        let raw = interp.step(&buf, 0.1).to_vec();
+        assert_eq!(
+            wheels_from_output(&raw, robot.max_wheel_speed).map(f64::to_bits),
+            wheels.map(f64::to_bits),
+            "{body}: {raw:?}"
+        );
+        let (v, w) = robot.body_velocity(wheels);
+        let (out, err, code) = run(&ctl.exe, &(derived_line(&buf) + "\n"));
+        assert_eq!(code, 0, "{err}");
+        assert_same(&out[0], [v, w], body);
+        if wheels[0] == wheels[1] && wheels[0] == robot.max_wheel_speed {
+            assert_eq!(v, vm);
+        }
+        if wheels[1] == robot.max_wheel_speed && wheels[0] == -wheels[1] {
+            assert_eq!(w, wm);
+        }
+    }
+}
+
+#[test]
+fn describe_reports_the_embedded_robot_and_the_output_kind() {
+    let lang = nav();
+    let tree = gp::individual(&lang, None, InitMethod::Grow, 3, &mut gp::rng_from_seed(2));
+    for (ctl, robot, drive) in [
+        (
+            compile_tree(&lang, &tree, &[]),
+            RobotParams::default(),
+            "wheels",
+        ),
+        (
+            compile_for_other_robot(&lang, &tree, &["--drive", "twist"]),
+            other_robot(),
+            "twist",
+        ),
+        (
+            compile_for_other_robot(&lang, &tree, &["--max-wheel-speed", "3.25"]),
+            RobotParams {
+                max_wheel_speed: 3.25,
+                ..other_robot()
+            },
+            "wheels",
+        ),
+    ] {
+        // A describe line is answered in place, between steps, and changes no state.
+        let mut buf = inputs::new_buffer();
+        inputs::fill_goal(&mut buf, 2.0, -1.0);
+        buf[SCAN..].fill(3.0);
+        let step = derived_line(&buf);
+        let (out, err, code) = run(
+            &ctl.exe,
+            &format!("{step}\n{{\"describe\": true}}\n{step}\n"),
+        );
+        assert_eq!((code, out.len()), (0, 3), "{err}");
+        let d: serde_json::Value = serde_json::from_str(&out[1]).unwrap();
+        assert_eq!(d["gpc_controller"], 1);
+        assert_eq!(d["output"], drive);
+        let f = |v: &serde_json::Value| v.as_f64().unwrap();
+        let r = &d["robot"];
+        assert_eq!(f(&r["wheel_radius"]), robot.wheel_radius);
+        assert_eq!(f(&r["axle_length"]), robot.axle_length);
+        assert_eq!(f(&r["body_radius"]), robot.body_radius);
+        assert_eq!(f(&r["max_wheel_speed"]), robot.max_wheel_speed);
+        assert_eq!(f(&r["laser_offset"][0]), robot.laser_offset[0]);
+        let (vm, wm) = robot.velocity_limits();
+        assert_eq!(f(&d["limits"]["v"]), vm);
+        assert_eq!(f(&d["limits"]["omega"]), wm);
+        assert_eq!(f(&d["limits"]["wheel_speed"]), robot.max_wheel_speed);
+        assert_eq!(d["scan"]["beams"], SCAN_BEAMS);
+        assert_eq!(d["scan"]["order"], "left_to_right");
+        assert_eq!(f(&d["scan"]["angle_first"]), gpc::sim::beam_angle(0));
+        assert_eq!(
+            f(&d["scan"]["angle_last"]),
+            gpc::sim::beam_angle(SCAN_BEAMS - 1)
+        );
+        assert_eq!(f(&d["scan"]["range"]), LASER_RANGE);
+        assert_eq!(f(&d["dt"]), 0.1);
+        let mut interp = Interpreter::new(ctl.program.clone());
+        let expect = Expect {
+            robot,
+            twist: drive == "twist",
+            twist_inputs: false,
+        };
+        let a = expect.answer(interp.step(&buf, 0.1));
+        assert_same(&out[0], a, "before describe");
+        let b = expect.answer(interp.step(&buf, 0.1));
+        assert_same(&out[2], b, "after describe");
+
+        // --help prints the same numbers, shortest round-trip.
+        let o = Command::new(&ctl.exe).arg("--help").output().unwrap();
+        let help = String::from_utf8(o.stdout).unwrap();
+        for x in [
+            robot.wheel_radius,
+            robot.axle_length,
+            robot.max_wheel_speed,
+            vm,
+            wm,
+        ] {
+            assert!(
+                help.contains(&format!(" {x:?} ")),
+                "help lacks {x:?}:\n{help}"
+            );
+        }
+        assert!(!help.contains("99999999"), "{help}");
+    }
+}
+
+#[test]
+fn scan_orders_left_to_right_and_ccw_read_the_same_scan() {
+    let ctl = compile_text(SCAN_TREE, &["--max-wheel-speed", "1000"]);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut buf = inputs::new_buffer();
+    inputs::fill_goal(&mut buf, 1.0, 2.0);
+    for b in &mut buf[SCAN..] {
+        *b = rng.random_range(0.1..LASER_RANGE);
+    }
+    let mut interp = Interpreter::new(ctl.program.clone());
+    let want = wheels_from_output(interp.step(&buf, 0.1), 1000.0);
+    let scan = &buf[SCAN..];
+    let ccw: Vec<f64> = scan.iter().rev().copied().collect();
+    let line = |scan: &[f64], order: &str| {
+        format!(
+            "{{\"wheels\":[0,0],\"goal\":[1,2],\"scan\":{}{order}}}",
+            nums(scan)
+        )
+    };
+    let lines = [
+        line(scan, ""),
+        line(scan, ",\"scan_order\":\"left_to_right\""),
+        line(&ccw, ",\"scan_order\":\"ccw\""),
+        // Mirrored: the same numbers without the order read as another scan.
+        line(&ccw, ""),
+        // Orders that are not a known word, and ranges said to be clockwise, are refused.
+        line(scan, ",\"scan_order\":\"clockwise\""),
+        line(scan, ",\"scan_order\":7"),
+        format!(
+            "{{\"wheels\":[0,0],\"goal\":[1,2],\"ranges\":{},\"angle_min\":-2,\"angle_max\":2,\
+             \"scan_order\":\"left_to_right\"}}",
+            nums(&ccw)
+        ),
+    ];
+    let (out, err, code) = run(&ctl.exe, &(lines.join("\n") + "\n"));
+    assert_eq!((code, out.len()), (1, lines.len()), "{err}");
+    for (i, o) in out[..3].iter().enumerate() {
+        assert_same(o, want, &format!("line {}", i + 1));
+    }
+    assert_ne!(
+        parse_out(&out[3]),
+        want,
+        "a mirrored scan must read differently"
+    );
+    assert_eq!(&out[4..], ["null", "null", "null"]);
+    for msg in [
+        "line 5: field \"scan_order\": expected \"left_to_right\" or \"ccw\"",
+        "line 6: field \"scan_order\": expected",
+        "line 7: field \"scan_order\": \"ranges\" are counter-clockwise",
+    ] {
+        assert!(err.contains(msg), "stderr lacks `{msg}`:\n{err}");
+    }
+}
+
+#[test]
+fn twist_and_describe_lines_that_are_wrong_are_refused() {
+    let ctl = compile_text(DELAY_TREE, &["--drive", "twist"]);
+    let mut buf = inputs::new_buffer();
+    inputs::fill_goal(&mut buf, 1.0, 0.5);
+    buf[SCAN..].fill(2.0);
+    let ok = derived_line(&buf);
+    let lines = [
+        format!("{},\"twist\":[0.1,0.2]}}", &ok[..ok.len() - 1]),
+        ok.replace("\"wheels\":[0.0,0.0]", "\"twist\":[0.1]"),
+        ok.replace("\"wheels\":[0.0,0.0]", "\"other\":1"),
+        format!("{},\"describe\":true}}", &ok[..ok.len() - 1]),
+        "{\"describe\": \"yes\"}".into(),
+        "{\"describe\": false}".into(),
+    ];
+    let (out, err, code) = run(&ctl.exe, &(lines.join("\n") + "\n"));
+    assert_eq!(code, 1, "{err}");
+    assert_eq!(out, ["null"; 6], "{err}");
+    for msg in [
+        "line 1: give either \"wheels\" or \"twist\", not both",
+        "line 2: field \"twist\": expected 2 numbers, got 1",
+        "line 3: missing field \"wheels\" (or \"twist\")",
+        "line 4: \"describe\": true is a line of its own",
+        "line 5: field \"describe\": expected true or false",
+        "line 6: missing field \"wheels\"",
+    ] {
+        assert!(err.contains(msg), "stderr lacks `{msg}`:\n{err}");
+    }
+}
+
+#[test]
+fn bad_robot_files_are_located_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let tree = write_tree_text(dir.path(), DELAY_TREE);
+    let out = dir.path().join("controller");
+    for (text, want) in [
+        (
+            "[robot]\nwheel_radius = 0.05\naxle_length = 0.0\n",
+            "robot.toml:3:1",
+        ),
+        ("[robot]\nwheel_radius = \"big\"\n", "robot.toml:2:"),
+        ("[robot]\nwheel_radus = 0.05\n", "unknown field"),
+        ("[robots]\nwheel_radius = 0.05\n", "no [robot] table"),
+    ] {
+        let robot = dir.path().join("robot.toml");
+        std::fs::write(&robot, text).unwrap();
+        let o = gpc_compile(&tree, &out, &["--robot", robot.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(want), "{text}: {err}");
+        assert!(!out.exists());
+    }
+    // A map file's [robot] table will do.
+    let o = gpc_compile(
+        &tree,
+        &out,
+        &["--robot", "maps/fig6-a.toml", "--drive", "twist"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn the_object_file_answers_twist_and_describes_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let tree = write_tree_text(dir.path(), SCAN_TREE);
+    let robot = dir.path().join("robot.toml");
+    std::fs::write(&robot, OTHER_ROBOT).unwrap();
+    let obj = dir.path().join("controller.o");
+    let o = gpc_compile(
+        &tree,
+        &obj,
+        &[
+            "--emit",
+            "obj",
+            "--drive",
+            "twist",
+            "--robot",
+            robot.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let header = std::fs::read_to_string(dir.path().join("controller.h")).unwrap();
+    for want in [
+        "#define GPC_DRIVE_TWIST 1",
+        "#define GPC_WHEEL_RADIUS 9.75e-2",
+        "#define GPC_AXLE_LENGTH 3.31e-1",
+        "gpc_controller_body_velocity",
+        "gpc_controller_describe",
+    ] {
+        assert!(header.contains(want), "header lacks {want}:\n{header}");
+    }
+    let main = dir.path().join("main.c");
+    std::fs::write(
+        &main,
+        r#"#include <stdio.h>
+#include <stdlib.h>
+#include "controller.h"
+int main(void) {
+    double in[GPC_INPUT_LEN], out[2], w[2] = {1.5, -2.25}, t[2];
+    void *s = calloc(1, GPC_STATE_SIZE);
+    gpc_controller_init_inputs(in);
+    gpc_controller_set_goal(in, 1.0, 2.0);
+    for (int j = 0; j < GPC_SCAN_BEAMS; j++) in[GPC_IN_SCAN + j] = 0.5 + 0.001 * j;
+    gpc_controller_step(in, s, out);
+    gpc_controller_body_velocity(w, t);
+    printf("%a %a %a %a\n%s\n", out[0], out[1], t[0], t[1], gpc_controller_describe());
+    free(s);
+    return 0;
+}
+"#,
+    )
+    .unwrap();
+    let exe = dir.path().join("main");
+    let o = Command::new("cc")
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-I"])
+        .arg(dir.path())
+        .arg(&main)
+        .arg(&obj)
+        .arg("-lm")
+        .arg("-o")
+        .arg(&exe)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "cc: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = Command::new(&exe).output().unwrap();
+    let text = String::from_utf8(o.stdout).unwrap();
+    let mut lines = text.lines();
+    let got: Vec<u64> = lines
+        .next()
+        .unwrap()
+        .split(' ')
+        .map(|h| hex_float(h).to_bits())
+        .collect();
+    let mut buf = inputs::new_buffer();
+    inputs::fill_goal(&mut buf, 1.0, 2.0);
+    for (j, b) in buf[SCAN..].iter_mut().enumerate() {
+        *b = 0.5 + 0.001 * j as f64;
+    }
+    let r = other_robot();
+    let expect = Expect {
+        robot: r,
+        twist: true,
+        twist_inputs: false,
+    };
+    let a = expect.answer(Interpreter::new(program_of(&tree)).step(&buf, 0.1));
+    let (v, w) = r.body_velocity([1.5, -2.25]);
+    assert_eq!(got, [a[0], a[1], v, w].map(f64::to_bits), "{text}");
+    let d: serde_json::Value = serde_json::from_str(lines.next().unwrap()).unwrap();
+    assert_eq!(d["output"], "twist");
+    assert_eq!(d["robot"]["axle_length"].as_f64(), Some(0.331));
+}
+
+/// Parses C's `%a` output (`0x1.8p+0`, `-0x0p+0`).
+fn hex_float(s: &str) -> f64 {
+    let (sign, rest) = match s.strip_prefix('-') {
+        Some(r) => (-1.0, r),
+        None => (1.0, s),
+    };
+    let rest = rest.strip_prefix("0x").expect("hex float");
+    let (mant, exp) = rest.split_once('p').expect("exponent");
+    let (int, frac) = mant.split_once('.').unwrap_or((mant, ""));
+    let mut m = u64::from_str_radix(int, 16).unwrap() as f64;
+    let mut scale = 1.0 / 16.0;
+    for c in frac.chars() {
+        m += c.to_digit(16).unwrap() as f64 * scale;
+        scale /= 16.0;
+    }
+    sign * m * 2f64.powi(exp.parse().unwrap())
 }

@@ -3,8 +3,9 @@
 
 use super::common::{load_tree, GrammarArg};
 use anyhow::{Context, Result};
-use gpc::compile::{self, CompileOptions, Emit};
+use gpc::compile::{self, CompileOptions, Drive, Emit};
 use gpc::expr::{self, Expr};
+use gpc::sim::RobotParams;
 use std::path::PathBuf;
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -15,13 +16,24 @@ pub enum EmitArg {
     Obj,
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriveArg {
+    /// Wheel speeds [left, right] in rad/s.
+    Wheels,
+    /// Body velocities [v, omega] in m/s and rad/s (ROS cmd_vel, IR-SIM, Stage), converted
+    /// with the robot's wheel radius and axle.
+    Twist,
+}
+
 #[derive(clap::Args, Debug)]
 #[command(
     after_help = "The executable reads one JSON object per line on stdin (wheels, goal, scan \
                   or a ROS LaserScan's ranges, optional dt and reset) and writes the wheel \
-                  speeds [l, r] in rad/s; run it with --help for the protocol. The object file \
-                  exports gpc_controller_step(inputs, state, out) and friends, declared in the \
-                  header. Both are built with the system C compiler. See docs/compile.md."
+                  speeds [l, r] in rad/s, or [v, omega] with --drive twist; run it with --help \
+                  for the protocol, or send it {\"describe\": true} for its robot and limits \
+                  as JSON. The object file exports gpc_controller_step(inputs, state, out) and \
+                  friends, declared in the header. Both are built with the system C compiler. \
+                  See docs/compile.md."
 )]
 pub struct CompileArgs {
     /// The tree file.
@@ -34,8 +46,17 @@ pub struct CompileArgs {
     /// What to write.
     #[arg(long, value_enum, default_value_t = EmitArg::Exe)]
     pub emit: EmitArg,
-    /// The robot's maximum wheel speed in rad/s, for the output rule (default: the
-    /// simulator's robot, 400°/s).
+    /// What the controller answers: wheel speeds, or [v, omega] for robot stacks that take
+    /// body velocities.
+    #[arg(long, value_enum, default_value_t = DriveArg::Wheels)]
+    pub drive: DriveArg,
+    /// The robot: a TOML file with a `[robot]` table (a map file will do) in the map format's
+    /// names (wheel_radius, axle_length, body_radius, max_wheel_speed, laser_offset); missing
+    /// ones are the simulator's robot's. Embedded in the controller.
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// The robot's maximum wheel speed in rad/s, for the output rule (default: --robot's,
+    /// else the simulator's robot, 400°/s).
     #[arg(long)]
     pub max_wheel_speed: Option<f64>,
     /// The C compiler (default: $CC, else `cc` on PATH).
@@ -73,10 +94,20 @@ impl CompileArgs {
                 self.file.display()
             );
         }
-        let defaults = CompileOptions::default();
+        let mut robot = match &self.robot {
+            Some(p) => gpc::sim::map::load_robot_params(p)?,
+            None => RobotParams::default(),
+        };
+        if let Some(m) = self.max_wheel_speed {
+            robot.max_wheel_speed = m;
+        }
         let options = CompileOptions {
             emit,
-            max_wheel_speed: self.max_wheel_speed.unwrap_or(defaults.max_wheel_speed),
+            drive: match self.drive {
+                DriveArg::Wheels => Drive::Wheels,
+                DriveArg::Twist => Drive::Twist,
+            },
+            robot,
             cc: self.cc.clone(),
             portable: self.portable,
             verify: self.verify,

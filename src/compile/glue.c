@@ -2,7 +2,8 @@
  * Cranelift generated. Embedded in gpc (src/compile/glue.c) and compiled by `gpc compile`.
  *
  * Every rule here mirrors gpc's Rust code operation for operation, so results are bit for bit
- * the simulator's: the output rule is sim::wheels_from_output, set_goal is inputs::fill_goal. */
+ * the simulator's: the output rule is sim::wheels_from_output, set_goal is inputs::fill_goal,
+ * the [v, omega] conversions are RobotParams::body_velocity and wheels_for_velocity. */
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -41,6 +42,25 @@ static double clean(double x) {
     return x;
 }
 
+/* The same expressions as RobotParams::body_velocity, evaluated left to right as Rust does:
+ * v = (r * 0.5) * (l + r'), omega = (r * (r' - l)) / axle. Inputs are read before either output
+ * is written, so wheels and twist may be the same array. */
+void gpc_controller_body_velocity(const double wheels[2], double twist[2]) {
+    const double l = wheels[0], r = wheels[1];
+    const double v = GPC_WHEEL_RADIUS * 0.5 * (l + r);
+    const double w = GPC_WHEEL_RADIUS * (r - l) / GPC_AXLE_LENGTH;
+    twist[0] = v;
+    twist[1] = w;
+}
+
+/* RobotParams::wheels_for_velocity: half = (omega * axle) * 0.5, then (v -+ half) / r. */
+void gpc_controller_wheels_for_velocity(const double twist[2], double wheels[2]) {
+    const double v = twist[0], w = twist[1];
+    const double half = w * GPC_AXLE_LENGTH * 0.5;
+    wheels[0] = (v - half) / GPC_WHEEL_RADIUS;
+    wheels[1] = (v + half) / GPC_WHEEL_RADIUS;
+}
+
 void gpc_controller_step_dt(const double *inputs, void *state, double dt, double out[2]) {
     double *s = state;
     double *raw = s + GPC__STATE_LEN + GPC__SCRATCH_LEN;
@@ -54,7 +74,12 @@ void gpc_controller_step_dt(const double *inputs, void *state, double dt, double
         out[0] = clean(raw[0]);
         out[1] = clean(raw[1]);
     }
+#if GPC_DRIVE_TWIST
+    gpc_controller_body_velocity(out, out);
+#endif
 }
+
+const char *gpc_controller_describe(void) { return GPC__DESCRIBE; }
 
 void gpc_controller_step(const double *inputs, void *state, double out[2]) {
     gpc_controller_step_dt(inputs, state, GPC_DEFAULT_DT, out);

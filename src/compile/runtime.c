@@ -1,5 +1,6 @@
 /* runtime.c: main of a standalone gpc controller — one JSON object per line on stdin, one
- * `[left, right]` line of wheel speeds on stdout. Embedded in gpc (src/compile/runtime.c);
+ * answer line on stdout: `[left, right]` wheel speeds, or `[v, omega]` with --drive twist, or
+ * the controller's description for {"describe": true}. Embedded in gpc (src/compile/runtime.c);
  * the protocol is documented in docs/compile.md and in `controller --help`. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -21,30 +22,73 @@
 
 static const char *prog = "controller";
 
+static void format_number(char *out, size_t cap, double x);
+
+/* Numbers for --help, in the shortest form that reads back exactly (as the answers are). */
+static const char *num_text(double x) {
+    static char pool[16][40];
+    static int next;
+    char *b = pool[next++ % 16];
+    format_number(b, sizeof pool[0], x);
+    return b;
+}
+
 static void help(void) {
     printf(
         "%s: a gpc controller compiled to native code%s%s by gpc %s.\n"
         "\n"
-        "Usage: %s [--help | --version] < inputs.jsonl > wheels.jsonl\n"
+        "Usage: %s [--help | --version] < inputs.jsonl > answers.jsonl\n"
         "\n"
-        "Reads one JSON object per line on stdin and writes, for each, one line on stdout: the\n"
-        "left and right wheel speeds in rad/s as [l, r], after the simulator's output rule\n"
-        "(NaN becomes 0, everything is clamped to +-%.17g rad/s).\n"
+        "Reads one JSON object per line on stdin and writes, for each, one line on stdout:\n",
+        prog, GPC__SOURCE[0] ? " from " : "", GPC__SOURCE, GPC__VERSION, prog);
+    if (GPC_DRIVE_TWIST)
+        printf(
+            "[v, omega], the forward speed in m/s and the yaw rate in rad/s (counter-clockwise\n"
+            "positive), as ROS cmd_vel takes them: the wheel speeds after the simulator's output\n"
+            "rule (NaN becomes 0, each wheel is clamped to +-%s rad/s), converted with\n"
+            "v = r (left + right) / 2 and omega = r (right - left) / axle.\n",
+            num_text(GPC_MAX_WHEEL_SPEED));
+    else
+        printf(
+            "[left, right], the wheel speeds in rad/s after the simulator's output rule (NaN\n"
+            "becomes 0, each wheel is clamped to +-%s rad/s).\n",
+            num_text(GPC_MAX_WHEEL_SPEED));
+    printf(
         "\n"
+        "The robot (embedded; gpc compile --robot sets it):\n"
+        "  wheel radius r = %s m, axle = %s m (between the wheels), body radius %s m\n"
+        "  max wheel speed %s rad/s\n"
+        "  v_max = %s m/s (both wheels at the maximum)\n"
+        "  omega_max = %s rad/s (the wheels at opposite maxima)\n"
+        "  so |v| <= v_max, |omega| <= omega_max, and |v|/v_max + |omega|/omega_max <= 1\n"
+        "A driver that limits speeds must allow these, or it changes what the controller does.\n"
+        "The line {\"describe\": true} is answered with one line of JSON giving all of this\n"
+        "(robot, limits, scan layout, output kind); see docs/compile.md.\n"
+        "\n",
+        num_text(GPC_WHEEL_RADIUS), num_text(GPC_AXLE_LENGTH), num_text(GPC_BODY_RADIUS),
+        num_text(GPC_MAX_WHEEL_SPEED), num_text(GPC_MAX_V), num_text(GPC_MAX_OMEGA));
+    printf(
         "Fields of an input line (the robot frame: x forward, y left, metres):\n"
-        "  wheels     [l, r]  current wheel speeds, rad/s (in1)\n"
+        "  wheels     [l, r]  the previous command: the wheel speeds commanded at the last step,\n"
+        "             after the output rule, rad/s ([0, 0] at the start) (in1)\n"
+        "  twist      [v, omega]  instead of wheels: the previous command as m/s, rad/s (a\n"
+        "             --drive twist controller's last answer), converted to wheel speeds\n"
         "  goal       [x, y] or [x, y, z]  the goal (in2; z defaults to 0)\n"
         "  goal_tan   optional: in3 (a number or [number]), default -tan(atan2(y, x))\n"
         "  goal_dist  optional: in4 (a number or [number]), default hypot(x, y)\n"
-        "  scan       %d laser ranges in metres, leftmost (+120 deg) first, taken as given (in9)\n"
-        "  dt         optional: seconds since the last step (default %.17g); times ifGrDelay\n"
+        "  scan       %d laser ranges in metres (in9, taken as given)\n"
+        "  scan_order optional: \"left_to_right\" (default) or \"ccw\"\n"
+        "  dt         optional: seconds since the last step (default %s); times ifGrDelay\n"
         "  reset      optional: true clears the controller's state before this line\n"
+        "Scan order: scan[0] is the leftmost beam (+120 deg) and scan[%d] the rightmost (-120 deg),\n"
+        "i.e. clockwise; a counter-clockwise scan (ROS LaserScan, IR-SIM, angle_min = -120 deg\n"
+        "first) must say \"scan_order\": \"ccw\" (it is then reversed) or come as ranges, below.\n"
         "Instead of scan, a ROS sensor_msgs/LaserScan: ranges (counter-clockwise, i.e. right to\n"
         "left), angle_min, angle_max (radians), and optionally angle_increment, range_min,\n"
         "range_max. Each of the %d beams (angles +120 deg down to -120 deg) reads the ROS beam\n"
-        "nearest in angle; a beam more than half an increment outside the scan reads %.17g. NaN,\n"
-        "+inf, null, negative values and values outside [range_min, range_max] read %.17g\n"
-        "(no return); -inf (too close, REP 117) reads range_min or 0; others are capped at %.17g.\n"
+        "nearest in angle; a beam more than half an increment outside the scan reads %s. NaN,\n"
+        "+inf, null, negative values and values outside [range_min, range_max] read %s\n"
+        "(no return); -inf (too close, REP 117) reads range_min or 0; others are capped at %s.\n"
         "Numbers are JSON numbers or the strings \"NaN\", \"inf\", \"-inf\". Other fields are\n"
         "ignored, so whole ROS messages may be passed.\n"
         "\n"
@@ -56,9 +100,8 @@ static void help(void) {
         "on stderr; the state is left as it was. Output numbers print in the shortest form that\n"
         "reads back exactly. Exit status: 0, or 1 if any line was bad, 2 on a usage or I/O\n"
         "error.\n",
-        prog, GPC__SOURCE[0] ? " from " : "", GPC__SOURCE, GPC__VERSION, prog,
-        GPC_MAX_WHEEL_SPEED, GPC_SCAN_BEAMS, GPC_DEFAULT_DT, GPC_SCAN_BEAMS, GPC_LASER_RANGE,
-        GPC_LASER_RANGE, GPC_LASER_RANGE);
+        GPC_SCAN_BEAMS, num_text(GPC_DEFAULT_DT), GPC_SCAN_BEAMS - 1, GPC_SCAN_BEAMS,
+        num_text(GPC_LASER_RANGE), num_text(GPC_LASER_RANGE), num_text(GPC_LASER_RANGE));
 }
 
 /* ---- reading lines --------------------------------------------------------------------- */
@@ -393,27 +436,45 @@ static long num_array(Parser *ps, const char *field, double *dst, size_t cap, Ve
 
 enum {
     F_WHEELS, F_GOAL, F_GOAL_TAN, F_GOAL_DIST, F_SCAN, F_DT, F_RESET, F_RANGES, F_ANGLE_MIN,
-    F_ANGLE_MAX, F_ANGLE_INC, F_RANGE_MIN, F_RANGE_MAX, F_COUNT
+    F_ANGLE_MAX, F_ANGLE_INC, F_RANGE_MIN, F_RANGE_MAX, F_TWIST, F_SCAN_ORDER, F_DESCRIBE,
+    F_COUNT
 };
 
 static const char *const FIELD_NAMES[F_COUNT] = {
     "wheels", "goal", "goal_tan", "goal_dist", "scan", "dt", "reset", "ranges", "angle_min",
-    "angle_max", "angle_increment", "range_min", "range_max",
+    "angle_max", "angle_increment", "range_min", "range_max", "twist", "scan_order", "describe",
 };
 
 typedef struct {
     int has[F_COUNT];
-    double wheels[2], goal[3], scan[GPC_SCAN_BEAMS];
+    double wheels[2], twist[2], goal[3], scan[GPC_SCAN_BEAMS];
     long goal_n;
     double num[F_COUNT]; /* the single-number fields */
-    int reset;
+    int reset, describe;
+    int ccw; /* scan_order "ccw": scan is right to left */
     Vec ranges;
 } Fields;
+
+/* A field whose value is true or false (reset, describe). Returns 0 or -1. */
+static int boolean(Parser *ps, const char *key, int *out) {
+    ws(ps);
+    if (literal(ps, "true")) {
+        *out = 1;
+    } else if (literal(ps, "false")) {
+        *out = 0;
+    } else {
+        if (skip(ps, 0) < 0) return -1;
+        return fail(ps, "field \"%s\": expected true or false", key);
+    }
+    return 0;
+}
 
 /* Parses one line into f. Returns 0 or -1 with the message in ps->err. */
 static int parse_line(Parser *ps, Fields *f) {
     memset(f->has, 0, sizeof f->has);
     f->reset = 0;
+    f->describe = 0;
+    f->ccw = 0;
     f->ranges.n = 0;
     ws(ps);
     if (ps->p >= ps->end || *ps->p != '{') return syntax(ps, "expected an object '{'");
@@ -441,9 +502,30 @@ static int parse_line(Parser *ps, Fields *f) {
                 if (skip(ps, 0) < 0) return -1;
                 break;
             case F_WHEELS:
-                n = num_array(ps, key, f->wheels, 2, NULL, 0, "2 numbers");
+            case F_TWIST:
+                n = num_array(ps, key, k == F_WHEELS ? f->wheels : f->twist, 2, NULL, 0,
+                              "2 numbers");
                 if (n < 0) return -1;
-                if (n != 2) return fail(ps, "field \"wheels\": expected 2 numbers, got %ld", n);
+                if (n != 2) return fail(ps, "field \"%s\": expected 2 numbers, got %ld", key, n);
+                break;
+            case F_SCAN_ORDER: {
+                char order[16];
+                ws(ps);
+                if (ps->p >= ps->end || *ps->p != '"') {
+                    if (skip(ps, 0) < 0) return -1;
+                    return fail(ps, "field \"scan_order\": expected \"left_to_right\" or \"ccw\"");
+                }
+                if (string(ps, order, sizeof order, &len) < 0) return -1;
+                if (len < sizeof order && !strcmp(order, "left_to_right"))
+                    f->ccw = 0;
+                else if (len < sizeof order && !strcmp(order, "ccw"))
+                    f->ccw = 1;
+                else
+                    return fail(ps, "field \"scan_order\": expected \"left_to_right\" or \"ccw\"");
+                break;
+            }
+            case F_DESCRIBE:
+                if (boolean(ps, key, &f->describe) < 0) return -1;
                 break;
             case F_GOAL:
                 n = num_array(ps, key, f->goal, 3, NULL, 0, "2 or 3 numbers");
@@ -465,13 +547,7 @@ static int parse_line(Parser *ps, Fields *f) {
                 if (n == 0) return fail(ps, "field \"ranges\": the scan is empty");
                 break;
             case F_RESET:
-                ws(ps);
-                if (literal(ps, "true")) {
-                    f->reset = 1;
-                } else if (!literal(ps, "false")) {
-                    if (skip(ps, 0) < 0) return -1;
-                    return fail(ps, "field \"reset\": expected true or false");
-                }
+                if (boolean(ps, key, &f->reset) < 0) return -1;
                 break;
             case F_GOAL_TAN:
             case F_GOAL_DIST:
@@ -545,19 +621,32 @@ static int resample(Parser *ps, const Fields *f, double *scan) {
     return 0;
 }
 
-/* Fills the input buffer from a parsed line. Returns 0, 1 for a reset-only line, or -1. */
+enum { LINE_STEP, LINE_RESET, LINE_DESCRIBE };
+
+/* Fills the input buffer from a parsed line. Returns LINE_STEP, LINE_RESET for a reset-only
+ * line, LINE_DESCRIBE for {"describe": true}, or -1. */
 static int inputs_from(Parser *ps, const Fields *f, double *in, double *dt) {
     int any = 0;
-    for (int k = 0; k < F_COUNT; k++) any |= k != F_RESET && f->has[k];
-    if (f->reset && !any) return 1;
-    static const int required[] = {F_WHEELS, F_GOAL};
-    for (size_t i = 0; i < sizeof required / sizeof *required; i++)
-        if (!f->has[required[i]])
-            return fail(ps, "missing field \"%s\"", FIELD_NAMES[required[i]]);
+    for (int k = 0; k < F_COUNT; k++) any |= k != F_RESET && k != F_DESCRIBE && f->has[k];
+    if (f->describe) {
+        if (any || f->has[F_RESET])
+            return fail(ps, "\"describe\": true is a line of its own (no other fields)");
+        return LINE_DESCRIBE;
+    }
+    if (f->reset && !any) return LINE_RESET;
+    if (f->has[F_WHEELS] && f->has[F_TWIST])
+        return fail(ps, "give either \"wheels\" or \"twist\", not both");
+    if (!f->has[F_WHEELS] && !f->has[F_TWIST])
+        return fail(ps, "missing field \"wheels\" (or \"twist\")");
+    if (!f->has[F_GOAL]) return fail(ps, "missing field \"goal\"");
     if (f->has[F_SCAN] && f->has[F_RANGES])
         return fail(ps, "give either \"scan\" or \"ranges\", not both");
     if (!f->has[F_SCAN] && !f->has[F_RANGES])
         return fail(ps, "missing field \"scan\" (or a ROS LaserScan's \"ranges\")");
+    /* ROS ranges are counter-clockwise by definition: an order saying otherwise is a mistake. */
+    if (f->has[F_RANGES] && f->has[F_SCAN_ORDER] && !f->ccw)
+        return fail(ps, "field \"scan_order\": \"ranges\" are counter-clockwise (\"ccw\") by "
+                        "definition");
     *dt = GPC_DEFAULT_DT;
     if (f->has[F_DT]) {
         *dt = f->num[F_DT];
@@ -566,16 +655,23 @@ static int inputs_from(Parser *ps, const Fields *f, double *in, double *dt) {
     }
     if (f->has[F_RANGES]) {
         if (resample(ps, f, in + GPC_IN_SCAN) < 0) return -1;
+    } else if (f->ccw) {
+        for (int j = 0; j < GPC_SCAN_BEAMS; j++)
+            in[GPC_IN_SCAN + j] = f->scan[GPC_SCAN_BEAMS - 1 - j];
     } else {
         memcpy(in + GPC_IN_SCAN, f->scan, sizeof f->scan);
     }
-    in[GPC_IN_WHEELS] = f->wheels[0];
-    in[GPC_IN_WHEELS + 1] = f->wheels[1];
+    if (f->has[F_TWIST]) {
+        gpc_controller_wheels_for_velocity(f->twist, in + GPC_IN_WHEELS);
+    } else {
+        in[GPC_IN_WHEELS] = f->wheels[0];
+        in[GPC_IN_WHEELS + 1] = f->wheels[1];
+    }
     gpc_controller_set_goal(in, f->goal[0], f->goal[1]);
     if (f->goal_n == 3) in[GPC_IN_GOAL_XYZ + 2] = f->goal[2];
     if (f->has[F_GOAL_TAN]) in[GPC_IN_GOAL_TAN] = f->num[F_GOAL_TAN];
     if (f->has[F_GOAL_DIST]) in[GPC_IN_GOAL_DIST] = f->num[F_GOAL_DIST];
-    return 0;
+    return LINE_STEP;
 }
 
 /* ---- output ----------------------------------------------------------------------------- */
@@ -664,8 +760,12 @@ int main(int argc, char **argv) {
             fputs("null\n", stdout);
             continue;
         }
+        if (got == LINE_DESCRIBE) {
+            puts(gpc_controller_describe());
+            continue;
+        }
         if (fields.reset) gpc_controller_reset(state);
-        if (got == 1) continue;
+        if (got == LINE_RESET) continue;
         double out[2];
         gpc_controller_step_dt(inputs, state, dt, out);
         char a[40], b[40];
