@@ -1,6 +1,8 @@
 //! The reference interpreter: runs an [`ir::Program`](crate::ir::Program) one control step at
 //! a time with [`ir::semantics`](crate::ir::semantics); the JIT and the compiled controllers
-//! are tested against it.
+//! are tested against it. An [`Observer`] may watch which branch each ifGreater and ifGrDelay
+//! takes (the viewer's recording); the plain [`Interpreter::step`] watches nothing and
+//! compiles to the same loop as before.
 
 use crate::ir::semantics as ops;
 use crate::ir::{Op, Program};
@@ -12,6 +14,33 @@ enum Loc {
     Input(usize),
     /// A region of the work buffer.
     Work(usize),
+}
+
+/// What one conditional op did in a control step, as an [`Observer`] sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Branch {
+    /// An ifGreater: `then` is true when it output `c` (`a1 > b1`), false for `d`.
+    IfGreater { then: bool },
+    /// An ifGrDelay: `then` is true when it output `c`; `started` when this step began a
+    /// manoeuvre (the test failed with the timer at 0); `hold` the timer after the step, the
+    /// control steps of the manoeuvre still to come (a whole number, or +inf).
+    IfGrDelay {
+        then: bool,
+        started: bool,
+        hold: f64,
+    },
+}
+
+/// Watches an interpreted step: called once per ifGreater and ifGrDelay op, in op order,
+/// with the op's slot. It cannot change the result.
+pub trait Observer {
+    fn branch(&mut self, slot: usize, taken: Branch);
+}
+
+/// Watches nothing: the plain step.
+impl Observer for () {
+    #[inline(always)]
+    fn branch(&mut self, _slot: usize, _taken: Branch) {}
 }
 
 /// Runs a program step by step; owns its work buffers and ifGrDelay state.
@@ -70,6 +99,16 @@ impl Interpreter {
     /// # Panics
     /// If `inputs` is shorter than the windows the program reads.
     pub fn step(&mut self, inputs: &[f64], dt: f64) -> &[f64] {
+        self.step_observed(inputs, dt, &mut ())
+    }
+
+    /// [`step`](Self::step), telling `obs` which branch every ifGreater and ifGrDelay took.
+    /// The output and the timers are exactly those of `step` (the observer only reads).
+    ///
+    /// # Panics
+    /// If `inputs` is shorter than the windows the program reads.
+    #[inline]
+    pub fn step_observed<O: Observer>(&mut self, inputs: &[f64], dt: f64, obs: &mut O) -> &[f64] {
         for (i, op) in self.program.ops.iter().enumerate() {
             let Loc::Work(at) = self.locs[i] else {
                 if let Op::Input { len, .. } = op {
@@ -97,11 +136,9 @@ impl Interpreter {
                 Op::Unary { op, a } => ops::unary(*op, val(*a), out),
                 Op::Binary { op, a, b } => ops::binary(*op, val(*a), val(*b), out),
                 Op::IfGreater { a, b, c, d } => {
-                    let src = if ops::greater(val(*a), val(*b)) {
-                        val(*c)
-                    } else {
-                        val(*d)
-                    };
+                    let then = ops::greater(val(*a), val(*b));
+                    obs.branch(i, Branch::IfGreater { then });
+                    let src = if then { val(*c) } else { val(*d) };
                     out[..src.len()].copy_from_slice(src);
                     src.len()
                 }
@@ -115,11 +152,18 @@ impl Interpreter {
                 } => {
                     let test = ops::greater(val(*a), val(*b));
                     let hold = &mut self.state[*state as usize];
-                    let src = if ops::delay_step(hold, test, ops::first(val(*d)), dt) {
-                        val(*c)
-                    } else {
-                        val(*e)
-                    };
+                    // The timer is a whole number of steps or +inf, never NaN.
+                    let before = *hold;
+                    let then = ops::delay_step(hold, test, ops::first(val(*d)), dt);
+                    obs.branch(
+                        i,
+                        Branch::IfGrDelay {
+                            then,
+                            started: !then && before <= 0.0,
+                            hold: *hold,
+                        },
+                    );
+                    let src = if then { val(*c) } else { val(*e) };
                     out[..src.len()].copy_from_slice(src);
                     src.len()
                 }
@@ -239,5 +283,66 @@ mod tests {
         let mut hold = 0.0;
         assert!(!delay_step(&mut hold, false, f64::NAN, 0.1));
         assert!(delay_step(&mut hold, true, f64::NAN, 0.1));
+    }
+
+    #[test]
+    fn observing_changes_nothing() {
+        use crate::interp::{Branch, Interpreter, Observer};
+        use crate::ir::{Op, Program};
+        // ifGrDelay(in[0], in[1], in[2..4], in[4] (duration), ifGreater(in[1], in[0], c, e)).
+        let input = |offset, len| Op::Input { offset, len };
+        let ops = vec![
+            input(0, 1),
+            input(1, 1),
+            input(2, 2),
+            input(4, 1),
+            input(5, 2),
+            Op::IfGreater {
+                a: 1,
+                b: 0,
+                c: 2,
+                d: 4,
+            },
+            Op::IfGrDelay {
+                a: 0,
+                b: 1,
+                c: 2,
+                d: 3,
+                e: 5,
+                state: 0,
+            },
+        ];
+        let p = Program::new(ops, 6);
+        struct Log(Vec<(usize, Branch)>);
+        impl Observer for Log {
+            fn branch(&mut self, slot: usize, taken: Branch) {
+                self.0.push((slot, taken));
+            }
+        }
+        let (mut plain, mut seen) = (Interpreter::new(p.clone()), Interpreter::new(p));
+        let mut log = Log(Vec::new());
+        let mut inputs = [1.0, 0.0, 7.0, 8.0, 0.25, -1.0, -2.0];
+        for k in 0..12 {
+            // The test fails at steps 2 and 6: manoeuvres of ceil(0.25 / 0.1) = 3 steps.
+            inputs[0] = if k == 2 || k == 6 { -1.0 } else { 1.0 };
+            let a = plain.step(&inputs, 0.1).to_vec();
+            let b = seen.step_observed(&inputs, 0.1, &mut log).to_vec();
+            assert_eq!(a, b);
+            assert_eq!(plain.state(), seen.state());
+        }
+        assert_eq!(log.0.len(), 24);
+        let delays: Vec<(bool, f64)> = log
+            .0
+            .iter()
+            .filter_map(|(_, b)| match *b {
+                Branch::IfGrDelay { started, hold, .. } => Some((started, hold)),
+                Branch::IfGreater { .. } => None,
+            })
+            .collect();
+        let starts: Vec<usize> = (0..12).filter(|&k| delays[k].0).collect();
+        assert_eq!(starts, vec![2, 6]);
+        let holds: Vec<f64> = delays.iter().map(|d| d.1).collect();
+        assert_eq!(holds, vec![0., 0., 2., 1., 0., 0., 2., 1., 0., 0., 0., 0.]);
+        assert!(matches!(log.0[0], (5, Branch::IfGreater { then: false })));
     }
 }

@@ -8,9 +8,17 @@ use std::collections::HashMap;
 /// Lowers an expression to the flat IR. Identical subexpressions share one slot, and constant
 /// inputs become literals.
 pub fn lower(e: &Expr) -> Program {
+    lower_with_slots(e).0
+}
+
+/// [`lower`], with the slot that computes each expression node, the nodes in pre-order (the
+/// root first, then each argument's subtree in turn): how a viewer maps what an op did back to
+/// the expression. Shared subexpressions give several nodes the same slot; the program is the
+/// one `lower` makes.
+pub fn lower_with_slots(e: &Expr) -> (Program, Vec<Slot>) {
     let mut l = Lowering::default();
     let out = l.emit(e);
-    Program::new(l.ops, out)
+    (Program::new(l.ops, out), l.slots)
 }
 
 #[derive(Default)]
@@ -19,6 +27,8 @@ struct Lowering {
     /// Pure ops already emitted, for sharing. ifGrDelay is never shared: each has its timer.
     memo: HashMap<String, Slot>,
     states: u32,
+    /// The slot of each expression node, in pre-order.
+    slots: Vec<Slot>,
 }
 
 impl Lowering {
@@ -37,6 +47,14 @@ impl Lowering {
     }
 
     fn emit(&mut self, e: &Expr) -> Slot {
+        let node = self.slots.len();
+        self.slots.push(0);
+        let slot = self.emit_node(e);
+        self.slots[node] = slot;
+        slot
+    }
+
+    fn emit_node(&mut self, e: &Expr) -> Slot {
         match &e.kind {
             ExprKind::Input { value: Some(v), .. } => {
                 self.push(Some(format!("c{:?}", bits(v))), Op::Const(v.clone().into()))
@@ -101,4 +119,56 @@ impl Lowering {
 
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn input(k: usize, name: &str) -> Expr {
+        Expr {
+            kind: ExprKind::Input {
+                k,
+                name: name.into(),
+                value: None,
+            },
+            frozen: false,
+        }
+    }
+
+    fn call(op: &str, args: Vec<Expr>) -> Expr {
+        Expr {
+            kind: ExprKind::Call {
+                op: Operation::from_name(op).unwrap(),
+                args,
+            },
+            frozen: false,
+        }
+    }
+
+    #[test]
+    fn slots_follow_the_nodes_in_pre_order() {
+        // ifGreater(min(scan), min(scan), wheels, goal): the two min(scan) share one slot.
+        let e = call(
+            "ifGreater",
+            vec![
+                call("min", vec![input(9, "scan")]),
+                call("min", vec![input(9, "scan")]),
+                input(1, "wheels"),
+                input(2, "goal"),
+            ],
+        );
+        let (p, slots) = lower_with_slots(&e);
+        assert_eq!(p, lower(&e));
+        assert_eq!(slots.len(), e.size());
+        // Pre-order: ifGreater, min, scan, min, scan, wheels, goal.
+        assert_eq!(slots[1], slots[3]);
+        assert_eq!(slots[2], slots[4]);
+        assert_eq!(slots[0], p.output);
+        assert!(matches!(p.ops[slots[0] as usize], Op::IfGreater { .. }));
+        assert!(matches!(
+            p.ops[slots[5] as usize],
+            Op::Input { offset: 0, len: 2 }
+        ));
+    }
 }

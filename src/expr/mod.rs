@@ -7,7 +7,7 @@ mod print;
 mod simplify;
 pub mod stats;
 
-pub use lower::lower;
+pub use lower::{lower, lower_with_slots};
 pub use print::{flat, pretty, PrintOptions};
 pub use simplify::simplify;
 
