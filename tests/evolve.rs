@@ -132,6 +132,12 @@ fn resume_matches(fitness: &str) {
         "2",
         "-q",
     ]);
+    // As if killed after writing history.jsonl for generation 3 but before its checkpoint,
+    // in the middle of the next line: the resumed run cuts the history back to generation 2.
+    let history = split.join("history.jsonl");
+    let mut h = read(&history);
+    h.push_str("{\"generation\":3,\"fitness\":0,\"size\":1,\"tree\":\"ones\"}\n{\"generat");
+    std::fs::write(&history, h).unwrap();
     evolve_ok(&[
         "evolve",
         "--resume",
@@ -145,6 +151,10 @@ fn resume_matches(fitness: &str) {
         read(&split.join("best.tree"))
     );
     assert_eq!(stats_without_wall(&whole), stats_without_wall(&split));
+    // The best of each generation, 0..=6, once each.
+    let h = read(&whole.join("history.jsonl"));
+    assert_eq!(h, read(&split.join("history.jsonl")));
+    assert_eq!(h.lines().count(), 7, "{h}");
 }
 
 #[test]

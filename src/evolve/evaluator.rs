@@ -10,7 +10,7 @@ use crate::expr::{self, Expr};
 use crate::fitness::EpisodeSummary;
 use crate::gp::ga::Evaluator;
 use crate::grammar::Grammar;
-use crate::sim::{Episode, EpisodeConfig, Map, MapError, Sim};
+use crate::sim::{Controller, Episode, EpisodeConfig, Map, MapError, Sim};
 use crate::tree::Tree;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -106,6 +106,28 @@ impl SimEvaluator {
             .iter()
             .map(|m| Sim::new(m, &m.robot).run(ctl.as_mut(), &cfg))
             .collect()
+    }
+
+    /// One traced episode per map driven by `ctl` (made by the caller from the tree's program,
+    /// e.g. a recording interpreter) instead of the experiment's engine, casting every beam so
+    /// a viewer can draw the whole scan. The trajectories are the engine's: the engines agree
+    /// bit for bit, and a controller reads only its own beams. The laser metrics are over the
+    /// whole scan, which is what the fitness reads anyway unless proximity is the clearance.
+    pub fn replay(&self, ctl: &mut dyn Controller) -> Vec<Episode> {
+        let cfg = EpisodeConfig {
+            trace: true,
+            scan_all: true,
+            ..self.episode
+        };
+        self.maps
+            .iter()
+            .map(|m| Sim::new(m, &m.robot).run(ctl, &cfg))
+            .collect()
+    }
+
+    /// The grammar trees are read against.
+    pub fn grammar(&self) -> &Arc<Grammar> {
+        &self.grammar
     }
 
     /// The fitness inputs of an episode.

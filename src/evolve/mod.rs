@@ -1,15 +1,18 @@
 //! Experiments and runs: the experiment file, the simulator-backed evaluator, the run
-//! directory, checkpoints, and the run that ties them together.
+//! directory, checkpoints, each generation's best (`history`), and the run that ties them
+//! together.
 
 pub mod checkpoint;
 pub mod evaluator;
 pub mod experiment;
+pub mod history;
 pub mod run;
 pub mod run_dir;
 
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use evaluator::{load_map, Proximity, SimEvaluator};
 pub use experiment::{ConfigError, Experiment, ExperimentError};
+pub use history::{History, HistoryEntry};
 pub use run::{episode_title, write_pictures, Existing, Run};
 pub use run_dir::RunDir;
 

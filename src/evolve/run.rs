@@ -1,10 +1,11 @@
 //! A run: an experiment evolving in its run directory, one generation per [`Run::step`],
 //! with every file rewritten atomically after each generation (best.tree, stats.csv, the
-//! fitness plot, the checkpoint), and resumed exactly from its checkpoint.
+//! fitness plot, history.jsonl, the checkpoint), and resumed exactly from its checkpoint.
 
 use super::checkpoint::Checkpoint;
 use super::evaluator::{load_experiment_map, SimEvaluator};
 use super::experiment::{ConfigError, Experiment};
+use super::history::History;
 use super::run_dir::RunDir;
 use super::EvolveError;
 use crate::files::tree_file::{self, TreeMeta};
@@ -37,6 +38,8 @@ pub struct Run {
     eval: SimEvaluator,
     ga: Ga,
     stats: Vec<GenStats>,
+    /// Each generation's best, for viewers only: the GA never reads it back.
+    history: History,
     started: Instant,
     elapsed_before: f64,
 }
@@ -118,6 +121,7 @@ impl Run {
         let template = template_of(&exp, &grammar)?;
         let eval = SimEvaluator::new(grammar.clone(), &exp, &root)?;
         let cfg = exp.ga_config();
+        let resumed = checkpoint.is_some();
         let (ga, stats, elapsed_before) = match checkpoint {
             None => {
                 let rng = gp::rng_from_seed(exp.seed);
@@ -132,6 +136,8 @@ impl Run {
                 (ga, cp.stats, cp.elapsed)
             }
         };
+        // A resumed run keeps the history up to its checkpoint; a fresh one starts it anew.
+        let history = History::load_through(&dir.history(), resumed.then(|| ga.generation()));
         let mut run = Run {
             dir,
             exp,
@@ -139,12 +145,14 @@ impl Run {
             eval,
             ga,
             stats,
+            history,
             started: Instant::now(),
             elapsed_before,
         };
         if run.stats.is_empty() {
             let s = run.ga.stats(run.elapsed());
             run.stats.push(s);
+            run.record_history();
             run.save()?;
         }
         Ok(run)
@@ -180,6 +188,7 @@ impl Run {
         self.ga.step(&self.eval);
         let s = self.ga.stats(self.elapsed());
         self.stats.push(s);
+        self.record_history();
         self.save()?;
         Ok(self.stats.last().expect("just pushed"))
     }
@@ -189,10 +198,20 @@ impl Run {
         self.ga.best().scored_at
     }
 
-    /// Writes best.tree, stats.csv, the fitness plot and the checkpoint (each atomically).
+    /// Notes the current generation's best in the history.
+    fn record_history(&mut self) {
+        let best = &self.ga.population()[self.ga.best_index()];
+        self.history
+            .record(&self.grammar, self.ga.generation(), best);
+    }
+
+    /// Writes best.tree, stats.csv, the fitness plot, the history and the checkpoint (each
+    /// atomically; the checkpoint last, so that a resume cuts the history back to it).
     pub fn save(&self) -> Result<(), EvolveError> {
         self.save_best()?;
         self.save_stats()?;
+        let h = self.dir.history();
+        self.history.write(&h).map_err(super::io_err(&h))?;
         let checkpoint = Checkpoint::new(
             &self.ga.snapshot(),
             &self.stats,

@@ -47,6 +47,10 @@ impl RunDir {
     pub fn stats_csv(&self) -> PathBuf {
         self.root.join("stats.csv")
     }
+    /// The best controller of each generation, one JSON line each (`evolve::history`).
+    pub fn history(&self) -> PathBuf {
+        self.root.join("history.jsonl")
+    }
     pub fn checkpoint(&self) -> PathBuf {
         self.root.join("checkpoint.json")
     }
