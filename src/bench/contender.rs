@@ -18,9 +18,10 @@ use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 /// One controller under test.
 #[derive(Clone, Debug)]
 pub enum Contender {
-    /// An evolved tree, lowered to IR.
+    /// An evolved tree, lowered to IR; its expression is kept for viewers.
     Tree {
         name: String,
+        expr: Box<Expr>,
         program: Program,
         engine: Engine,
     },
@@ -63,9 +64,11 @@ impl Contender {
             )));
         };
         let (g, tf) = tree_file::load_with_grammar(&tree, None)?;
+        let e = Expr::from_tree(&g, &tf.tree);
         Ok(Contender::Tree {
             name: spec.to_string(),
-            program: expr::lower(&Expr::from_tree(&g, &tf.tree)),
+            program: expr::lower(&e),
+            expr: Box::new(e),
             engine,
         })
     }

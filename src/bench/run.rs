@@ -21,6 +21,20 @@ pub struct BenchConfig {
     pub traces: bool,
 }
 
+impl BenchConfig {
+    /// The episode settings every bench episode runs with (and the viewer replays): end at the
+    /// first contact, cast only the beams the controller reads.
+    pub fn episode(&self) -> EpisodeConfig {
+        EpisodeConfig {
+            time_limit: self.time_limit,
+            dt: self.dt,
+            trace: self.traces,
+            scan_all: false,
+            end_on_contact: true,
+        }
+    }
+}
+
 impl Default for BenchConfig {
     fn default() -> Self {
         BenchConfig {
@@ -102,13 +116,7 @@ pub fn run_suite(
     cfg: &BenchConfig,
 ) -> Result<SuiteResult, BenchError> {
     let ots = optimal_times(suite);
-    let episode = EpisodeConfig {
-        time_limit: cfg.time_limit,
-        dt: cfg.dt,
-        trace: cfg.traces,
-        scan_all: false,
-        end_on_contact: true,
-    };
+    let episode = cfg.episode();
     let mut results = Vec::with_capacity(contenders.len());
     for c in contenders {
         let maps = suite
