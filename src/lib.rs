@@ -5,7 +5,7 @@
 //! (`grammar`, `tree`, `expr`) → file formats (`files`) → engines (`interp`, `jit`) → the
 //! simulator (`sim`) and the controllers that drive it (`backend`, `compile`) → scoring and
 //! search (`fitness`, `gp`) → pictures (`render`) → benchmarks (`bench`) → experiments and
-//! runs (`evolve`). See
+//! runs (`evolve`) → HTML viewers of episodes, runs and benches (`view`). See
 //! ARCHITECTURE.md for the map and the invariants.
 //!
 //! Evaluating a controller by hand: load a grammar, read a tree, lower it and run one step.
@@ -70,3 +70,6 @@ pub mod bench;
 
 // Experiments and runs.
 pub mod evolve;
+
+// Self-contained HTML viewers of episodes, runs and bench results.
+pub mod view;

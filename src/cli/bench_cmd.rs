@@ -39,6 +39,10 @@ pub struct BenchArgs {
     /// Write a contact sheet as SVG.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// Write a self-contained HTML page: every suite's thumbnails (failures first), each
+    /// opening its episode; failures and a few successes are embedded in full.
+    #[arg(long)]
+    pub html: Option<PathBuf>,
     /// Threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -77,14 +81,15 @@ pub fn bench(a: BenchArgs) -> Result<()> {
         .collect::<Result<Vec<_>, _>>()?;
     let cfg = BenchConfig {
         time_limit: a.time,
-        traces: a.png.is_some() || a.svg.is_some(),
+        traces: a.png.is_some() || a.svg.is_some() || a.html.is_some(),
         ..BenchConfig::default()
     };
     let mut results = Vec::new();
+    let mut suites = Vec::new();
     for (i, spec) in a.suite.iter().enumerate() {
         let suite = Suite::parse(spec)?;
         let r = run_suite(&contenders, &suite, &cfg)?;
-        if cfg.traces {
+        if a.png.is_some() || a.svg.is_some() {
             let n = a.suite.len();
             let svg = a.svg.as_deref().map(|p| numbered(p, i, n));
             let png = a.png.as_deref().map(|p| numbered(p, i, n));
@@ -102,6 +107,15 @@ pub fn bench(a: BenchArgs) -> Result<()> {
             print(&text)?;
         }
         results.push(r);
+        if a.html.is_some() {
+            suites.push(suite);
+        }
+    }
+    if let Some(p) = &a.html {
+        let page = gpc::view::bench_page(&results, &suites, &contenders, &cfg)?;
+        gpc::view::write(p, &page)?;
+        let size = std::fs::metadata(p).map_or(0, |m| m.len());
+        eprintln!("wrote {} ({:.0} KB)", p.display(), size as f64 / 1024.0);
     }
     if a.json {
         outln!(

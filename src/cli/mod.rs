@@ -7,6 +7,7 @@ mod compile_cmd;
 mod lang;
 mod run;
 mod sim_cmds;
+mod view_cmd;
 
 use anyhow::Result;
 use clap::{Parser as _, Subcommand};
@@ -47,6 +48,8 @@ enum Command {
     Compile(compile_cmd::CompileArgs),
     /// Benchmark controllers on suites of maps (success, collisions, BARN score)
     Bench(bench_cmd::BenchArgs),
+    /// Write a self-contained HTML viewer of a tree's episodes or of a run
+    View(view_cmd::ViewArgs),
 }
 
 /// Runs the command line; the exit status on success (130 for a run stopped by Ctrl-C).
@@ -64,5 +67,6 @@ pub fn run() -> Result<ExitCode> {
         Command::Scan(a) => done(a.run()),
         Command::Compile(a) => done(a.run()),
         Command::Bench(a) => done(bench_cmd::bench(a)),
+        Command::View(a) => done(view_cmd::view(a)),
     }
 }

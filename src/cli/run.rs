@@ -268,7 +268,7 @@ pub struct SimArgs {
 /// The experiment a tree is simulated under: its run's, when the tree lies in a run directory
 /// (same robot, control period, proximity, engine), else the default; with `maps` (relative
 /// to the working directory) and, if given, `time` and `engine`.
-fn scenario(
+pub(super) fn scenario(
     tree: &Path,
     maps: &[PathBuf],
     time: Option<f64>,
