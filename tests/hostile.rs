@@ -433,6 +433,25 @@ fn semantic_errors_point_at_the_line_that_caused_them() {
         &["evolve", "--config", &e, "--dry-run"],
         &[&format!("{e}:2:"), "no template `nope`"],
     );
+    // A subset or input the grammar lacks (fuzz mutant 1308 under another checkout path).
+    let e = write(
+        d.path(),
+        "s.toml",
+        format!("grammar = \"{root}/grammars/nav.cfg\"\nsubsets = [1, 20]\n"),
+    );
+    fails_with(
+        &["evolve", "--config", &e, "--dry-run"],
+        &[&format!("{e}:2:"), "subset 20"],
+    );
+    let e = write(
+        d.path(),
+        "i.toml",
+        format!("grammar = \"{root}/grammars/nav.cfg\"\ninputs = [\"in1\", \"nope\"]\n"),
+    );
+    fails_with(
+        &["evolve", "--config", &e, "--dry-run"],
+        &[&format!("{e}:2:18"), "no input `nope`"],
+    );
     // eval --inputs: a column past 0, and no integer underflow when in1 and wheels disagree.
     let i = write(d.path(), "i.json", "{\"in1\": [1, 2], \"wheels\": [3, 4]}");
     let err = fails_with(

@@ -89,13 +89,7 @@ impl Run {
         let gpath = exp.grammar_path(base)?;
         let include = exp.include.as_deref().map(rel);
         let grammar = Arc::new(load_grammar(exp, &gpath, include.as_deref())?);
-        Language::new(
-            grammar.clone(),
-            &Selection {
-                subsets: exp.subsets.clone(),
-                inputs: exp.inputs.clone(),
-            },
-        )?;
+        language_of(exp, grammar.clone())?;
         template_of(exp, &grammar)?;
         SimEvaluator::new(grammar, exp, base)?;
         Ok(())
@@ -134,13 +128,7 @@ impl Run {
         let gpath = root.join(exp.grammar.as_deref().unwrap_or(Path::new("grammar.cfg")));
         let include = exp.include.as_deref().map(|p| root.join(p));
         let grammar = Arc::new(Grammar::load_with(&gpath, include.as_deref())?);
-        let lang = Arc::new(Language::new(
-            grammar.clone(),
-            &Selection {
-                subsets: exp.subsets.clone(),
-                inputs: exp.inputs.clone(),
-            },
-        )?);
+        let lang = Arc::new(language_of(&exp, grammar.clone())?);
         let template = template_of(&exp, &grammar)?;
         let eval = SimEvaluator::new(grammar.clone(), &exp, &root)?;
         let cfg = exp.ga_config();
@@ -355,6 +343,44 @@ fn load_grammar(
 
 /// The experiment's template in `grammar`, if it names one; an unknown name is an error at the
 /// experiment's `template` key.
+/// The experiment's language; a subset or input the grammar lacks is an error at its key.
+fn language_of(exp: &Experiment, grammar: Arc<Grammar>) -> Result<Language, EvolveError> {
+    let known = grammar.subsets();
+    if let Some(s) = exp.subsets.iter().find(|s| !known.contains(s)) {
+        return Err(exp
+            .locate(ConfigError::new(
+                "subsets",
+                format!(
+                    "subset {s} is not in {} (it has {known:?})",
+                    grammar.path.display()
+                ),
+            ))
+            .into());
+    }
+    let unknown = exp
+        .inputs
+        .iter()
+        .flatten()
+        .find(|n| grammar.input(n).is_none());
+    if let Some(n) = unknown {
+        return Err(exp
+            .locate_value(
+                "inputs",
+                n,
+                format!(
+                    "`inputs`: {} declares no input `{n}`",
+                    grammar.path.display()
+                ),
+            )
+            .into());
+    }
+    let sel = Selection {
+        subsets: exp.subsets.clone(),
+        inputs: exp.inputs.clone(),
+    };
+    Ok(Language::new(grammar, &sel)?)
+}
+
 fn template_of(exp: &Experiment, grammar: &Grammar) -> Result<Option<Template>, ConfigError> {
     let Some(name) = &exp.template else {
         return Ok(None);
