@@ -15,9 +15,15 @@ use rayon::prelude::*;
 use serde_json::{json, Value};
 
 /// Failures of each contender on each suite whose episodes are embedded in full.
-pub const FULL_FAILURES: usize = 6;
+pub const FULL_FAILURES: usize = 5;
 /// Successes of each contender on each suite embedded in full.
-pub const FULL_SUCCESSES: usize = 2;
+pub const FULL_SUCCESSES: usize = 1;
+/// Scans embedded per episode at most: a longer episode has the scan of every n-th step.
+pub const SCAN_ROWS: usize = 300;
+/// Bytes of scans (before base64) a page embeds at most; the episodes past it keep their
+/// per-step series and branches but not the laser. Episodes are served in turn: every
+/// contender's first failure, then every second one, and so on.
+pub const SCAN_BUDGET: usize = 4 << 20;
 /// Points of a thumbnail's trajectory at most.
 const THUMB_POINTS: usize = 120;
 
@@ -127,6 +133,64 @@ fn summary(c: &ContenderResult) -> String {
     t
 }
 
+/// One episode to embed in full: where it is, its rank among its contender's, its replay.
+struct Full {
+    suite: usize,
+    contender: usize,
+    map: usize,
+    rank: usize,
+    episode: Episode,
+    recording: Recording,
+}
+
+/// Replays the chosen episodes of every suite and contender, in parallel.
+fn replay_chosen(
+    results: &[SuiteResult],
+    suites: &[Suite],
+    contenders: &[Contender],
+    episode: &EpisodeConfig,
+) -> Result<Vec<Full>, ViewError> {
+    let mut jobs = Vec::new();
+    for (si, r) in results.iter().enumerate() {
+        for (ci, res) in r.contenders.iter().enumerate() {
+            for (rank, map) in chosen(res).into_iter().enumerate() {
+                jobs.push((si, ci, map, rank));
+            }
+        }
+    }
+    jobs.par_iter()
+        .map(|&(si, ci, map, rank)| {
+            let (ep, rec) = replay(&contenders[ci], &suites[si], map, episode)?;
+            Ok(Full {
+                suite: si,
+                contender: ci,
+                map,
+                rank,
+                episode: ep,
+                recording: rec,
+            })
+        })
+        .collect()
+}
+
+/// The scan stride of each replay, `None` past the budget.
+fn scan_strides(full: &[Full]) -> Vec<Option<usize>> {
+    let mut order: Vec<usize> = (0..full.len()).collect();
+    order.sort_by_key(|&i| (full[i].rank, full[i].suite, full[i].contender));
+    let mut out = vec![None; full.len()];
+    let mut used = 0;
+    for i in order {
+        let rows = full[i].recording.scans.len() / crate::inputs::SCAN_BEAMS;
+        let stride = rows.div_ceil(SCAN_ROWS).max(1);
+        let bytes = rows.div_ceil(stride) * crate::inputs::SCAN_BEAMS * 2;
+        if used + bytes <= SCAN_BUDGET {
+            used += bytes;
+            out[i] = Some(stride);
+        }
+    }
+    out
+}
+
 /// The bench page of `results` (one per suite, in `suites`' order, run with `cfg`, which must
 /// have kept the traces) for `contenders`.
 pub fn bench_page(
@@ -143,62 +207,64 @@ pub fn bench_page(
         scan_all: true,
         ..cfg.episode()
     };
-    let mut disagree = Vec::new();
-    let mut out_suites = Vec::new();
-    for (r, suite) in results.iter().zip(suites) {
-        let map0 = page.maps.len();
+    let full = replay_chosen(results, suites, contenders, &episode)?;
+    let strides = scan_strides(&full);
+    let mut map0 = Vec::new();
+    for suite in suites {
+        map0.push(page.maps.len());
         page.maps.extend(suite.maps.iter().map(map_json));
-        let mut out_contenders = Vec::new();
-        for (ci, (c, res)) in contenders.iter().zip(&r.contenders).enumerate() {
-            let pick = chosen(res);
-            let replays = pick
-                .par_iter()
-                .map(|&i| replay(c, suite, i, &episode))
-                .collect::<Result<Vec<_>, _>>()?;
-            let mut embedded = vec![None; res.maps.len()];
-            for (&i, (ep, rec)) in pick.iter().zip(&replays) {
-                if !same_path(ep.trace.as_deref(), res.maps[i].trace.as_deref()) {
-                    disagree.push(format!("{} on {}", res.name, res.maps[i].map));
-                }
-                embedded[i] = Some(page.episodes.len());
-                page.episodes.push(episode_json(&EpisodeData {
-                    title: format!("{} on {}", res.name, res.maps[i].map),
-                    map: map0 + i,
-                    controller: ci,
-                    dt: cfg.dt,
-                    episode: ep,
-                    recording: Some(rec),
-                    conditionals: views[ci].conditionals.len(),
-                }));
-            }
-            let items: Vec<Value> = order(res)
-                .into_iter()
-                .map(|i| thumb(res, i, map0 + i, embedded[i]))
-                .collect();
-            out_contenders.push(json!({
-                "name": res.name,
-                "summary": summary(res),
-                "items": items,
-            }));
+    }
+    // embedded[suite][contender][map]: the episode's index in the page.
+    let mut embedded: Vec<Vec<Vec<Option<usize>>>> = results
+        .iter()
+        .map(|r| {
+            r.contenders
+                .iter()
+                .map(|c| vec![None; c.maps.len()])
+                .collect()
+        })
+        .collect();
+    let mut disagree = Vec::new();
+    let mut without_scan = 0;
+    for (f, stride) in full.iter().zip(&strides) {
+        let res = &results[f.suite].contenders[f.contender];
+        let m = &res.maps[f.map];
+        if !same_path(f.episode.trace.as_deref(), m.trace.as_deref()) {
+            disagree.push(format!("{} on {}", res.name, m.map));
         }
-        out_suites.push(json!({
-            "name": r.suite,
-            "maps": suite.maps.len(),
-            "time_limit": cfg.time_limit,
-            "note": format!(
-                "Thumbnails: failures first (red: collision, orange: timeout, green: success). \
-                 Embedded in full (framed, with laser and branches): up to {FULL_FAILURES} \
-                 failures and {FULL_SUCCESSES} successes per controller; the others open as \
-                 their trajectory only."
-            ),
-            "contenders": out_contenders,
+        without_scan += usize::from(stride.is_none());
+        embedded[f.suite][f.contender][f.map] = Some(page.episodes.len());
+        page.episodes.push(episode_json(&EpisodeData {
+            title: format!("{} on {}", res.name, m.map),
+            map: map0[f.suite] + f.map,
+            controller: f.contender,
+            dt: cfg.dt,
+            episode: &f.episode,
+            recording: Some(&f.recording),
+            scan_stride: *stride,
+            conditionals: views[f.contender].conditionals.len(),
         }));
     }
+    let out_suites: Vec<Value> = results
+        .iter()
+        .zip(suites)
+        .enumerate()
+        .map(|(si, (r, suite))| suite_json(r, suite, cfg, map0[si], &embedded[si]))
+        .collect();
     page.notes.push(format!(
         "{} suite(s), {} controller(s); episodes end at the first contact. Embedded episodes \
-         were replayed (trees with the reference interpreter, to record branches).",
+         were replayed (trees with the reference interpreter, to record branches){}.",
         suites.len(),
-        contenders.len()
+        contenders.len(),
+        if without_scan > 0 {
+            format!(
+                "; {without_scan} of them without the laser, to keep the page under \
+                 {} MB of scans",
+                SCAN_BUDGET >> 20
+            )
+        } else {
+            String::new()
+        }
     ));
     if !disagree.is_empty() {
         page.notes.push(format!(
@@ -209,6 +275,40 @@ pub fn bench_page(
     }
     page.bench = Some(json!({ "suites": out_suites }));
     Ok(page)
+}
+
+/// A suite's section: per contender its summary and thumbnails, failures first.
+fn suite_json(
+    r: &SuiteResult,
+    suite: &Suite,
+    cfg: &BenchConfig,
+    map0: usize,
+    embedded: &[Vec<Option<usize>>],
+) -> Value {
+    let contenders: Vec<Value> = r
+        .contenders
+        .iter()
+        .zip(embedded)
+        .map(|(res, emb)| {
+            let items: Vec<Value> = order(res)
+                .into_iter()
+                .map(|i| thumb(res, i, map0 + i, emb[i]))
+                .collect();
+            json!({ "name": res.name, "summary": summary(res), "items": items })
+        })
+        .collect();
+    json!({
+        "name": r.suite,
+        "maps": suite.maps.len(),
+        "time_limit": cfg.time_limit,
+        "note": format!(
+            "Thumbnails: failures first (red: collision, orange: timeout, green: success). \
+             Embedded in full (framed: per-step data, laser and branches): up to \
+             {FULL_FAILURES} failures and {FULL_SUCCESSES} success(es) per controller; the \
+             others open as their trajectory only."
+        ),
+        "contenders": contenders,
+    })
 }
 
 /// One thumbnail: outcome, caption, the thinned trajectory, the embedded episode if any.

@@ -142,6 +142,8 @@ pub struct EpisodeData<'a> {
     pub episode: &'a Episode,
     /// What the controller saw and did (a scan per trace row, branches per step).
     pub recording: Option<&'a Recording>,
+    /// Embed the scan of every `n`-th trace row (1: all), or none.
+    pub scan_stride: Option<usize>,
     /// Conditionals of the controller (the stride of `recording.branches`).
     pub conditionals: usize,
 }
@@ -158,12 +160,22 @@ pub fn episode_json(d: &EpisodeData) -> Value {
         .iter()
         .map(|r| if r.contact { '1' } else { '0' })
         .collect();
-    let scan = d.recording.and_then(|r| {
-        (r.scans.len() == rows.len() * SCAN_BEAMS).then(|| {
-            let bytes: Vec<u8> = r.scans.iter().flat_map(|v| v.to_le_bytes()).collect();
-            base64(&bytes)
-        })
-    });
+    let stride = d.scan_stride.unwrap_or(1).max(1);
+    let scan = d
+        .recording
+        .filter(|_| d.scan_stride.is_some())
+        .and_then(|r| {
+            (r.scans.len() == rows.len() * SCAN_BEAMS).then(|| {
+                let bytes: Vec<u8> = r
+                    .scans
+                    .chunks(SCAN_BEAMS)
+                    .step_by(stride)
+                    .flatten()
+                    .flat_map(|v| v.to_le_bytes())
+                    .collect();
+                base64(&bytes)
+            })
+        });
     let branches = d
         .recording
         .filter(|_| d.conditionals > 0)
@@ -194,6 +206,7 @@ pub fn episode_json(d: &EpisodeData) -> Value {
         "goal_dist": col(&|r| r.goal_dist, 3),
         "contact": contact,
         "scan": scan,
+        "scan_stride": stride,
         "branches": branches,
     })
 }

@@ -80,6 +80,7 @@ fn add_recorded(page: &mut Page, r: &Recorded) {
             dt: r.dt,
             episode: ep,
             recording: Some(rec),
+            scan_stride: Some(1),
             conditionals: r.view.conditionals.len(),
         }));
     }

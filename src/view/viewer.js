@@ -56,29 +56,42 @@
     return b[0] + " " + -b[3] + " " + (b[2] - b[0]) + " " + (b[3] - b[1]);
   }
 
+  // Thumbnails draw their map with <use>, whose copies page styles do not reach: they get
+  // presentation attributes instead of classes.
+  var THUMB_LOOK = {
+    obst: { fill: "#a8d8f0", stroke: "#2b6f97", "stroke-width": 0.5, "vector-effect": "non-scaling-stroke" },
+    wall: { fill: "none", stroke: "#2b6f97", "stroke-width": 2, "vector-effect": "non-scaling-stroke" },
+    goal: { fill: "#ffd400", stroke: "#967800", "stroke-width": 1, "vector-effect": "non-scaling-stroke" },
+  };
+
   function drawMap(g, m, detail) {
     var b = m.bounds;
+    var look = function (cls, attrs) {
+      if (detail) attrs["class"] = cls;
+      else for (var k in THUMB_LOOK[cls]) attrs[k] = THUMB_LOOK[cls][k];
+      return attrs;
+    };
     el("rect", { x: b[0], y: -b[3], width: b[2] - b[0], height: b[3] - b[1], fill: "#fff" }, g);
     m.boxes.forEach(function (o) {
       var c = Math.cos(o[4]), s = Math.sin(o[4]), hx = o[2] / 2, hy = o[3] / 2, p = [];
       [[-1, -1], [1, -1], [1, 1], [-1, 1]].forEach(function (k) {
         p.push(o[0] + c * k[0] * hx - s * k[1] * hy, o[1] + s * k[0] * hx + c * k[1] * hy);
       });
-      el("polygon", { points: pts(p), class: "obst" }, g);
+      el("polygon", look("obst", { points: pts(p) }), g);
     });
     m.circles.forEach(function (o) {
-      el("circle", { cx: o[0], cy: -o[1], r: o[2], class: "obst" }, g);
+      el("circle", look("obst", { cx: o[0], cy: -o[1], r: o[2] }), g);
     });
     m.polygons.forEach(function (p) {
-      el("polygon", { points: pts(p), class: "obst" }, g);
+      el("polygon", look("obst", { points: pts(p) }), g);
     });
     m.lines.forEach(function (p) {
-      el("polyline", { points: pts(p), class: "wall" }, g);
+      el("polyline", look("wall", { points: pts(p) }), g);
     });
     if (m.walls && detail) {
       el("rect", { x: b[0], y: -b[3], width: b[2] - b[0], height: b[3] - b[1], class: "border" }, g);
     }
-    el("circle", { cx: m.goal[0], cy: -m.goal[1], r: m.goal_radius, class: "goal" }, g);
+    el("circle", look("goal", { cx: m.goal[0], cy: -m.goal[1], r: m.goal_radius }), g);
     if (detail) {
       var st = m.start, r = m.body_radius;
       el("circle", { cx: st[0], cy: -st[1], r: r, class: "start" }, g);
@@ -121,7 +134,8 @@
     var n = ep.x.length;
     cur = {
       k: k, ep: ep, m: m, ctl: ctl, n: n,
-      scan: decodeScan(ep.scan, n),
+      stride: ep.scan_stride || 1,
+      scan: decodeScan(ep.scan, Math.ceil(n / (ep.scan_stride || 1))),
       read: beamMask(ctl ? ctl.beams : [[0, BEAMS]]),
       pts: ep.x.map(function (x, i) { return x + "," + -ep.y[i]; }),
       plots: [], step: 0,
@@ -148,6 +162,7 @@
     sw("#ff00ff", "robot");
     sw("#d00000", "collision");
     if (!cur.scan) legend.appendChild(document.createTextNode(" (no laser data embedded for this episode)"));
+    else if (cur.stride > 1) legend.appendChild(document.createTextNode(" (the laser of every " + cur.stride + "th step is embedded)"));
     if (ep.note) legend.appendChild(document.createTextNode(" " + ep.note));
     setStep(step === "last" ? n - 1 : +step || 0);
   }
@@ -184,13 +199,16 @@
       cur.beamsRead.setAttribute("d", "");
       return;
     }
+    // With a stride, the scan of the latest step that has one, drawn from that step's pose.
+    var row = Math.floor(s / cur.stride);
+    s = row * cur.stride;
     var ep = cur.ep, th = ep.theta[s], off = cur.m.laser_offset;
     var c = Math.cos(th), sn = Math.sin(th);
     var sx = ep.x[s] + c * off[0] - sn * off[1], sy = ep.y[s] + sn * off[0] + c * off[1];
     var o = "M" + sx.toFixed(4) + "," + (-sy).toFixed(4);
     var fan = [o], other = [], read = [];
     for (var i = 0; i < BEAMS; i++) {
-      var a = th + HALF_FOV - i * BEAM_STEP, r = cur.scan[s * BEAMS + i] / 1000;
+      var a = th + HALF_FOV - i * BEAM_STEP, r = cur.scan[row * BEAMS + i] / 1000;
       var e = (sx + r * Math.cos(a)).toFixed(4) + "," + (-(sy + r * Math.sin(a))).toFixed(4);
       fan.push("L" + e);
       (cur.read[i] ? read : other).push(o + "L" + e);
