@@ -274,8 +274,9 @@ pub struct SimArgs {
     /// Print results as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Write a per-step CSV (time, pose, wheels, laser minimum, goal distance); with several
-    /// maps, one file per map with the map's index before the extension.
+    /// Write a per-step CSV (time, pose, wheels, laser minimum, goal distance, contact), full
+    /// precision, with `#` lines explaining each column; with several maps, one file per map
+    /// with the map's index before the extension.
     #[arg(long)]
     pub trace: Option<PathBuf>,
     /// interp, jit, or auto (default: the run's engine, else jit).
@@ -286,7 +287,7 @@ pub struct SimArgs {
 /// The experiment a tree is simulated under: its run's, when the tree lies in a run directory
 /// (same robot, control period, proximity, engine), else the default; with `maps` (relative
 /// to the working directory) and, if given, `time` and `engine`.
-fn scenario(
+pub(super) fn scenario(
     tree: &Path,
     maps: &[PathBuf],
     time: Option<f64>,

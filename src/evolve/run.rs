@@ -1,10 +1,11 @@
 //! A run: an experiment evolving in its run directory, one generation per [`Run::step`],
 //! with every file rewritten atomically after each generation (best.tree, stats.csv, the
-//! fitness plot, the checkpoint), and resumed exactly from its checkpoint.
+//! fitness plot, history.jsonl, the checkpoint), and resumed exactly from its checkpoint.
 
 use super::checkpoint::Checkpoint;
 use super::evaluator::{load_experiment_map, load_suite, suite_spec, SimEvaluator};
 use super::experiment::{ConfigError, Experiment};
+use super::history::History;
 use super::run_dir::RunDir;
 use super::EvolveError;
 use crate::bench::report::{summary_table, to_json};
@@ -41,6 +42,8 @@ pub struct Run {
     eval: SimEvaluator,
     ga: Ga,
     stats: Vec<GenStats>,
+    /// Each generation's best, for viewers only: the GA never reads it back.
+    history: History,
     started: Instant,
     elapsed_before: f64,
     /// The final controller chosen on the validation suites ([`Run::finish`]).
@@ -103,13 +106,7 @@ impl Run {
         let gpath = exp.grammar_path(base)?;
         let include = exp.include.as_deref().map(rel);
         let grammar = Arc::new(load_grammar(exp, &gpath, include.as_deref())?);
-        Language::new(
-            grammar.clone(),
-            &Selection {
-                subsets: exp.subsets.clone(),
-                inputs: exp.inputs.clone(),
-            },
-        )?;
+        language_of(exp, grammar.clone())?;
         template_of(exp, &grammar)?;
         SimEvaluator::new(grammar, exp, base)?;
         Ok(())
@@ -148,16 +145,11 @@ impl Run {
         let gpath = root.join(exp.grammar.as_deref().unwrap_or(Path::new("grammar.cfg")));
         let include = exp.include.as_deref().map(|p| root.join(p));
         let grammar = Arc::new(Grammar::load_with(&gpath, include.as_deref())?);
-        let lang = Arc::new(Language::new(
-            grammar.clone(),
-            &Selection {
-                subsets: exp.subsets.clone(),
-                inputs: exp.inputs.clone(),
-            },
-        )?);
+        let lang = Arc::new(language_of(&exp, grammar.clone())?);
         let template = template_of(&exp, &grammar)?;
         let eval = SimEvaluator::new(grammar.clone(), &exp, &root)?;
         let cfg = exp.ga_config();
+        let resumed = checkpoint.is_some();
         let (ga, stats, elapsed_before) = match checkpoint {
             None => {
                 let rng = gp::rng_from_seed(exp.seed);
@@ -172,6 +164,8 @@ impl Run {
                 (ga, cp.stats, cp.elapsed)
             }
         };
+        // A resumed run keeps the history up to its checkpoint; a fresh one starts it anew.
+        let history = History::load_through(&dir.history(), resumed.then(|| ga.generation()));
         let mut run = Run {
             dir,
             exp,
@@ -179,6 +173,7 @@ impl Run {
             eval,
             ga,
             stats,
+            history,
             started: Instant::now(),
             elapsed_before,
             chosen: None,
@@ -186,6 +181,7 @@ impl Run {
         if run.stats.is_empty() {
             let s = run.ga.stats(run.elapsed());
             run.stats.push(s);
+            run.record_history();
             run.save()?;
         }
         Ok(run)
@@ -221,6 +217,7 @@ impl Run {
         self.ga.step(&self.eval);
         let s = self.ga.stats(self.elapsed());
         self.stats.push(s);
+        self.record_history();
         self.save()?;
         Ok(self.stats.last().expect("just pushed"))
     }
@@ -230,10 +227,20 @@ impl Run {
         self.ga.best().scored_at
     }
 
-    /// Writes best.tree, stats.csv, the fitness plot and the checkpoint (each atomically).
+    /// Notes the current generation's best in the history.
+    fn record_history(&mut self) {
+        let best = &self.ga.population()[self.ga.best_index()];
+        self.history
+            .record(&self.grammar, self.ga.generation(), best);
+    }
+
+    /// Writes best.tree, stats.csv, the fitness plot, the history and the checkpoint (each
+    /// atomically; the checkpoint last, so that a resume cuts the history back to it).
     pub fn save(&self) -> Result<(), EvolveError> {
         self.save_best()?;
         self.save_stats()?;
+        let h = self.dir.history();
+        self.history.write(&h).map_err(super::io_err(&h))?;
         let checkpoint = Checkpoint::new(
             &self.ga.snapshot(),
             &self.stats,
@@ -360,9 +367,11 @@ impl Run {
     }
 
     fn contender(&self, name: &str, tree: &crate::tree::Tree) -> Contender {
+        let e = Expr::from_tree(&self.grammar, tree);
         Contender::Tree {
             name: name.to_string(),
-            program: expr::lower(&Expr::from_tree(&self.grammar, tree)),
+            program: expr::lower(&e),
+            expr: Box::new(e),
             engine: self.exp.engine,
         }
     }
@@ -477,6 +486,44 @@ fn load_grammar(
 
 /// The experiment's template in `grammar`, if it names one; an unknown name is an error at the
 /// experiment's `template` key.
+/// The experiment's language; a subset or input the grammar lacks is an error at its key.
+fn language_of(exp: &Experiment, grammar: Arc<Grammar>) -> Result<Language, EvolveError> {
+    let known = grammar.subsets();
+    if let Some(s) = exp.subsets.iter().find(|s| !known.contains(s)) {
+        return Err(exp
+            .locate(ConfigError::new(
+                "subsets",
+                format!(
+                    "subset {s} is not in {} (it has {known:?})",
+                    grammar.path.display()
+                ),
+            ))
+            .into());
+    }
+    let unknown = exp
+        .inputs
+        .iter()
+        .flatten()
+        .find(|n| grammar.input(n).is_none());
+    if let Some(n) = unknown {
+        return Err(exp
+            .locate_value(
+                "inputs",
+                n,
+                format!(
+                    "`inputs`: {} declares no input `{n}`",
+                    grammar.path.display()
+                ),
+            )
+            .into());
+    }
+    let sel = Selection {
+        subsets: exp.subsets.clone(),
+        inputs: exp.inputs.clone(),
+    };
+    Ok(Language::new(grammar, &sel)?)
+}
+
 fn template_of(exp: &Experiment, grammar: &Grammar) -> Result<Option<Template>, ConfigError> {
     let Some(name) = &exp.template else {
         return Ok(None);

@@ -214,7 +214,8 @@ pub fn free_heading(s: &[f64], look: f64, width: f64, g: &[f64]) -> f64 {
     let mut diff = vec![0i64; n + 1];
     if width > 0.0 {
         for (j, &r) in s.iter().enumerate() {
-            if !(r < look) {
+            // Only readings below the look-ahead block: NaN and far ones do not.
+            if r.partial_cmp(&look) != Some(std::cmp::Ordering::Less) {
                 continue;
             }
             let m = if r <= width {

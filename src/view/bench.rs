@@ -1,0 +1,339 @@
+//! The bench page (`gpc bench ... --html`): per suite and contender, one thumbnail per map
+//! (the trajectory from the bench's own trace), failures first; a bounded number of episodes
+//! (failures first, then a few successes) are replayed and embedded in full, trees with the
+//! recording interpreter, so that a thumbnail opens its episode.
+
+use super::data::{controller_json, episode_json, map_json, num, EpisodeData};
+use super::page::{Kind, Page};
+use super::record::{finish, ControllerView, Recorder, Recording};
+use super::run::same_path;
+use super::ViewError;
+use crate::bench::stats::{OutcomeKind, Rate};
+use crate::bench::{BenchConfig, Contender, ContenderResult, Suite, SuiteResult};
+use crate::sim::{Episode, EpisodeConfig, Sim, TraceRow};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+
+/// Failures of each contender on each suite whose episodes are embedded in full.
+pub const FULL_FAILURES: usize = 5;
+/// Successes of each contender on each suite embedded in full.
+pub const FULL_SUCCESSES: usize = 1;
+/// Scans embedded per episode at most: a longer episode has the scan of every n-th step.
+pub const SCAN_ROWS: usize = 300;
+/// Bytes of scans (before base64) a page embeds at most; the episodes past it keep their
+/// per-step series and branches but not the laser. Episodes are served in turn: every
+/// contender's first failure, then every second one, and so on.
+pub const SCAN_BUDGET: usize = 4 << 20;
+/// Points of a thumbnail's trajectory at most.
+const THUMB_POINTS: usize = 120;
+
+fn kind_order(k: OutcomeKind) -> u8 {
+    match k {
+        OutcomeKind::Collision => 0,
+        OutcomeKind::Timeout => 1,
+        OutcomeKind::Success => 2,
+    }
+}
+
+fn kind_name(k: OutcomeKind) -> &'static str {
+    match k {
+        OutcomeKind::Collision => "collision",
+        OutcomeKind::Timeout => "timeout",
+        OutcomeKind::Success => "success",
+    }
+}
+
+/// The maps of one contender's results in thumbnail order: collisions, timeouts, successes,
+/// each in suite order.
+fn order(c: &ContenderResult) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..c.maps.len()).collect();
+    idx.sort_by_key(|&i| (kind_order(c.maps[i].outcome.kind()), i));
+    idx
+}
+
+/// Which maps of a contender are embedded in full.
+fn chosen(c: &ContenderResult) -> Vec<usize> {
+    let (mut fails, mut wins) = (0, 0);
+    order(c)
+        .into_iter()
+        .filter(|&i| {
+            if c.maps[i].outcome.success() {
+                wins += 1;
+                wins <= FULL_SUCCESSES
+            } else {
+                fails += 1;
+                fails <= FULL_FAILURES
+            }
+        })
+        .collect()
+}
+
+/// A contender's view: the expression for a tree, opaque otherwise.
+fn view_of(c: &Contender) -> ControllerView {
+    match c {
+        Contender::Tree { name, expr, .. } => ControllerView::of_expr(name, expr),
+        other => ControllerView::opaque(other.name()),
+    }
+}
+
+/// Replays one bench episode with a recording controller: the bench's settings, every beam
+/// cast for the picture.
+fn replay(
+    c: &Contender,
+    suite: &Suite,
+    map: usize,
+    cfg: &EpisodeConfig,
+) -> Result<(Episode, Recording), ViewError> {
+    let m = &suite.maps[map];
+    let mut rec = match c {
+        Contender::Tree { expr, .. } => Recorder::interpreting(expr),
+        other => Recorder::wrapping(other.controller(&m.robot, cfg.steps())?),
+    };
+    let ep = Sim::new(m, &m.robot).run(&mut rec, cfg);
+    let mut r = rec.into_recordings().pop().unwrap_or_default();
+    finish(m, &ep, &mut r);
+    Ok((ep, r))
+}
+
+/// A trajectory thinned to at most [`THUMB_POINTS`] points (the last always kept), as flat
+/// `[x0, y0, x1, y1, ...]` in centimetres' precision.
+fn thumb_path(trace: &[TraceRow]) -> Vec<Value> {
+    let step = trace.len().div_ceil(THUMB_POINTS).max(1);
+    let mut out = Vec::new();
+    for (i, r) in trace.iter().enumerate() {
+        if i % step == 0 || i + 1 == trace.len() {
+            out.push(num(r.x, 3));
+            out.push(num(r.y, 3));
+        }
+    }
+    out
+}
+
+fn rate(r: &Rate) -> String {
+    format!(
+        "{:.1}% [{:.1}, {:.1}]",
+        100.0 * r.rate,
+        100.0 * r.ci95.0,
+        100.0 * r.ci95.1
+    )
+}
+
+fn summary(c: &ContenderResult) -> String {
+    let s = &c.summary;
+    let mut t = format!(
+        "success {}, collision {}, timeout {} ({} maps)",
+        rate(&s.success),
+        rate(&s.collision),
+        rate(&s.timeout),
+        s.n
+    );
+    if let Some(x) = s.mean_score {
+        t.push_str(&format!(", BARN score {x:.3}"));
+    }
+    t
+}
+
+/// One episode to embed in full: where it is, its rank among its contender's, its replay.
+struct Full {
+    suite: usize,
+    contender: usize,
+    map: usize,
+    rank: usize,
+    episode: Episode,
+    recording: Recording,
+}
+
+/// Replays the chosen episodes of every suite and contender, in parallel.
+fn replay_chosen(
+    results: &[SuiteResult],
+    suites: &[Suite],
+    contenders: &[Contender],
+    episode: &EpisodeConfig,
+) -> Result<Vec<Full>, ViewError> {
+    let mut jobs = Vec::new();
+    for (si, r) in results.iter().enumerate() {
+        for (ci, res) in r.contenders.iter().enumerate() {
+            for (rank, map) in chosen(res).into_iter().enumerate() {
+                jobs.push((si, ci, map, rank));
+            }
+        }
+    }
+    jobs.par_iter()
+        .map(|&(si, ci, map, rank)| {
+            let (ep, rec) = replay(&contenders[ci], &suites[si], map, episode)?;
+            Ok(Full {
+                suite: si,
+                contender: ci,
+                map,
+                rank,
+                episode: ep,
+                recording: rec,
+            })
+        })
+        .collect()
+}
+
+/// The scan stride of each replay, `None` past the budget.
+fn scan_strides(full: &[Full]) -> Vec<Option<usize>> {
+    let mut order: Vec<usize> = (0..full.len()).collect();
+    order.sort_by_key(|&i| (full[i].rank, full[i].suite, full[i].contender));
+    let mut out = vec![None; full.len()];
+    let mut used = 0;
+    for i in order {
+        let rows = full[i].recording.scans.len() / crate::inputs::SCAN_BEAMS;
+        let stride = rows.div_ceil(SCAN_ROWS).max(1);
+        let bytes = rows.div_ceil(stride) * crate::inputs::SCAN_BEAMS * 2;
+        if used + bytes <= SCAN_BUDGET {
+            used += bytes;
+            out[i] = Some(stride);
+        }
+    }
+    out
+}
+
+/// The bench page of `results` (one per suite, in `suites`' order, run with `cfg`, which must
+/// have kept the traces) for `contenders`.
+pub fn bench_page(
+    results: &[SuiteResult],
+    suites: &[Suite],
+    contenders: &[Contender],
+    cfg: &BenchConfig,
+) -> Result<Page, ViewError> {
+    let mut page = Page::new(Kind::Bench, "gpc bench");
+    let views: Vec<ControllerView> = contenders.iter().map(view_of).collect();
+    page.controllers = views.iter().map(controller_json).collect();
+    let episode = EpisodeConfig {
+        trace: true,
+        scan_all: true,
+        ..cfg.episode()
+    };
+    let full = replay_chosen(results, suites, contenders, &episode)?;
+    let strides = scan_strides(&full);
+    let mut map0 = Vec::new();
+    for suite in suites {
+        map0.push(page.maps.len());
+        page.maps.extend(suite.maps.iter().map(map_json));
+    }
+    // embedded[suite][contender][map]: the episode's index in the page.
+    let mut embedded: Vec<Vec<Vec<Option<usize>>>> = results
+        .iter()
+        .map(|r| {
+            r.contenders
+                .iter()
+                .map(|c| vec![None; c.maps.len()])
+                .collect()
+        })
+        .collect();
+    let mut disagree = Vec::new();
+    let mut without_scan = 0;
+    for (f, stride) in full.iter().zip(&strides) {
+        let res = &results[f.suite].contenders[f.contender];
+        let m = &res.maps[f.map];
+        if !same_path(f.episode.trace.as_deref(), m.trace.as_deref()) {
+            disagree.push(format!("{} on {}", res.name, m.map));
+        }
+        without_scan += usize::from(stride.is_none());
+        embedded[f.suite][f.contender][f.map] = Some(page.episodes.len());
+        page.episodes.push(episode_json(&EpisodeData {
+            title: format!("{} on {}", res.name, m.map),
+            map: map0[f.suite] + f.map,
+            controller: f.contender,
+            dt: cfg.dt,
+            episode: &f.episode,
+            recording: Some(&f.recording),
+            scan_stride: *stride,
+            conditionals: views[f.contender].conditionals.len(),
+        }));
+    }
+    let out_suites: Vec<Value> = results
+        .iter()
+        .zip(suites)
+        .enumerate()
+        .map(|(si, (r, suite))| suite_json(r, suite, cfg, map0[si], &embedded[si]))
+        .collect();
+    page.notes.push(format!(
+        "{} suite(s), {} controller(s); episodes end at the first contact. Embedded episodes \
+         were replayed (trees with the reference interpreter, to record branches){}.",
+        suites.len(),
+        contenders.len(),
+        if without_scan > 0 {
+            format!(
+                "; {without_scan} of them without the laser, to keep the page under \
+                 {} MB of scans",
+                SCAN_BUDGET >> 20
+            )
+        } else {
+            String::new()
+        }
+    ));
+    if !disagree.is_empty() {
+        page.notes.push(format!(
+            "WARNING: the replay drove another trajectory than the bench for {}: a controller \
+             is not deterministic, or the engines disagree.",
+            disagree.join(", ")
+        ));
+    }
+    page.bench = Some(json!({ "suites": out_suites }));
+    Ok(page)
+}
+
+/// A suite's section: per contender its summary and thumbnails, failures first.
+fn suite_json(
+    r: &SuiteResult,
+    suite: &Suite,
+    cfg: &BenchConfig,
+    map0: usize,
+    embedded: &[Vec<Option<usize>>],
+) -> Value {
+    let contenders: Vec<Value> = r
+        .contenders
+        .iter()
+        .zip(embedded)
+        .map(|(res, emb)| {
+            let items: Vec<Value> = order(res)
+                .into_iter()
+                .map(|i| thumb(res, i, map0 + i, emb[i]))
+                .collect();
+            json!({ "name": res.name, "summary": summary(res), "items": items })
+        })
+        .collect();
+    json!({
+        "name": r.suite,
+        "maps": suite.maps.len(),
+        "time_limit": cfg.time_limit,
+        "note": format!(
+            "Thumbnails: failures first (red: collision, orange: timeout, green: success). \
+             Embedded in full (framed: per-step data, laser and branches): up to \
+             {FULL_FAILURES} failures and {FULL_SUCCESSES} success(es) per controller; the \
+             others open as their trajectory only."
+        ),
+        "contenders": contenders,
+    })
+}
+
+/// One thumbnail: outcome, caption, the thinned trajectory, the embedded episode if any.
+fn thumb(c: &ContenderResult, i: usize, map: usize, episode: Option<usize>) -> Value {
+    let m = &c.maps[i];
+    let o = &m.outcome;
+    let label = match o.kind() {
+        OutcomeKind::Success => format!("{}: goal {:.1} s", m.map, o.time),
+        OutcomeKind::Collision => format!("{}: hit at {:.1} s", m.map, o.time),
+        OutcomeKind::Timeout => format!("{}: timeout, {:.2} m", m.map, m.final_distance),
+    };
+    let trace = m.trace.as_deref().unwrap_or(&[]);
+    json!({
+        "map": map,
+        "kind": kind_name(o.kind()),
+        "label": label,
+        "time": o.time,
+        "path": thumb_path(trace),
+        "episode": episode,
+        "outcome": {
+            "reached": o.reached,
+            "time_to_goal": if o.reached { Some(o.time) } else { None },
+            "collisions": u32::from(o.collided),
+            "final_distance": num(m.final_distance, 4),
+            "collision_points": [],
+        },
+    })
+}
