@@ -368,3 +368,102 @@ fn report_resimulates_the_runs_own_setup() {
     assert_ne!(cols[2], cols[3], "{out}");
     assert!(err.contains("re-simulating the best tree scores"), "{err}");
 }
+
+/// The recipe's machinery on a tiny budget: training maps drawn per generation from suites
+/// (the same for 1 and 2 threads and after a resume), the final controller chosen on a
+/// validation suite and benched on a test suite, bench.txt/bench.json written and shown by
+/// `gpc report`.
+#[test]
+fn suites_draws_validation_and_test_on_a_tiny_budget() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = format!(
+        r#"
+name = "recipe-tiny"
+grammar = "{root}/grammars/navplus.cfg"
+template = "steer"
+subsets = [1, 2, 3, 4]
+maps = ["{root}/maps/fig6-a.toml"]
+train_suites = ["gen:kind=mixed,n=20,seed=1,size=6x6,obstacles=6", "{root}/maps/fig5-rooms.toml"]
+maps_per_generation = 3
+validation_suites = ["gen:kind=mixed,n=4,seed=600,size=6x6,obstacles=6"]
+validate_top = 3
+test_suites = ["gen:kind=mixed,n=4,seed=1000,size=6x6,obstacles=6"]
+end_on_contact = true
+proximity = "clearance"
+fitness = "success"
+population = 10
+generations = 3
+p_mut = 0.2
+t_sim = 15.0
+seed = 3
+"#
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("recipe.toml");
+    std::fs::write(&cfg, text).unwrap();
+    let (a, b, c) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+    );
+    for (dir, threads) in [(&a, "1"), (&b, "2")] {
+        let (code, out, err) = gpc(&[
+            "evolve",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "--threads",
+            threads,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        assert!(
+            err.contains("validating the 3 best distinct trees"),
+            "{err}"
+        );
+        assert!(
+            out.contains("test suite gen:kind=mixed,n=4,seed=1000"),
+            "{out}"
+        );
+    }
+    assert_eq!(read(&a.join("best.tree")), read(&b.join("best.tree")));
+    assert_eq!(
+        stats_without(&a, &["wall_seconds"]),
+        stats_without(&b, &["wall_seconds"])
+    );
+    let bench = read(&a.join("bench.txt"));
+    assert!(
+        bench.contains("validation suite gen:kind=mixed,n=4,seed=600"),
+        "{bench}"
+    );
+    let json: serde_json::Value = serde_json::from_str(&read(&a.join("bench.json"))).unwrap();
+    assert_eq!(json["suites"].as_array().unwrap().len(), 2);
+    // Stopped after generation 1 and resumed: the same draws, the same final controller.
+    evolve_ok(&[
+        "evolve",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        c.to_str().unwrap(),
+        "--generations",
+        "1",
+        "--quiet",
+    ]);
+    evolve_ok(&[
+        "evolve",
+        "--resume",
+        c.to_str().unwrap(),
+        "--generations",
+        "3",
+        "--quiet",
+    ]);
+    assert_eq!(read(&a.join("best.tree")), read(&c.join("best.tree")));
+    assert_eq!(read(&a.join("bench.txt")), read(&c.join("bench.txt")));
+    let (code, out, err) = gpc(&["report", a.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("test suite gen:kind=mixed,n=4,seed=1000"),
+        "{out}"
+    );
+    assert!(!err.contains("warning"), "{err}");
+}
