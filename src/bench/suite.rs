@@ -122,7 +122,23 @@ impl GenSpec {
     }
 }
 
+/// The part of the BARN split a named BARN suite is (`Some(None)`: all of it).
+fn barn_part(spec: &str) -> Option<Option<BarnSplit>> {
+    match spec {
+        "barn" => Some(None),
+        "barn-train" => Some(Some(BarnSplit::Train)),
+        "barn-val" => Some(Some(BarnSplit::Val)),
+        "barn-test" => Some(Some(BarnSplit::Test)),
+        _ => None,
+    }
+}
+
 impl Suite {
+    /// Whether `spec` names a built-in suite (a BARN part or `gen:...`) rather than a path.
+    pub fn is_named(spec: &str) -> bool {
+        spec.starts_with("gen:") || barn_part(spec).is_some()
+    }
+
     /// The suite `spec` names (see the module doc).
     pub fn parse(spec: &str) -> Result<Suite, BenchError> {
         let bad = |m: String| BenchError::Suite(format!("suite `{spec}`: {m}"));
@@ -133,14 +149,7 @@ impl Suite {
                 maps: g.maps()?,
             });
         }
-        let split = match spec {
-            "barn" => Some(None),
-            "barn-train" => Some(Some(BarnSplit::Train)),
-            "barn-val" => Some(Some(BarnSplit::Val)),
-            "barn-test" => Some(Some(BarnSplit::Test)),
-            _ => None,
-        };
-        if let Some(part) = split {
+        if let Some(part) = barn_part(spec) {
             return Ok(Suite {
                 name: spec.to_string(),
                 maps: barn(part)?,

@@ -3,7 +3,7 @@
 //! built one way only, from an [`Experiment`], so `gpc evolve`, `sim`, `report` and `show
 //! --map` simulate exactly the same set-up.
 
-use super::experiment::{Experiment, EMBEDDED_MAPS};
+use super::experiment::{relative_to, Experiment, EMBEDDED_MAPS};
 use super::EvolveError;
 use crate::backend::{self, Engine};
 use crate::bench::suite::Suite;
@@ -263,11 +263,7 @@ pub(super) fn load_experiment_map(
     m: &Path,
     base: &Path,
 ) -> Result<Map, EvolveError> {
-    let p = if m.is_absolute() || base.as_os_str().is_empty() {
-        m.to_path_buf()
-    } else {
-        base.join(m)
-    };
+    let p = relative_to(base, m);
     let p = if p.exists() { p } else { m.to_path_buf() };
     load_map(&p).map_err(|e| match e {
         MapError::Source(crate::syntax::SourceError::Encoding(_)) => EvolveError::Map(e),

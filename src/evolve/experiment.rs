@@ -72,6 +72,16 @@ pub struct Experiment {
     pub origin: Option<Origin>,
 }
 
+/// A path written in an experiment: as written when absolute (or when there is no base
+/// folder), else under `base`, the experiment file's folder.
+pub fn relative_to(base: &Path, p: &Path) -> PathBuf {
+    if p.is_absolute() || base.as_os_str().is_empty() {
+        p.to_path_buf()
+    } else {
+        base.join(p)
+    }
+}
+
 /// The text an experiment was read from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Origin {
@@ -241,11 +251,7 @@ impl Experiment {
                 "no grammar: give one (`gpc evolve grammars/nav.cfg`) or set `grammar`",
             )
         })?;
-        Ok(if g.is_absolute() || base.as_os_str().is_empty() {
-            g.to_path_buf()
-        } else {
-            base.join(g)
-        })
+        Ok(relative_to(base, g))
     }
 
     /// An error about the value `value` of key `key` (e.g. one map of `maps`), placed at

@@ -4,7 +4,7 @@
 
 use super::checkpoint::Checkpoint;
 use super::evaluator::{load_experiment_map, load_suite, suite_spec, SimEvaluator};
-use super::experiment::{ConfigError, Experiment};
+use super::experiment::{relative_to, ConfigError, Experiment};
 use super::history::History;
 use super::run_dir::RunDir;
 use super::EvolveError;
@@ -60,15 +60,8 @@ impl Run {
     ) -> Result<Run, EvolveError> {
         exp.validate().map_err(|e| exp.locate(e))?;
         check_out_dir(&dir, existing)?;
-        let rel = |p: &Path| {
-            if p.is_absolute() || base.as_os_str().is_empty() {
-                p.to_path_buf()
-            } else {
-                base.join(p)
-            }
-        };
         let gpath = exp.grammar_path(base)?;
-        let include = exp.include.as_deref().map(rel);
+        let include = exp.include.as_deref().map(|p| relative_to(base, p));
         let grammar = load_grammar(&exp, &gpath, include.as_deref())?;
         template_of(&exp, &grammar)?;
         let maps = exp
@@ -96,15 +89,8 @@ impl Run {
     /// template, maps and robot override, without writing anything.
     pub fn check(exp: &Experiment, base: &Path) -> Result<(), EvolveError> {
         exp.validate().map_err(|e| exp.locate(e))?;
-        let rel = |p: &Path| {
-            if p.is_absolute() || base.as_os_str().is_empty() {
-                p.to_path_buf()
-            } else {
-                base.join(p)
-            }
-        };
         let gpath = exp.grammar_path(base)?;
-        let include = exp.include.as_deref().map(rel);
+        let include = exp.include.as_deref().map(|p| relative_to(base, p));
         let grammar = Arc::new(load_grammar(exp, &gpath, include.as_deref())?);
         language_of(exp, grammar.clone())?;
         template_of(exp, &grammar)?;
