@@ -467,3 +467,16 @@ seed = 3
     );
     assert!(!err.contains("warning"), "{err}");
 }
+
+/// The README's main job: `gpc evolve` with neither an experiment nor a grammar runs the
+/// embedded recipe (examples/recipe.toml).
+#[test]
+fn the_main_job_is_the_embedded_recipe() {
+    let (code, out, err) = gpc(&["evolve", "--dry-run"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.trim(), "recipe: the experiment is ready to run");
+    // A grammar without an experiment keeps the thesis's structure-free set-up.
+    let (code, out, err) = gpc(&["evolve", "grammars/nav.cfg", "--dry-run"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.trim(), "default: the experiment is ready to run");
+}

@@ -23,7 +23,9 @@ pub const INTERRUPTED: u8 = 130;
 
 #[derive(clap::Args, Debug)]
 pub struct EvolveArgs {
-    /// The grammar file (overrides the experiment's `grammar`).
+    /// The grammar file (overrides the experiment's `grammar`). Without --config: the thesis's
+    /// structure-free set-up on this grammar; without both, the embedded evolution recipe
+    /// (examples/recipe.toml).
     pub grammar: Option<PathBuf>,
     /// An experiment file (TOML); flags override its values.
     #[arg(long, short = 'c')]
@@ -85,14 +87,16 @@ pub struct EvolveArgs {
 }
 
 /// Builds the experiment: embedded default < config file < flags. Returns it with the folder
-/// its relative paths are taken from.
+/// its relative paths are taken from. The embedded default is the recipe when neither a
+/// config nor a grammar is given, and the thesis's structure-free set-up on a given grammar.
 fn experiment(a: &EvolveArgs) -> Result<(Experiment, PathBuf)> {
-    let (mut exp, base) = match &a.config {
-        Some(p) => (
+    let (mut exp, base) = match (&a.config, &a.grammar) {
+        (Some(p), _) => (
             Experiment::load(p)?,
             p.parent().map(Path::to_path_buf).unwrap_or_default(),
         ),
-        None => (Experiment::default(), PathBuf::new()),
+        (None, None) => Experiment::recipe()?,
+        (None, Some(_)) => (Experiment::default(), PathBuf::new()),
     };
     let cwd_rel = |p: &PathBuf| -> PathBuf {
         // Flags are relative to the working directory; the experiment's base is its folder.

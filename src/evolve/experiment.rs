@@ -101,6 +101,10 @@ pub const EMBEDDED_MAPS: [(&str, &str); 2] = [
     ),
 ];
 
+/// The evolution recipe (`examples/recipe.toml`), embedded: what `gpc evolve` runs when it is
+/// given neither an experiment file nor a grammar.
+pub const RECIPE: &str = include_str!("../../examples/recipe.toml");
+
 /// The largest sizes an experiment may ask for: far above any sensible run, low enough that
 /// a typo cannot exhaust memory or run forever.
 pub mod limits {
@@ -191,6 +195,19 @@ impl Experiment {
     pub fn load(path: &Path) -> Result<Experiment, ExperimentError> {
         let src = crate::syntax::read_text(path)?;
         Ok(Self::parse(&src, path)?)
+    }
+
+    /// The embedded [`RECIPE`] and the folder its relative paths start from: `examples/` in
+    /// the working directory when that holds gpc's files, else in the source tree gpc was
+    /// built from (as for the shipped BARN worlds).
+    pub fn recipe() -> Result<(Experiment, PathBuf), ConfigError> {
+        let here = Path::new("examples");
+        let base = if Path::new("grammars/navplus.cfg").is_file() {
+            here.to_path_buf()
+        } else {
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")
+        };
+        Ok((Self::parse(RECIPE, &base.join("recipe.toml"))?, base))
     }
 
     pub fn parse(src: &str, path: &Path) -> Result<Experiment, ConfigError> {
@@ -404,6 +421,14 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("exp.toml:1:11") && err.contains("f9"), "{err}");
+    }
+
+    #[test]
+    fn the_embedded_recipe_is_valid() {
+        let (recipe, base) = Experiment::recipe().expect("the embedded recipe parses");
+        recipe.validate().expect("the embedded recipe is valid");
+        assert_eq!(recipe.fitness, FitnessFn::Success);
+        assert!(recipe.grammar_path(&base).unwrap().is_file());
     }
 
     #[test]
