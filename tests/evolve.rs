@@ -480,3 +480,31 @@ fn the_main_job_is_the_embedded_recipe() {
     assert_eq!(code, 0, "{err}");
     assert_eq!(out.trim(), "default: the experiment is ready to run");
 }
+
+/// A bad validation or test suite is an error at its key before any generation runs.
+#[test]
+fn a_bad_suite_fails_before_the_run() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("bad.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "name = \"x\"\ngrammar = \"{root}/grammars/nav.cfg\"\nmaps = [\"{root}/maps/fig6-a.toml\"]\n\
+             test_suites = [\"gen:n=0\"]\n"
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("run");
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("bad.toml:4:16"), "{err}");
+    assert!(err.contains("`n` must be between 1 and 100000"), "{err}");
+    assert!(!out.join("stats.csv").exists());
+}

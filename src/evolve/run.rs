@@ -69,6 +69,7 @@ impl Run {
             .iter()
             .map(|m| load_experiment_map(&exp, m, base))
             .collect::<Result<Vec<_>, _>>()?;
+        check_bench_suites(&exp, base)?;
         let run_dir = RunDir::new(&dir);
         let mut exp = exp;
         for suites in [
@@ -95,6 +96,7 @@ impl Run {
         language_of(exp, grammar.clone())?;
         template_of(exp, &grammar)?;
         SimEvaluator::new(grammar, exp, base)?;
+        check_bench_suites(exp, base)?;
         Ok(())
     }
 
@@ -590,6 +592,20 @@ fn copy_inputs(
     let cfg = dir.config();
     write_atomic(&cfg, effective.to_toml().as_bytes()).map_err(super::io_err(&cfg))?;
     Ok(effective)
+}
+
+/// Loads the validation and test suites once before a run, so a bad name fails at its key
+/// now rather than after the last generation.
+fn check_bench_suites(exp: &Experiment, base: &Path) -> Result<(), EvolveError> {
+    for (key, specs) in [
+        ("validation_suites", &exp.validation_suites),
+        ("test_suites", &exp.test_suites),
+    ] {
+        for spec in specs {
+            load_suite(spec, base).map_err(|m| exp.locate_value(key, spec, m))?;
+        }
+    }
+    Ok(())
 }
 
 fn bench_err(e: crate::bench::BenchError) -> EvolveError {

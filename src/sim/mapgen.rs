@@ -1,9 +1,9 @@
 //! Random map generation (boxes, circles, two rooms) with a guaranteed-solvable goal, checked by
 //! a breadth-first search over an occupancy grid inflated by the robot's radius.
 
-use super::geom::P2;
+use super::geom::{norm, point_segment_distance, sub, Circle, Geometry, Segment, P2};
 use super::map::{BoxObs, CircleObs, Map, MapError};
-use super::motion::{centre_distance, Pose};
+use super::motion::Pose;
 use super::RobotParams;
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -168,7 +168,7 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
     let free: Vec<bool> = (0..nx * ny)
         .map(|k| {
             let p = centre(k % nx, k / nx);
-            centre_distance(&g, p) >= r && !g.inside_solid(p)
+            clear_by(&g, p, r) && !g.inside_solid(p)
         })
         .collect();
     let cell = |p: P2| -> Option<usize> {
@@ -218,6 +218,27 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
     None
 }
 
+/// Exactly `centre_distance(g, p) >= r` (for `r >= 0`), without computing the distance to an
+/// obstacle whose bounding box, widened by 2r, misses `p`: that one is farther than r whatever
+/// the rounding, so it cannot decide the test. The grid of a generated map asks this of every
+/// cell, and most obstacles are far from most cells.
+fn clear_by(g: &Geometry, p: P2, r: f64) -> bool {
+    let m = 2.0 * r;
+    let far = |lo: P2, hi: P2| {
+        p[0] < lo[0] - m || p[0] > hi[0] + m || p[1] < lo[1] - m || p[1] > hi[1] + m
+    };
+    let segment_near = |s: &Segment| {
+        let lo = [s.a[0].min(s.b[0]), s.a[1].min(s.b[1])];
+        let hi = [s.a[0].max(s.b[0]), s.a[1].max(s.b[1])];
+        !far(lo, hi) && point_segment_distance(p, s) < r
+    };
+    let circle_near = |c: &Circle| {
+        !far([c.c[0] - c.r, c.c[1] - c.r], [c.c[0] + c.r, c.c[1] + c.r])
+            && norm(sub(p, c.c)) - c.r < r
+    };
+    !g.segments.iter().any(segment_near) && !g.circles.iter().any(circle_near)
+}
+
 /// Whether the map's goal is reachable for its robot (see [`bfs_path`]).
 pub fn solvable(map: &Map) -> bool {
     bfs_path(map, GRID_RES).is_some()
@@ -243,5 +264,22 @@ mod tests {
     fn impossible_is_a_clear_error() {
         let e = generate(1, [1.0, 1.0], 3, MapKind::Boxes).unwrap_err();
         assert!(e.to_string().contains("between 2 and 100 m"), "{e}");
+    }
+
+    #[test]
+    fn the_grid_test_is_the_clearance_test() {
+        use crate::sim::motion::centre_distance;
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for seed in 0..12 {
+            let kind = [MapKind::Boxes, MapKind::Circles, MapKind::Rooms][seed % 3];
+            let m = generate(seed as u64, [8.0, 8.0], 20, kind).unwrap();
+            let g = m.geometry();
+            for _ in 0..4000 {
+                let p = [rng.random_range(-0.5..8.5), rng.random_range(-0.5..8.5)];
+                for r in [0.0, 0.1, m.robot.body_radius, 0.5] {
+                    assert_eq!(clear_by(&g, p, r), centre_distance(&g, p) >= r, "{p:?} {r}");
+                }
+            }
+        }
     }
 }
