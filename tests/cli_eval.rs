@@ -199,3 +199,50 @@ fn bad_inputs_name_the_input() {
     );
     bad("{\"wheels\": [1, 2,\n", "in.json:2:");
 }
+
+/// A tree outside a run directory finds `grammars/<name>.cfg` beside a folder above it, so a
+/// checkout's `controllers/x.tree` works from any working directory; a missing grammar names
+/// the file it expected.
+#[test]
+fn a_tree_finds_its_grammar_from_any_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let project = dir.path().join("project");
+    std::fs::create_dir_all(project.join("grammars")).unwrap();
+    std::fs::create_dir_all(project.join("controllers")).unwrap();
+    let nav =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("grammars/nav.cfg"))
+            .unwrap();
+    std::fs::write(
+        project.join("grammars/elsewhere.cfg"),
+        nav.replace("grammar nav;", "grammar elsewhere;"),
+    )
+    .unwrap();
+    let tree = project.join("controllers/x.tree");
+    std::fs::write(
+        &tree,
+        "# gpc tree\ngrammar = \"elsewhere\"\n---\nplusMinus(ones, goal_tan)\n",
+    )
+    .unwrap();
+    let other = dir.path().join("somewhere-else");
+    std::fs::create_dir_all(&other).unwrap();
+    let show = |t: &Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_gpc"))
+            .args(["show", t.to_str().unwrap()])
+            .current_dir(&other)
+            .output()
+            .unwrap()
+    };
+    let out = show(&tree);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("plusMinus(ones, goal_tan)"));
+
+    std::fs::remove_file(project.join("grammars/elsewhere.cfg")).unwrap();
+    let out = show(&tree);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("grammars/elsewhere.cfg"), "{err}");
+}

@@ -296,7 +296,9 @@ fn resolve_tree(
 
 /// Where the grammar of the tree file at `path` is, unless the caller names one: `grammar.cfg`
 /// beside the tree (a run directory), else `grammars/<name>.cfg` with the name from the
-/// tree's header.
+/// tree's header, looked for in the working directory, then beside each folder above the tree
+/// (so `controllers/x.tree` finds the checkout's `grammars/` from anywhere), then in the
+/// checkout gpc was built from.
 pub fn grammar_of(path: &Path) -> Result<std::path::PathBuf, TreeError> {
     let beside = path.parent().unwrap_or(Path::new(".")).join("grammar.cfg");
     if beside.exists() {
@@ -313,7 +315,22 @@ pub fn grammar_of(path: &Path) -> Result<std::path::PathBuf, TreeError> {
         );
         return Err(TreeError::Invalid(d.into()));
     }
-    Ok(std::path::PathBuf::from("grammars").join(format!("{}.cfg", meta.grammar)))
+    let file = format!("{}.cfg", meta.grammar);
+    let tree_dir = std::path::absolute(path)
+        .ok()
+        .and_then(|p| p.parent().map(Path::to_path_buf));
+    let mut candidates = vec![std::path::PathBuf::from("grammars").join(&file)];
+    if let Some(dir) = &tree_dir {
+        candidates.extend(dir.ancestors().map(|a| a.join("grammars").join(&file)));
+    }
+    candidates.push(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("grammars")
+            .join(&file),
+    );
+    let found = candidates.iter().find(|c| c.is_file()).cloned();
+    // None found: name the first place, so the error says which file was expected where.
+    Ok(found.unwrap_or_else(|| candidates.swap_remove(0)))
 }
 
 /// Loads the tree file at `path` with its grammar: `grammar` if given, else the one
