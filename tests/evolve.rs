@@ -59,6 +59,22 @@ fn evolve_ok(args: &[&str]) {
     assert_eq!(code, 0, "gpc {args:?}: {err}");
 }
 
+/// Runs the experiment `cfg` into `a` on one thread and into `b` on two.
+fn on_one_and_two_threads(cfg: &str, a: &Path, b: &Path) {
+    for (dir, threads) in [(a, "1"), (b, "2")] {
+        evolve_ok(&[
+            "evolve",
+            "--config",
+            cfg,
+            "--out",
+            dir.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+        ]);
+    }
+}
+
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
@@ -69,18 +85,7 @@ fn same_seed_same_result_for_any_thread_count() {
     let cfg = tiny_config(tmp.path());
     let a = tmp.path().join("a");
     let b = tmp.path().join("b");
-    for (dir, threads) in [(&a, "1"), (&b, "2")] {
-        evolve_ok(&[
-            "evolve",
-            "--config",
-            &cfg,
-            "--out",
-            dir.to_str().unwrap(),
-            "--threads",
-            threads,
-            "--quiet",
-        ]);
-    }
+    on_one_and_two_threads(&cfg, &a, &b);
     assert_eq!(read(&a.join("best.tree")), read(&b.join("best.tree")));
     // Everything but the wall time is identical, cache counters and steps included.
     assert_eq!(
@@ -255,6 +260,14 @@ fn config_errors_name_the_key() {
     bad(
         "population = \"many\"\n",
         &["bad.toml:1:14", "invalid type"],
+    );
+    bad(
+        "population = 10\n[islands]\ncount = 3\nmigrants = 10\n",
+        &["bad.toml:4:1", "`islands.migrants`: must be fewer than"],
+    );
+    bad(
+        "[islands]\ncount = 2\ntopology = \"star\"\n",
+        &["bad.toml:3:12", "unknown variant `star`"],
     );
     let (code, _, err) = gpc(&["evolve", "grammars/nav.cfg", "--fitness", "f7", "-q"]);
     assert_eq!(code, 2);
@@ -507,4 +520,73 @@ fn a_bad_suite_fails_before_the_run() {
     assert!(err.contains("bad.toml:4:16"), "{err}");
     assert!(err.contains("`n` must be between 1 and 100000"), "{err}");
     assert!(!out.join("stats.csv").exists());
+}
+
+/// The tiny experiment on three islands migrating every second generation.
+fn island_config(dir: &Path) -> String {
+    let cfg = tiny_config(dir);
+    let text = read(Path::new(&cfg))
+        + "[islands]\ncount = 3\nmigration_interval = 2\nmigrants = 2\ntopology = \"ring\"\n";
+    std::fs::write(&cfg, text).unwrap();
+    cfg
+}
+
+#[test]
+fn islands_are_deterministic_and_resume_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = island_config(tmp.path());
+    let (a, b, c, one) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+        tmp.path().join("one"),
+    );
+    on_one_and_two_threads(&cfg, &a, &b);
+    assert_eq!(read(&a.join("best.tree")), read(&b.join("best.tree")));
+    assert_eq!(
+        stats_without(&a, &["wall_seconds"]),
+        stats_without(&b, &["wall_seconds"])
+    );
+    let cp: serde_json::Value = serde_json::from_str(&read(&a.join("checkpoint.json"))).unwrap();
+    assert_eq!(
+        cp["islands"].as_array().map(Vec::len),
+        Some(2),
+        "islands 1 and 2"
+    );
+    let streams: Vec<u64> = std::iter::once(&cp)
+        .chain(cp["islands"].as_array().unwrap())
+        .map(|i| i["rng_stream"].as_u64().unwrap())
+        .collect();
+    assert_eq!(streams, [0, 1, 2], "one generator stream per island");
+    // Stopped between migrations (after generation 3) and resumed: the same run.
+    evolve_ok(&[
+        "evolve",
+        "--config",
+        &cfg,
+        "--out",
+        c.to_str().unwrap(),
+        "--generations",
+        "3",
+        "-q",
+    ]);
+    evolve_ok(&[
+        "evolve",
+        "--resume",
+        c.to_str().unwrap(),
+        "--generations",
+        "6",
+        "-q",
+    ]);
+    assert_eq!(read(&a.join("best.tree")), read(&c.join("best.tree")));
+    assert_eq!(stats_without_wall(&a), stats_without_wall(&c));
+    // Three islands of 12 are a population of 36, not the one-island run.
+    evolve_ok(&[
+        "evolve",
+        "--config",
+        &tiny_config(tmp.path()),
+        "--out",
+        one.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_ne!(stats_without_wall(&a), stats_without_wall(&one));
 }

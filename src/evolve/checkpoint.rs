@@ -9,23 +9,34 @@ use crate::syntax::{Diagnostic, Span};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// What a checkpoint holds.
+/// What a checkpoint holds: island 0's GA at the top level (all of a one-island run, in the
+/// format of checkpoints before islands), the others in `islands`.
 #[derive(Serialize, Deserialize)]
 pub struct Checkpoint {
+    #[serde(flatten)]
+    first: SavedGa,
+    /// Islands 1, 2, … of a run with several.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    islands: Vec<SavedGa>,
+    pub stats: Vec<GenStats>,
+    /// Wall seconds the run had taken when this was written.
+    pub elapsed: f64,
+}
+
+/// One GA's snapshot.
+#[derive(Serialize, Deserialize)]
+struct SavedGa {
     generation: u64,
     rng_seed: String,
     rng_stream: u64,
     rng_word_pos: String,
     population: Vec<SavedIndividual>,
     best: SavedIndividual,
-    pub stats: Vec<GenStats>,
     evaluations: u64,
     cache_hits: u64,
     /// Control steps simulated so far (absent in checkpoints older than the counter).
     #[serde(default)]
     steps: u64,
-    /// Wall seconds the run had taken when this was written.
-    pub elapsed: f64,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -64,38 +75,39 @@ fn unhex(s: &str) -> Option<[u8; 32]> {
 }
 
 impl Checkpoint {
-    /// A checkpoint of `snapshot` with the run's statistics; trees are written against `g`
-    /// (with `template`'s frozen parts marked).
+    /// A checkpoint of `snapshots` (one per island) with the run's statistics; trees are
+    /// written against `g` (with `template`'s frozen parts marked).
     pub fn new(
-        snapshot: &GaSnapshot,
+        snapshots: &[GaSnapshot],
         stats: &[GenStats],
         elapsed: f64,
         g: &Grammar,
         template: Option<&str>,
     ) -> Checkpoint {
+        let meta = TreeMeta {
+            template: template.map(str::to_string),
+            ..TreeMeta::new(g)
+        };
         let save = |i: &Individual| SavedIndividual {
-            tree: tree_file::to_string(
-                g,
-                &i.tree,
-                &TreeMeta {
-                    template: template.map(str::to_string),
-                    ..TreeMeta::new(g)
-                },
-            ),
+            tree: tree_file::to_string(g, &i.tree, &meta),
             fitness_bits: format!("{:016x}", i.fitness.to_bits()),
             scored_at: i.scored_at,
         };
+        let mut saved = snapshots.iter().map(|s| SavedGa {
+            generation: s.generation,
+            rng_seed: hex(&s.rng.seed),
+            rng_stream: s.rng.stream,
+            rng_word_pos: s.rng.word_pos.to_string(),
+            population: s.population.iter().map(save).collect(),
+            best: save(&s.best),
+            evaluations: s.evaluations,
+            cache_hits: s.cache_hits,
+            steps: s.steps,
+        });
         Checkpoint {
-            generation: snapshot.generation,
-            rng_seed: hex(&snapshot.rng.seed),
-            rng_stream: snapshot.rng.stream,
-            rng_word_pos: snapshot.rng.word_pos.to_string(),
-            population: snapshot.population.iter().map(save).collect(),
-            best: save(&snapshot.best),
+            first: saved.next().expect("a run has at least one island"),
+            islands: saved.collect(),
             stats: stats.to_vec(),
-            evaluations: snapshot.evaluations,
-            cache_hits: snapshot.cache_hits,
-            steps: snapshot.steps,
             elapsed,
         }
     }
@@ -118,8 +130,21 @@ impl Checkpoint {
         })
     }
 
-    /// The GA snapshot, its trees read against `g`; `path` names the file in errors.
-    pub fn snapshot(&self, g: &Grammar, path: &Path) -> Result<GaSnapshot, CheckpointError> {
+    /// The GA snapshots, one per island, their trees read against `g`; `path` names the file
+    /// in errors.
+    pub fn snapshots(&self, g: &Grammar, path: &Path) -> Result<Vec<GaSnapshot>, CheckpointError> {
+        std::iter::once(&self.first)
+            .chain(&self.islands)
+            .map(|s| self.snapshot(s, g, path))
+            .collect()
+    }
+
+    fn snapshot(
+        &self,
+        saved: &SavedGa,
+        g: &Grammar,
+        path: &Path,
+    ) -> Result<GaSnapshot, CheckpointError> {
         // Content errors point at their key when the file's text is at hand.
         let text = crate::syntax::read_text(path).ok();
         let bad = |message: &str| {
@@ -153,29 +178,33 @@ impl Checkpoint {
                 scored_at: s.scored_at,
             })
         };
-        if self.population.is_empty() {
+        if saved.population.is_empty() {
             return Err(bad("the population is empty"));
         }
-        if self.stats.last().map(|s| s.generation) != Some(self.generation) {
+        if self.stats.last().map(|s| s.generation) != Some(saved.generation) {
             return Err(bad(
                 "its statistics do not end at its generation (an edited or mixed-up file?)",
             ));
         }
         Ok(GaSnapshot {
-            generation: self.generation,
-            population: self.population.iter().map(read).collect::<Result<_, _>>()?,
-            best: read(&self.best)?,
+            generation: saved.generation,
+            population: saved
+                .population
+                .iter()
+                .map(read)
+                .collect::<Result<_, _>>()?,
+            best: read(&saved.best)?,
             rng: RngState {
-                seed: unhex(&self.rng_seed).ok_or_else(|| bad("bad rng seed"))?,
-                stream: self.rng_stream,
-                word_pos: self
+                seed: unhex(&saved.rng_seed).ok_or_else(|| bad("bad rng seed"))?,
+                stream: saved.rng_stream,
+                word_pos: saved
                     .rng_word_pos
                     .parse()
                     .map_err(|_| bad("bad rng position"))?,
             },
-            evaluations: self.evaluations,
-            cache_hits: self.cache_hits,
-            steps: self.steps,
+            evaluations: saved.evaluations,
+            cache_hits: saved.cache_hits,
+            steps: saved.steps,
         })
     }
 }

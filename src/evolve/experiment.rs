@@ -5,6 +5,7 @@
 use crate::backend::Engine;
 use crate::fitness::FitnessFn;
 use crate::gp::ga::{EliteRescore, GaConfig, SelectionMethod};
+use crate::gp::islands::IslandConfig;
 use crate::gp::{InitConfig, OperatorConfig};
 use crate::syntax::keys::toml_key;
 use crate::syntax::{Diagnostic, SourceError, Span};
@@ -67,6 +68,9 @@ pub struct Experiment {
     pub validate_top: usize,
     /// Test suites: the final controller is benched on them (never used to choose it).
     pub test_suites: Vec<String>,
+    /// The island model: `count` populations of `population` each, exchanging `migrants`
+    /// every `migration_interval` generations along a ring (one island: the plain GA).
+    pub islands: IslandConfig,
     /// The file this experiment was read from, to locate later errors at their keys.
     #[serde(skip)]
     pub origin: Option<Origin>,
@@ -116,6 +120,7 @@ pub mod limits {
     pub const MIN_DT: f64 = 1e-4;
     pub const MAX_DEPTH: u32 = 200;
     pub const INIT_TRIES: usize = 1_000_000;
+    pub const ISLANDS: usize = 10_000;
 }
 
 impl Default for Experiment {
@@ -157,6 +162,7 @@ impl Default for Experiment {
             validation_suites: Vec::new(),
             validate_top: 10,
             test_suites: Vec::new(),
+            islands: IslandConfig::default(),
             origin: None,
         }
     }
@@ -342,6 +348,28 @@ impl Experiment {
         if !self.validation_suites.is_empty() && !(1..=1000).contains(&self.validate_top) {
             return bad("validate_top", "must be between 1 and 1,000");
         }
+        let isl = &self.islands;
+        if !(1..=limits::ISLANDS).contains(&isl.count) {
+            return bad("islands.count", "must be between 1 and 10,000");
+        }
+        if isl.count.saturating_mul(self.population) > limits::POPULATION {
+            return bad(
+                "islands.count",
+                "times the population is more than 1,000,000 individuals",
+            );
+        }
+        if isl.migration_interval == 0 {
+            return bad(
+                "islands.migration_interval",
+                "must be at least 1 generation",
+            );
+        }
+        if isl.migrants >= self.population {
+            return bad(
+                "islands.migrants",
+                "must be fewer than the population of an island",
+            );
+        }
         if self.init.d_min > self.init.d_max {
             return bad("init.d_min", "must not exceed init.d_max");
         }
@@ -460,6 +488,15 @@ mod tests {
             ("population = 1000000000000\n", "`population`"),
             ("t_sim = 1e308\n", "`t_sim`"),
             ("dt = 1e-300\n", "`dt`"),
+            ("[islands]\ncount = 0\n", "`islands.count`"),
+            (
+                "[islands]\ncount = 4\nmigrants = 500\n",
+                "`islands.migrants`",
+            ),
+            (
+                "[islands]\ncount = 4\nmigration_interval = 0\n",
+                "`islands.migration_interval`",
+            ),
             (
                 "[selection]\nkind = \"tournament\"\nsize = 1000000000000\n",
                 "`selection.size`",

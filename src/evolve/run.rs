@@ -14,8 +14,8 @@ use crate::expr::{self, Expr};
 use crate::files::tree_file::{self, TreeMeta};
 use crate::files::write_atomic;
 use crate::gp::ga::Individual;
-use crate::gp::ga::{EliteRescore, Ga, GenStats};
-use crate::gp::{self};
+use crate::gp::ga::{EliteRescore, GenStats};
+use crate::gp::islands::Islands;
 use crate::grammar::{Grammar, Language, Selection, Template};
 use crate::render::{self, Panel};
 use crate::sim::{Episode, Map};
@@ -40,7 +40,7 @@ pub struct Run {
     exp: Experiment,
     grammar: Arc<Grammar>,
     eval: SimEvaluator,
-    ga: Ga,
+    ga: Islands,
     stats: Vec<GenStats>,
     /// Each generation's best, for viewers only: the GA never reads it back.
     history: History,
@@ -140,12 +140,13 @@ impl Run {
         let resumed = checkpoint.is_some();
         let (ga, stats, elapsed_before) = match checkpoint {
             None => {
-                let rng = gp::rng_from_seed(exp.seed);
-                (Ga::new(lang, template, cfg, rng, &eval)?, Vec::new(), 0.0)
+                let isl = exp.islands.clone();
+                let ga = Islands::new(lang, template, cfg, isl, exp.seed, &eval)?;
+                (ga, Vec::new(), 0.0)
             }
             Some(cp) => {
-                let snapshot = cp.snapshot(&grammar, &dir.checkpoint())?;
-                let mut ga = Ga::restore(lang, cfg, snapshot)?;
+                let snapshots = cp.snapshots(&grammar, &dir.checkpoint())?;
+                let mut ga = Islands::restore(lang, cfg, exp.islands.clone(), snapshots)?;
                 if exp.rescore_elite != EliteRescore::Never {
                     ga.rescore_all(&eval);
                 }
@@ -188,7 +189,8 @@ impl Run {
         &self.exp
     }
 
-    pub fn ga(&self) -> &Ga {
+    /// The GA: its islands (one, unless the experiment asks for more).
+    pub fn ga(&self) -> &Islands {
         &self.ga
     }
 
@@ -217,7 +219,7 @@ impl Run {
 
     /// Notes the current generation's best in the history.
     fn record_history(&mut self) {
-        let best = &self.ga.population()[self.ga.best_index()];
+        let best = self.ga.current_best();
         self.history
             .record(&self.grammar, self.ga.generation(), best);
     }
@@ -272,7 +274,7 @@ impl Run {
         let test = load("test_suites", &exp.test_suites)?;
         if !val.is_empty() {
             let f = exp.fitness;
-            let mut ranked: Vec<&Individual> = self.ga.population().iter().collect();
+            let mut ranked: Vec<&Individual> = self.ga.population();
             ranked.sort_by(|a, b| {
                 if f.better(a.fitness, b.fitness) {
                     std::cmp::Ordering::Less

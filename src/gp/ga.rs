@@ -33,6 +33,16 @@ pub trait Evaluator: Sync {
     fn varies_by_generation(&self) -> bool {
         false
     }
+
+    /// The episodes of each of `trees`, in their order: exactly what [`Evaluator::evaluate`]
+    /// gives for each. The default runs the trees in parallel on this process's threads; a
+    /// distributed evaluator farms them out to other processes instead.
+    fn evaluate_all(&self, trees: &[Tree], generation: u64) -> Vec<Vec<EpisodeSummary>> {
+        trees
+            .par_iter()
+            .map(|t| self.evaluate(t, generation))
+            .collect()
+    }
 }
 
 /// How parents are chosen.
@@ -313,6 +323,11 @@ impl Ga {
         self.evaluations
     }
 
+    /// Trees found in the episode cache so far.
+    pub fn cache_hits(&self) -> u64 {
+        self.cache_hits
+    }
+
     /// Control steps simulated so far.
     pub fn steps(&self) -> u64 {
         self.steps
@@ -340,11 +355,7 @@ impl Ga {
                 self.cache_hits += 1;
             }
         }
-        let generation = self.generation;
-        let results: Vec<Vec<EpisodeSummary>> = todo
-            .par_iter()
-            .map(|t| eval.evaluate(t, generation))
-            .collect();
+        let results = eval.evaluate_all(&todo, self.generation);
         self.evaluations += todo.len() as u64;
         self.steps += results
             .iter()
@@ -490,53 +501,100 @@ impl Ga {
 
     /// Statistics of the current population.
     pub fn stats(&self, wall_seconds: f64) -> GenStats {
-        let f = self.cfg.fitness;
-        let fit: Vec<f64> = self
-            .population
-            .iter()
-            .map(|i| i.fitness)
-            .filter(|x| x.is_finite())
-            .collect();
-        let n = fit.len().max(1) as f64;
-        let mean = fit.iter().sum::<f64>() / n;
-        let var = fit.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
-        let (best, worst) = fit.iter().fold((f64::NAN, f64::NAN), |(b, w), &x| {
-            (
-                if f.better(x, b) { x } else { b },
-                if f.better(w, x) || w.is_nan() { x } else { w },
-            )
-        });
-        let unique: std::collections::HashSet<&Tree> =
-            self.population.iter().map(|i| &i.tree).collect();
-        let pop = self.population.len().max(1) as f64;
+        let pop: Vec<&Individual> = self.population.iter().collect();
         GenStats {
-            generation: self.generation,
-            best,
-            mean,
-            worst,
-            std: var.sqrt(),
             best_so_far: self.best.fitness,
-            mean_size: self
-                .population
-                .iter()
-                .map(|i| i.tree.len() as f64)
-                .sum::<f64>()
-                / pop,
-            mean_depth: self
-                .population
-                .iter()
-                .map(|i| f64::from(i.tree.height()))
-                .sum::<f64>()
-                / pop,
-            unique: unique.len(),
             evaluations: self.evaluations,
             cache_hits: self.cache_hits,
             steps: self.steps,
             wall_seconds,
-            gamma: f
-                .depends_on_generation()
-                .then(|| FitnessFn::gamma(self.generation)),
+            ..population_stats(self.cfg.fitness, self.generation, &pop)
         }
+    }
+
+    /// The individuals at the top of the ranking by fitness, best first (ties in population
+    /// order), so that the choice is the same on every machine.
+    fn ranking(&self) -> Vec<usize> {
+        let f = self.cfg.fitness;
+        let mut order: Vec<usize> = (0..self.population.len()).collect();
+        order.sort_by(|&a, &b| {
+            let (x, y) = (self.population[a].fitness, self.population[b].fitness);
+            if f.better(x, y) {
+                std::cmp::Ordering::Less
+            } else if f.better(y, x) {
+                std::cmp::Ordering::Greater
+            } else {
+                std::cmp::Ordering::Equal
+            }
+        });
+        order
+    }
+
+    /// Copies of the `k` best individuals, best first: what this island sends to its
+    /// neighbour.
+    pub fn emigrants(&self, k: usize) -> Vec<Individual> {
+        self.ranking()
+            .into_iter()
+            .take(k)
+            .map(|i| self.population[i].clone())
+            .collect()
+    }
+
+    /// Puts `incoming` in place of the worst individuals (the last of the ranking), keeping
+    /// their scores: islands are in the same generation, so scores are comparable. The
+    /// best-so-far follows if a newcomer beats it.
+    pub fn immigrate(&mut self, incoming: Vec<Individual>) {
+        let worst: Vec<usize> = self.ranking().into_iter().rev().collect();
+        for (slot, ind) in worst.into_iter().zip(incoming) {
+            self.population[slot] = ind;
+        }
+        let b = self.best_index();
+        if self
+            .cfg
+            .fitness
+            .better(self.population[b].fitness, self.best.fitness)
+        {
+            self.best = self.population[b].clone();
+        }
+    }
+}
+
+/// The statistics of `pop` in `generation` that depend on the individuals alone (the
+/// counters, best-so-far and wall time are left at zero for the caller).
+pub fn population_stats(f: FitnessFn, generation: u64, pop: &[&Individual]) -> GenStats {
+    let fit: Vec<f64> = pop
+        .iter()
+        .map(|i| i.fitness)
+        .filter(|x| x.is_finite())
+        .collect();
+    let n = fit.len().max(1) as f64;
+    let mean = fit.iter().sum::<f64>() / n;
+    let var = fit.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    let (best, worst) = fit.iter().fold((f64::NAN, f64::NAN), |(b, w), &x| {
+        (
+            if f.better(x, b) { x } else { b },
+            if f.better(w, x) || w.is_nan() { x } else { w },
+        )
+    });
+    let unique: std::collections::HashSet<&Tree> = pop.iter().map(|i| &i.tree).collect();
+    let size = pop.len().max(1) as f64;
+    GenStats {
+        generation,
+        best,
+        mean,
+        worst,
+        std: var.sqrt(),
+        best_so_far: f64::NAN,
+        mean_size: pop.iter().map(|i| i.tree.len() as f64).sum::<f64>() / size,
+        mean_depth: pop.iter().map(|i| f64::from(i.tree.height())).sum::<f64>() / size,
+        unique: unique.len(),
+        evaluations: 0,
+        cache_hits: 0,
+        steps: 0,
+        wall_seconds: 0.0,
+        gamma: f
+            .depends_on_generation()
+            .then(|| FitnessFn::gamma(generation)),
     }
 }
 

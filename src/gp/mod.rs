@@ -4,6 +4,7 @@
 
 pub mod ga;
 pub mod init;
+pub mod islands;
 pub mod operators;
 
 pub use init::{
