@@ -6,78 +6,9 @@ mod common;
 
 use common::gpc;
 
-const TINY: &str = r#"
-name = "tiny"
-grammar = "GRAMMAR"
-subsets = [1, 2]
-maps = ["MAP_A", "MAP_B"]
-fitness = "f3"
-population = 12
-generations = 6
-p_mut = 0.1
-t_sim = 6.0
-seed = 42
-"#;
-
-fn tiny_config(dir: &Path) -> String {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let text = TINY
-        .replace("GRAMMAR", &format!("{root}/grammars/nav.cfg"))
-        .replace("MAP_A", &format!("{root}/maps/fig6-a.toml"))
-        .replace("MAP_B", &format!("{root}/maps/fig5-rooms.toml"));
-    let p = dir.join("tiny.toml");
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
-
-/// The columns of stats.csv but `skip`, named by its header, one line per generation.
-fn stats_without(dir: &Path, skip: &[&str]) -> String {
-    let text = std::fs::read_to_string(dir.join("stats.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !skip.contains(&header[i]))
-        .collect();
-    std::iter::once(header.join(","))
-        .chain(lines.map(|l| {
-            let cols: Vec<&str> = l.split(',').collect();
-            keep.iter().map(|&i| cols[i]).collect::<Vec<_>>().join(",")
-        }))
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
-/// stats.csv without the columns that measure the machine or the cache rather than the run
-/// (a resumed run rebuilds its episode cache, so it simulates some trees again).
-fn stats_without_wall(dir: &Path) -> String {
-    stats_without(dir, &["evaluations", "cache_hits", "steps", "wall_seconds"])
-}
-
-/// Runs `gpc` and insists that it succeeds.
-fn evolve_ok(args: &[&str]) {
-    let (code, _, err) = gpc(args);
-    assert_eq!(code, 0, "gpc {args:?}: {err}");
-}
-
-/// Runs the experiment `cfg` into `a` on one thread and into `b` on two.
-fn on_one_and_two_threads(cfg: &str, a: &Path, b: &Path) {
-    for (dir, threads) in [(a, "1"), (b, "2")] {
-        evolve_ok(&[
-            "evolve",
-            "--config",
-            cfg,
-            "--out",
-            dir.to_str().unwrap(),
-            "--threads",
-            threads,
-            "--quiet",
-        ]);
-    }
-}
-
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
+#[path = "common/runs.rs"]
+mod runs;
+use runs::*;
 
 #[test]
 fn same_seed_same_result_for_any_thread_count() {
@@ -126,24 +57,8 @@ fn resume_matches(fitness: &str) {
     std::fs::write(&cfg, text).unwrap();
     let whole = tmp.path().join("whole");
     let split = tmp.path().join("split");
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        &cfg,
-        "--out",
-        whole.to_str().unwrap(),
-        "-q",
-    ]);
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        &cfg,
-        "--out",
-        split.to_str().unwrap(),
-        "--generations",
-        "2",
-        "-q",
-    ]);
+    evolve_into(&cfg, &whole, &[]);
+    evolve_into(&cfg, &split, &["--generations", "2"]);
     // As if killed after writing history.jsonl for generation 3 but before its checkpoint,
     // in the middle of the next line: the resumed run cuts the history back to generation 2.
     let history = split.join("history.jsonl");
@@ -186,14 +101,7 @@ fn f2_gamma_grows_with_elite_rescored_every_generation() {
     );
     std::fs::write(&cfg, text).unwrap();
     let out = tmp.path().join("r");
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        &cfg,
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
+    evolve_into(&cfg, &out, &[]);
     let stats = read(&out.join("stats.csv"));
     let gammas: Vec<&str> = stats
         .lines()
@@ -345,14 +253,7 @@ fn report_resimulates_the_runs_own_setup() {
         + "\n[robot]\nbody_radius = 0.14\nwheel_radius = 0.05\n";
     std::fs::write(&cfg, text).unwrap();
     let run = tmp.path().join("r");
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        &cfg,
-        "--out",
-        run.to_str().unwrap(),
-        "-q",
-    ]);
+    evolve_into(&cfg, &run, &[]);
     let (code, out, err) = gpc(&["report", run.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("warning"), "{err}");
@@ -452,16 +353,7 @@ seed = 3
     let json: serde_json::Value = serde_json::from_str(&read(&a.join("bench.json"))).unwrap();
     assert_eq!(json["suites"].as_array().unwrap().len(), 2);
     // Stopped after generation 1 and resumed: the same draws, the same final controller.
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        c.to_str().unwrap(),
-        "--generations",
-        "1",
-        "--quiet",
-    ]);
+    evolve_into(cfg.to_str().unwrap(), &c, &["--generations", "1"]);
     evolve_ok(&[
         "evolve",
         "--resume",
@@ -559,16 +451,7 @@ fn islands_are_deterministic_and_resume_exactly() {
         .collect();
     assert_eq!(streams, [0, 1, 2], "one generator stream per island");
     // Stopped between migrations (after generation 3) and resumed: the same run.
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        &cfg,
-        "--out",
-        c.to_str().unwrap(),
-        "--generations",
-        "3",
-        "-q",
-    ]);
+    evolve_into(&cfg, &c, &["--generations", "3"]);
     evolve_ok(&[
         "evolve",
         "--resume",
@@ -589,4 +472,27 @@ fn islands_are_deterministic_and_resume_exactly() {
         "-q",
     ]);
     assert_ne!(stats_without_wall(&a), stats_without_wall(&one));
+}
+
+/// Without the `mpi` feature, asking for MPI is an error, not three runs writing one folder.
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn mpi_without_the_feature_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(tmp.path());
+    let out = tmp.path().join("x");
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "--config",
+        &cfg,
+        "--out",
+        out.to_str().unwrap(),
+        "--mpi",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("built without MPI") && err.contains("--features mpi"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing is written");
 }

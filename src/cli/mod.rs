@@ -5,6 +5,7 @@ mod bench_cmd;
 pub mod common;
 mod compile_cmd;
 mod lang;
+mod mpi;
 mod run;
 mod sim_cmds;
 mod view_cmd;

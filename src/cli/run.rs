@@ -5,6 +5,7 @@
 use super::common::{load_tree, out, outln, GrammarArg};
 use anyhow::{bail, Context, Result};
 use gpc::backend::Engine;
+use gpc::evolve::distrib::Farm;
 use gpc::evolve::{episode_title, Existing, Experiment, Run, RunDir, SimEvaluator};
 use gpc::fitness::FitnessFn;
 use gpc::gp::ga::Evaluator as _;
@@ -84,6 +85,16 @@ pub struct EvolveArgs {
     /// interp, jit, or auto (the JIT only for programs that run long enough to repay it).
     #[arg(long)]
     pub engine: Option<Engine>,
+    /// Farm the episodes out to the other ranks of an MPI job (`mpirun -n N gpc evolve ...
+    /// --mpi`; implied when mpirun starts several processes): rank 0 runs the GA and alone
+    /// writes files; the results are those of the one-process run. Needs a gpc built with
+    /// `--features mpi` (docs/cluster.md).
+    #[arg(long)]
+    pub mpi: bool,
+    /// With MPI: seconds rank 0 waits for a word from a worker that holds work before it
+    /// ends the run, naming the worker.
+    #[arg(long, default_value_t = 60.0)]
+    pub mpi_timeout: f64,
 }
 
 /// Builds the experiment: embedded default < config file < flags. Returns it with the folder
@@ -185,10 +196,16 @@ pub fn evolve(a: EvolveArgs) -> Result<ExitCode> {
             .build_global()
             .context("cannot set the thread count")?;
     }
+    let job = super::mpi::join(a.mpi, a.mpi_timeout)?;
+    super::mpi::run_in(job, |farm| evolve_run(&a, farm))
+}
+
+/// The run of `gpc evolve` on rank 0 (or alone), its episodes simulated by `farm` if given.
+fn evolve_run(a: &EvolveArgs, farm: Option<Box<dyn Farm>>) -> Result<ExitCode> {
     let mut run = match &a.resume {
-        Some(dir) => Run::resume(dir, a.generations)?,
+        Some(dir) => Run::resume_with(dir, a.generations, farm)?,
         None => {
-            let (exp, base) = experiment(&a)?;
+            let (exp, base) = experiment(a)?;
             if a.dry_run {
                 Run::check(&exp, &base)?;
                 if !a.quiet {
@@ -204,7 +221,7 @@ pub fn evolve(a: EvolveArgs) -> Result<ExitCode> {
             } else {
                 Existing::Refuse
             };
-            Run::start(exp, &base, dir, existing)?
+            Run::start_with(exp, &base, dir, existing, farm)?
         }
     };
     let bar = progress_bar(&run, a.quiet);
@@ -231,6 +248,9 @@ pub fn evolve(a: EvolveArgs) -> Result<ExitCode> {
         bar.set_position(s.generation);
     }
     bar.finish();
+    if let (Some(f), false) = (run.farm(), a.quiet) {
+        eprintln!("farm: {}", f.stats());
+    }
     let quiet = a.quiet;
     let bench = run.finish(&|m: &str| {
         if !quiet {

@@ -112,6 +112,11 @@ impl Checkpoint {
         }
     }
 
+    /// The generation it holds.
+    pub fn generation(&self) -> u64 {
+        self.first.generation
+    }
+
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("a checkpoint is plain JSON data")
     }

@@ -11,6 +11,7 @@ use crate::expr::{self, Expr};
 use crate::fitness::EpisodeSummary;
 use crate::gp::ga::Evaluator;
 use crate::grammar::Grammar;
+use crate::ir::Program;
 use crate::sim::{Controller, Episode, EpisodeConfig, Map, MapError, Sim};
 use crate::tree::Tree;
 use serde::{Deserialize, Serialize};
@@ -155,16 +156,67 @@ impl SimEvaluator {
         }
     }
 
-    /// One episode per map of `maps`.
-    fn episodes_on(&self, tree: &Tree, maps: &[&Map], trace: bool) -> Vec<Episode> {
-        let program = expr::lower(&Expr::from_tree(&self.grammar, tree));
+    /// The program a tree runs as.
+    pub fn program(&self, tree: &Tree) -> Program {
+        expr::lower(&Expr::from_tree(&self.grammar, tree))
+    }
+
+    /// A controller running `program` on the experiment's engine for `episodes` episodes
+    /// (`auto` decides on the steps of them all).
+    fn controller(&self, program: &Program, episodes: usize) -> Box<dyn Controller> {
         let warn = |m: &str| {
             if !self.warned.swap(true, Ordering::Relaxed) {
                 eprintln!("warning: {m}");
             }
         };
-        let steps = self.episode.steps() * maps.len();
-        let mut ctl = backend::controller(&program, self.engine, steps, &warn);
+        let steps = self.episode.steps() * episodes;
+        backend::controller(program, self.engine, steps, &warn)
+    }
+
+    /// The fitness inputs of `program`'s episode on training map `k` of `generation` alone:
+    /// bit for bit the `k`-th summary of [`Evaluator::evaluate`] (every episode starts from a
+    /// reset controller, and the engine is chosen for the whole evaluation), which is what
+    /// lets a distributed run deal out single episodes. `k` must be below the number of
+    /// training maps.
+    pub fn summary_on(&self, program: &Program, generation: u64, k: usize) -> EpisodeSummary {
+        let maps = self.training_maps(generation);
+        let m = maps[k];
+        let mut ctl = self.controller(program, maps.len());
+        let e = Sim::new(m, &m.robot).run(ctl.as_mut(), &self.episode);
+        self.summarize(&e, m)
+    }
+
+    /// A hash of everything that decides an episode's outcome (maps, pool, robots, episode
+    /// settings, engine, proximity, grammar), so that processes can check that they simulate
+    /// the same set-up. Map file names are left out: a run directory may be reached by
+    /// different paths.
+    pub fn digest(&self) -> u64 {
+        let strip = |ms: &[Map]| -> Vec<Map> {
+            ms.iter()
+                .map(|m| Map {
+                    source: None,
+                    ..m.clone()
+                })
+                .collect()
+        };
+        let pool = self
+            .pool
+            .as_ref()
+            .map(|p| (strip(&p.maps), p.per_generation, p.seed));
+        let text = format!(
+            "{:?}|{pool:?}|{:?}|{:?}|{:?}|{:016x}",
+            strip(&self.maps),
+            self.episode,
+            self.engine,
+            self.proximity,
+            self.grammar.hash
+        );
+        crate::syntax::source::fnv1a(text.as_bytes())
+    }
+
+    /// One episode per map of `maps`.
+    fn episodes_on(&self, tree: &Tree, maps: &[&Map], trace: bool) -> Vec<Episode> {
+        let mut ctl = self.controller(&self.program(tree), maps.len());
         let cfg = EpisodeConfig {
             trace,
             ..self.episode

@@ -1,8 +1,9 @@
 //! Experiments and runs: the experiment file, the simulator-backed evaluator, the run
-//! directory, checkpoints, each generation's best (`history`), and the run that ties them
-//! together.
+//! directory, checkpoints, each generation's best (`history`), the run that ties them
+//! together, and its distribution over processes (`distrib`).
 
 pub mod checkpoint;
+pub mod distrib;
 pub mod evaluator;
 pub mod experiment;
 pub mod history;
@@ -40,6 +41,14 @@ pub enum EvolveError {
     Picture(#[from] crate::render::WriteError),
     #[error("{0}")]
     Bench(String),
+    #[error("{error}; {}", resume_hint(dir, *saved))]
+    Farm {
+        error: distrib::FarmError,
+        /// The run directory.
+        dir: String,
+        /// The generation its files and checkpoint hold, if it has a checkpoint.
+        saved: Option<u64>,
+    },
     #[error("{path}: {message}")]
     OutDir { path: String, message: String },
     #[error("{path}: {source}")]
@@ -47,6 +56,20 @@ pub enum EvolveError {
         path: String,
         source: std::io::Error,
     },
+}
+
+/// What is left of a distributed run that stopped, and how to continue it.
+fn resume_hint(dir: &str, saved: Option<u64>) -> String {
+    let how = format!("`gpc evolve --resume {dir}` (with or without MPI, any number of ranks)");
+    match saved {
+        Some(g) => format!(
+            "the run stops here; {dir} holds generation {g} and its checkpoint: continue exactly \
+             with {how}"
+        ),
+        None => format!(
+            "the run stops here, before its first checkpoint; {how} starts it again from its seed"
+        ),
+    }
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> EvolveError + '_ {

@@ -3,6 +3,7 @@
 //! fitness plot, history.jsonl, the checkpoint), and resumed exactly from its checkpoint.
 
 use super::checkpoint::Checkpoint;
+use super::distrib::Farm;
 use super::evaluator::{load_experiment_map, load_suite, suite_spec, SimEvaluator};
 use super::experiment::{relative_to, ConfigError, Experiment};
 use super::history::History;
@@ -14,7 +15,7 @@ use crate::expr::{self, Expr};
 use crate::files::tree_file::{self, TreeMeta};
 use crate::files::write_atomic;
 use crate::gp::ga::Individual;
-use crate::gp::ga::{EliteRescore, GenStats};
+use crate::gp::ga::{EliteRescore, Evaluator, GenStats};
 use crate::gp::islands::Islands;
 use crate::grammar::{Grammar, Language, Selection, Template};
 use crate::render::{self, Panel};
@@ -40,6 +41,8 @@ pub struct Run {
     exp: Experiment,
     grammar: Arc<Grammar>,
     eval: SimEvaluator,
+    /// Other processes that simulate the episodes, if the run is distributed.
+    farm: Option<Box<dyn Farm>>,
     ga: Islands,
     stats: Vec<GenStats>,
     /// Each generation's best, for viewers only: the GA never reads it back.
@@ -57,6 +60,18 @@ impl Run {
         base: &Path,
         dir: PathBuf,
         existing: Existing,
+    ) -> Result<Run, EvolveError> {
+        Self::start_with(exp, base, dir, existing, None)
+    }
+
+    /// [`Run::start`], with the episodes simulated by `farm` if given: once the run directory
+    /// is written, the farm's workers read it; the results are those of the one-process run.
+    pub fn start_with(
+        exp: Experiment,
+        base: &Path,
+        dir: PathBuf,
+        existing: Existing,
+        farm: Option<Box<dyn Farm>>,
     ) -> Result<Run, EvolveError> {
         exp.validate().map_err(|e| exp.locate(e))?;
         check_out_dir(&dir, existing)?;
@@ -83,7 +98,7 @@ impl Run {
             }
         }
         let effective = copy_inputs(&exp, &run_dir, &gpath, &grammar, &maps)?;
-        Self::begin(effective, run_dir, None)
+        Self::begin(effective, run_dir, None, farm)
     }
 
     /// Checks that `exp` can run (relative paths from `base`): its values, grammar, selection,
@@ -104,6 +119,16 @@ impl Run {
     /// run killed before its first checkpoint starts again from its seed, which gives the same
     /// result.
     pub fn resume(dir: &Path, generations: Option<u64>) -> Result<Run, EvolveError> {
+        Self::resume_with(dir, generations, None)
+    }
+
+    /// [`Run::resume`], with the episodes simulated by `farm` if given (any number of
+    /// workers: they hold nothing from one generation to the next).
+    pub fn resume_with(
+        dir: &Path,
+        generations: Option<u64>,
+        farm: Option<Box<dyn Farm>>,
+    ) -> Result<Run, EvolveError> {
         let run_dir = RunDir::new(dir);
         let cfg_path = run_dir.config();
         let mut exp = Experiment::load(&cfg_path)?;
@@ -119,7 +144,7 @@ impl Run {
         } else {
             None
         };
-        Self::begin(exp, run_dir, cp)
+        Self::begin(exp, run_dir, cp, farm)
     }
 
     /// Builds the language, evaluator and GA from an effective config in `dir`; a fresh GA
@@ -128,6 +153,7 @@ impl Run {
         exp: Experiment,
         dir: RunDir,
         checkpoint: Option<Checkpoint>,
+        mut farm: Option<Box<dyn Farm>>,
     ) -> Result<Run, EvolveError> {
         let root = dir.root().to_path_buf();
         let gpath = root.join(exp.grammar.as_deref().unwrap_or(Path::new("grammar.cfg")));
@@ -136,23 +162,33 @@ impl Run {
         let lang = Arc::new(language_of(&exp, grammar.clone())?);
         let template = template_of(&exp, &grammar)?;
         let eval = SimEvaluator::new(grammar.clone(), &exp, &root)?;
+        if let Some(f) = farm.as_mut() {
+            f.attach(&root, exp.template.as_deref())
+                .map_err(|error| farm_error(error, &dir, None))?;
+        }
+        let ev: &dyn Evaluator = match &farm {
+            Some(f) => f.as_ref(),
+            None => &eval,
+        };
         let cfg = exp.ga_config();
         let resumed = checkpoint.is_some();
+        let saved = checkpoint.as_ref().map(|cp| cp.generation());
         let (ga, stats, elapsed_before) = match checkpoint {
             None => {
                 let isl = exp.islands.clone();
-                let ga = Islands::new(lang, template, cfg, isl, exp.seed, &eval)?;
+                let ga = Islands::new(lang, template, cfg, isl, exp.seed, ev)?;
                 (ga, Vec::new(), 0.0)
             }
             Some(cp) => {
                 let snapshots = cp.snapshots(&grammar, &dir.checkpoint())?;
                 let mut ga = Islands::restore(lang, cfg, exp.islands.clone(), snapshots)?;
                 if exp.rescore_elite != EliteRescore::Never {
-                    ga.rescore_all(&eval);
+                    ga.rescore_all(ev);
                 }
                 (ga, cp.stats, cp.elapsed)
             }
         };
+        farm_ok(farm.as_deref(), &dir, saved)?;
         // A resumed run keeps the history up to its checkpoint; a fresh one starts it anew.
         let history = History::load_through(&dir.history(), resumed.then(|| ga.generation()));
         let mut run = Run {
@@ -160,6 +196,7 @@ impl Run {
             exp,
             grammar,
             eval,
+            farm,
             ga,
             stats,
             history,
@@ -202,9 +239,24 @@ impl Run {
         self.ga.generation() >= self.exp.generations
     }
 
-    /// Runs one generation and writes the run's files.
+    /// The processes that simulate the episodes, if the run is distributed.
+    pub fn farm(&self) -> Option<&dyn Farm> {
+        self.farm.as_deref()
+    }
+
+    /// Runs one generation and writes the run's files. If the farm fails, nothing is
+    /// written: the files and the checkpoint stay those of the last generation.
     pub fn step(&mut self) -> Result<&GenStats, EvolveError> {
-        self.ga.step(&self.eval);
+        let ev: &dyn Evaluator = match &self.farm {
+            Some(f) => f.as_ref(),
+            None => &self.eval,
+        };
+        self.ga.step(ev);
+        farm_ok(
+            self.farm.as_deref(),
+            &self.dir,
+            Some(self.ga.generation() - 1),
+        )?;
         let s = self.ga.stats(self.elapsed());
         self.stats.push(s);
         self.record_history();
@@ -410,6 +462,34 @@ impl Run {
         let maps = self.eval.maps();
         write_pictures(maps, &eps, &self.dir.best_svg(), &self.dir.best_png())?;
         Ok(eps)
+    }
+}
+
+/// The evaluator of the run in `dir`, built from its effective experiment as the run builds
+/// its own: what every rank of a distributed run simulates with.
+pub fn run_evaluator(dir: &RunDir) -> Result<SimEvaluator, EvolveError> {
+    let exp = Experiment::load(&dir.config())?;
+    let root = dir.root();
+    let gpath = root.join(exp.grammar.as_deref().unwrap_or(Path::new("grammar.cfg")));
+    let include = exp.include.as_deref().map(|p| root.join(p));
+    let grammar = Arc::new(Grammar::load_with(&gpath, include.as_deref())?);
+    SimEvaluator::new(grammar, &exp, root)
+}
+
+fn farm_error(error: super::distrib::FarmError, dir: &RunDir, saved: Option<u64>) -> EvolveError {
+    EvolveError::Farm {
+        error,
+        dir: dir.root().display().to_string(),
+        saved,
+    }
+}
+
+/// An error if the farm has failed; `saved` is the generation the run's files hold (none
+/// before the first checkpoint).
+fn farm_ok(farm: Option<&dyn Farm>, dir: &RunDir, saved: Option<u64>) -> Result<(), EvolveError> {
+    match farm.and_then(|f| f.failure()) {
+        None => Ok(()),
+        Some(error) => Err(farm_error(error, dir, saved)),
     }
 }
 

@@ -1,0 +1,93 @@
+//! The tiny experiment and the run-directory comparisons shared by the evolve and MPI tests
+//! (each test crate uses only some of them).
+#![allow(dead_code)]
+
+use super::common::gpc;
+use std::path::Path;
+
+pub const TINY: &str = r#"
+name = "tiny"
+grammar = "GRAMMAR"
+subsets = [1, 2]
+maps = ["MAP_A", "MAP_B"]
+fitness = "f3"
+population = 12
+generations = 6
+p_mut = 0.1
+t_sim = 6.0
+seed = 42
+"#;
+
+pub fn tiny_config(dir: &Path) -> String {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = TINY
+        .replace("GRAMMAR", &format!("{root}/grammars/nav.cfg"))
+        .replace("MAP_A", &format!("{root}/maps/fig6-a.toml"))
+        .replace("MAP_B", &format!("{root}/maps/fig5-rooms.toml"));
+    let p = dir.join("tiny.toml");
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+/// The columns of stats.csv but `skip`, named by its header, one line per generation.
+pub fn stats_without(dir: &Path, skip: &[&str]) -> String {
+    let text = std::fs::read_to_string(dir.join("stats.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| !skip.contains(&header[i]))
+        .collect();
+    std::iter::once(header.join(","))
+        .chain(lines.map(|l| {
+            let cols: Vec<&str> = l.split(',').collect();
+            keep.iter().map(|&i| cols[i]).collect::<Vec<_>>().join(",")
+        }))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// stats.csv without the columns that measure the machine or the cache rather than the run
+/// (a resumed run rebuilds its episode cache, so it simulates some trees again).
+pub fn stats_without_wall(dir: &Path) -> String {
+    stats_without(dir, &["evaluations", "cache_hits", "steps", "wall_seconds"])
+}
+
+/// Runs `gpc` and insists that it succeeds.
+pub fn evolve_ok(args: &[&str]) {
+    let (code, _, err) = gpc(args);
+    assert_eq!(code, 0, "gpc {args:?}: {err}");
+}
+
+/// Runs the experiment `cfg` into `a` on one thread and into `b` on two.
+pub fn on_one_and_two_threads(cfg: &str, a: &Path, b: &Path) {
+    for (dir, threads) in [(a, "1"), (b, "2")] {
+        evolve_ok(&[
+            "evolve",
+            "--config",
+            cfg,
+            "--out",
+            dir.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+        ]);
+    }
+}
+
+pub fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// `gpc evolve --config cfg --out dir -q` and `extra` flags, insisting that it succeeds.
+pub fn evolve_into(cfg: &str, dir: &Path, extra: &[&str]) {
+    let mut args = vec![
+        "evolve",
+        "--config",
+        cfg,
+        "--out",
+        dir.to_str().unwrap(),
+        "-q",
+    ];
+    args.extend_from_slice(extra);
+    evolve_ok(&args);
+}

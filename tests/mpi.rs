@@ -1,0 +1,198 @@
+//! `mpirun -n N gpc evolve --mpi` end to end (built only with `--features mpi`): the same
+//! files as the one-process run whatever N, islands and maps drawn per generation included;
+//! resume with another N; a killed worker named by rank 0, and the run resumed exactly.
+#![cfg(feature = "mpi")]
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+mod common;
+
+#[path = "common/runs.rs"]
+mod runs;
+use runs::*;
+
+/// `mpirun -n ranks gpc args…` (oversubscribed: CI has two cores): (status, stderr).
+fn mpirun(ranks: usize, extra: &[&str], args: &[&str]) -> (i32, String) {
+    let out = mpirun_command(ranks, extra, args)
+        .output()
+        .expect("mpirun runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn mpirun_command(ranks: usize, extra: &[&str], args: &[&str]) -> Command {
+    let mut c = Command::new("mpirun");
+    c.args([
+        "--allow-run-as-root",
+        "--oversubscribe",
+        "-n",
+        &ranks.to_string(),
+    ])
+    .args(extra)
+    .arg(env!("CARGO_BIN_EXE_gpc"))
+    .args(args)
+    .current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn mpi_ok(ranks: usize, args: &[&str]) {
+    let (code, err) = mpirun(ranks, &[], args);
+    assert_eq!(code, 0, "mpirun -n {ranks} gpc {args:?}: {err}");
+}
+
+/// The files that must not depend on how many processes computed them.
+fn assert_same_run(a: &Path, b: &Path) {
+    assert_eq!(read(&a.join("best.tree")), read(&b.join("best.tree")));
+    assert_eq!(
+        stats_without(a, &["wall_seconds"]),
+        stats_without(b, &["wall_seconds"])
+    );
+    assert_eq!(
+        read(&a.join("history.jsonl")),
+        read(&b.join("history.jsonl"))
+    );
+}
+
+#[test]
+fn any_number_of_ranks_gives_the_one_process_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(tmp.path());
+    let one = tmp.path().join("one");
+    evolve_into(&cfg, &one, &[]);
+    let three = tmp.path().join("three");
+    let (code, err) = mpirun(
+        3,
+        &[],
+        &[
+            "evolve",
+            "--config",
+            &cfg,
+            "--out",
+            three.to_str().unwrap(),
+            "--mpi",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("farm: 2 workers"), "{err}");
+    assert_same_run(&one, &three);
+    // Stopped after generation 2 on three ranks, resumed on two.
+    let split = tmp.path().join("split");
+    let s = split.to_str().unwrap();
+    mpi_ok(
+        3,
+        &[
+            "evolve",
+            "--config",
+            &cfg,
+            "--out",
+            s,
+            "--generations",
+            "2",
+            "-q",
+        ],
+    );
+    mpi_ok(2, &["evolve", "--resume", s, "--generations", "6", "-q"]);
+    assert_eq!(read(&one.join("best.tree")), read(&split.join("best.tree")));
+    assert_eq!(stats_without_wall(&one), stats_without_wall(&split));
+}
+
+#[test]
+fn islands_and_drawn_maps_do_not_depend_on_the_rank_count() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(tmp.path());
+    let text = read(Path::new(&cfg)).replace(
+        "seed = 42",
+        &format!(
+            "seed = 42\ntrain_suites = [\"gen:kind=mixed,n=12,seed=1,size=6x6,obstacles=6\", \
+             \"{root}/maps/fig5-rooms.toml\"]\nmaps_per_generation = 3\n\
+             [islands]\ncount = 3\nmigration_interval = 2\nmigrants = 2"
+        ),
+    );
+    std::fs::write(&cfg, text).unwrap();
+    let one = tmp.path().join("one");
+    evolve_into(&cfg, &one, &[]);
+    for ranks in [2, 3] {
+        let dir = tmp.path().join(format!("n{ranks}"));
+        mpi_ok(
+            ranks,
+            &[
+                "evolve",
+                "--config",
+                &cfg,
+                "--out",
+                dir.to_str().unwrap(),
+                "-q",
+            ],
+        );
+        assert_same_run(&one, &dir);
+    }
+}
+
+/// The process of rank `rank` of the job whose command line names `out`.
+fn rank_pid(out: &str, rank: usize) -> Option<u32> {
+    let want = format!("OMPI_COMM_WORLD_RANK={rank}");
+    std::fs::read_dir("/proc").ok()?.flatten().find_map(|e| {
+        let pid: u32 = e.file_name().to_str()?.parse().ok()?;
+        let cmd = std::fs::read(e.path().join("cmdline")).ok()?;
+        let env = std::fs::read(e.path().join("environ")).ok()?;
+        let has = |hay: &[u8], s: &str| hay.split(|&b| b == 0).any(|w| w == s.as_bytes());
+        (has(&cmd, out) && has(&env, &want)).then_some(pid)
+    })
+}
+
+#[test]
+fn a_killed_worker_is_named_and_the_run_resumes_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(tmp.path());
+    let long = read(Path::new(&cfg)).replace("generations = 6", "generations = 5000");
+    std::fs::write(&cfg, long).unwrap();
+    let dir = tmp.path().join("killed");
+    let d = dir.to_str().unwrap();
+    // With recovery on, Open MPI lets rank 0 outlive a dead rank and say which it was.
+    let job = mpirun_command(
+        3,
+        &["--enable-recovery"],
+        &[
+            "evolve",
+            "--config",
+            &cfg,
+            "--out",
+            d,
+            "--mpi",
+            "-q",
+            "--mpi-timeout",
+            "2",
+        ],
+    )
+    .stderr(Stdio::piped())
+    .spawn()
+    .expect("mpirun starts");
+    let t0 = Instant::now();
+    let generations =
+        || std::fs::read_to_string(dir.join("stats.csv")).map_or(0, |s| s.lines().count());
+    while generations() < 4 && t0.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let pid = rank_pid(d, 2).expect("rank 2 is running");
+    let killed = Command::new("kill").args(["-9", &pid.to_string()]).status();
+    assert!(killed.unwrap().success());
+    let out = job.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("error: rank 2 stopped answering"), "{err}");
+    assert!(
+        err.contains("continue exactly with `gpc evolve --resume"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    // What the killed run left, resumed on two ranks to generation 12, is the run that was
+    // never interrupted.
+    mpi_ok(2, &["evolve", "--resume", d, "--generations", "12", "-q"]);
+    let whole = tmp.path().join("whole");
+    evolve_into(&cfg, &whole, &["--generations", "12"]);
+    assert_eq!(read(&whole.join("best.tree")), read(&dir.join("best.tree")));
+    assert_eq!(stats_without_wall(&whole), stats_without_wall(&dir));
+}
