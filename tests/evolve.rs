@@ -6,62 +6,9 @@ mod common;
 
 use common::gpc;
 
-const TINY: &str = r#"
-name = "tiny"
-grammar = "GRAMMAR"
-subsets = [1, 2]
-maps = ["MAP_A", "MAP_B"]
-fitness = "f3"
-population = 12
-generations = 6
-p_mut = 0.1
-t_sim = 6.0
-seed = 42
-"#;
-
-fn tiny_config(dir: &Path) -> String {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let text = TINY
-        .replace("GRAMMAR", &format!("{root}/grammars/nav.cfg"))
-        .replace("MAP_A", &format!("{root}/maps/fig6-a.toml"))
-        .replace("MAP_B", &format!("{root}/maps/fig5-rooms.toml"));
-    let p = dir.join("tiny.toml");
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
-
-/// The columns of stats.csv but `skip`, named by its header, one line per generation.
-fn stats_without(dir: &Path, skip: &[&str]) -> String {
-    let text = std::fs::read_to_string(dir.join("stats.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !skip.contains(&header[i]))
-        .collect();
-    std::iter::once(header.join(","))
-        .chain(lines.map(|l| {
-            let cols: Vec<&str> = l.split(',').collect();
-            keep.iter().map(|&i| cols[i]).collect::<Vec<_>>().join(",")
-        }))
-        .collect::<Vec<_>>()
-        .join("\n")
-}
-
-/// stats.csv without the columns that measure the machine or the cache rather than the run
-/// (a resumed run rebuilds its episode cache, so it simulates some trees again).
-fn stats_without_wall(dir: &Path) -> String {
-    stats_without(dir, &["evaluations", "cache_hits", "steps", "wall_seconds"])
-}
-
-/// Runs `gpc` and insists that it succeeds.
-fn evolve_ok(args: &[&str]) {
-    let (code, _, err) = gpc(args);
-    assert_eq!(code, 0, "gpc {args:?}: {err}");
-}
-
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
+#[path = "common/runs.rs"]
+mod runs;
+use runs::*;
 
 #[test]
 fn same_seed_same_result_for_any_thread_count() {
@@ -69,18 +16,7 @@ fn same_seed_same_result_for_any_thread_count() {
     let cfg = tiny_config(tmp.path());
     let a = tmp.path().join("a");
     let b = tmp.path().join("b");
-    for (dir, threads) in [(&a, "1"), (&b, "2")] {
-        evolve_ok(&[
-            "evolve",
-            "--config",
-            &cfg,
-            "--out",
-            dir.to_str().unwrap(),
-            "--threads",
-            threads,
-            "--quiet",
-        ]);
-    }
+    on_one_and_two_threads(&cfg, &a, &b);
     assert_eq!(read(&a.join("best.tree")), read(&b.join("best.tree")));
     // Everything but the wall time is identical, cache counters and steps included.
     assert_eq!(
@@ -121,24 +57,8 @@ fn resume_matches(fitness: &str) {
     std::fs::write(&cfg, text).unwrap();
     let whole = tmp.path().join("whole");
     let split = tmp.path().join("split");
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        &cfg,
-        "--out",
-        whole.to_str().unwrap(),
-        "-q",
-    ]);
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        &cfg,
-        "--out",
-        split.to_str().unwrap(),
-        "--generations",
-        "2",
-        "-q",
-    ]);
+    evolve_into(&cfg, &whole, &[]);
+    evolve_into(&cfg, &split, &["--generations", "2"]);
     // As if killed after writing history.jsonl for generation 3 but before its checkpoint,
     // in the middle of the next line: the resumed run cuts the history back to generation 2.
     let history = split.join("history.jsonl");
@@ -181,14 +101,7 @@ fn f2_gamma_grows_with_elite_rescored_every_generation() {
     );
     std::fs::write(&cfg, text).unwrap();
     let out = tmp.path().join("r");
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        &cfg,
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
+    evolve_into(&cfg, &out, &[]);
     let stats = read(&out.join("stats.csv"));
     let gammas: Vec<&str> = stats
         .lines()
@@ -255,6 +168,14 @@ fn config_errors_name_the_key() {
     bad(
         "population = \"many\"\n",
         &["bad.toml:1:14", "invalid type"],
+    );
+    bad(
+        "population = 10\n[islands]\ncount = 3\nmigrants = 10\n",
+        &["bad.toml:4:1", "`islands.migrants`: must be fewer than"],
+    );
+    bad(
+        "[islands]\ncount = 2\ntopology = \"star\"\n",
+        &["bad.toml:3:12", "unknown variant `star`"],
     );
     let (code, _, err) = gpc(&["evolve", "grammars/nav.cfg", "--fitness", "f7", "-q"]);
     assert_eq!(code, 2);
@@ -332,14 +253,7 @@ fn report_resimulates_the_runs_own_setup() {
         + "\n[robot]\nbody_radius = 0.14\nwheel_radius = 0.05\n";
     std::fs::write(&cfg, text).unwrap();
     let run = tmp.path().join("r");
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        &cfg,
-        "--out",
-        run.to_str().unwrap(),
-        "-q",
-    ]);
+    evolve_into(&cfg, &run, &[]);
     let (code, out, err) = gpc(&["report", run.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("warning"), "{err}");
@@ -439,16 +353,7 @@ seed = 3
     let json: serde_json::Value = serde_json::from_str(&read(&a.join("bench.json"))).unwrap();
     assert_eq!(json["suites"].as_array().unwrap().len(), 2);
     // Stopped after generation 1 and resumed: the same draws, the same final controller.
-    evolve_ok(&[
-        "evolve",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        c.to_str().unwrap(),
-        "--generations",
-        "1",
-        "--quiet",
-    ]);
+    evolve_into(cfg.to_str().unwrap(), &c, &["--generations", "1"]);
     evolve_ok(&[
         "evolve",
         "--resume",
@@ -507,4 +412,87 @@ fn a_bad_suite_fails_before_the_run() {
     assert!(err.contains("bad.toml:4:16"), "{err}");
     assert!(err.contains("`n` must be between 1 and 100000"), "{err}");
     assert!(!out.join("stats.csv").exists());
+}
+
+/// The tiny experiment on three islands migrating every second generation.
+fn island_config(dir: &Path) -> String {
+    let cfg = tiny_config(dir);
+    let text = read(Path::new(&cfg))
+        + "[islands]\ncount = 3\nmigration_interval = 2\nmigrants = 2\ntopology = \"ring\"\n";
+    std::fs::write(&cfg, text).unwrap();
+    cfg
+}
+
+#[test]
+fn islands_are_deterministic_and_resume_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = island_config(tmp.path());
+    let (a, b, c, one) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+        tmp.path().join("one"),
+    );
+    on_one_and_two_threads(&cfg, &a, &b);
+    assert_eq!(read(&a.join("best.tree")), read(&b.join("best.tree")));
+    assert_eq!(
+        stats_without(&a, &["wall_seconds"]),
+        stats_without(&b, &["wall_seconds"])
+    );
+    let cp: serde_json::Value = serde_json::from_str(&read(&a.join("checkpoint.json"))).unwrap();
+    assert_eq!(
+        cp["islands"].as_array().map(Vec::len),
+        Some(2),
+        "islands 1 and 2"
+    );
+    let streams: Vec<u64> = std::iter::once(&cp)
+        .chain(cp["islands"].as_array().unwrap())
+        .map(|i| i["rng_stream"].as_u64().unwrap())
+        .collect();
+    assert_eq!(streams, [0, 1, 2], "one generator stream per island");
+    // Stopped between migrations (after generation 3) and resumed: the same run.
+    evolve_into(&cfg, &c, &["--generations", "3"]);
+    evolve_ok(&[
+        "evolve",
+        "--resume",
+        c.to_str().unwrap(),
+        "--generations",
+        "6",
+        "-q",
+    ]);
+    assert_eq!(read(&a.join("best.tree")), read(&c.join("best.tree")));
+    assert_eq!(stats_without_wall(&a), stats_without_wall(&c));
+    // Three islands of 12 are a population of 36, not the one-island run.
+    evolve_ok(&[
+        "evolve",
+        "--config",
+        &tiny_config(tmp.path()),
+        "--out",
+        one.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_ne!(stats_without_wall(&a), stats_without_wall(&one));
+}
+
+/// Without the `mpi` feature, asking for MPI is an error, not three runs writing one folder.
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn mpi_without_the_feature_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(tmp.path());
+    let out = tmp.path().join("x");
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "--config",
+        &cfg,
+        "--out",
+        out.to_str().unwrap(),
+        "--mpi",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("built without MPI") && err.contains("--features mpi"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing is written");
 }
