@@ -4,7 +4,7 @@
 
 use crate::inputs;
 use crate::interp::Interpreter;
-use crate::ir::Program;
+use crate::ir::{Op, Program};
 use crate::sim::Controller;
 use serde::{Deserialize, Serialize};
 
@@ -52,16 +52,24 @@ pub fn beam_mask(p: &Program) -> Vec<bool> {
     p.inputs_read(inputs::INPUT_LEN)[inputs::SCAN..].to_vec()
 }
 
+/// Whether a program keeps no state between steps: it has no ifGrDelay (whose timers are the
+/// only state a program has).
+pub fn stateless(p: &Program) -> bool {
+    !p.ops.iter().any(|o| matches!(o, Op::IfGrDelay { .. }))
+}
+
 /// The interpreter as a simulator controller.
 pub struct InterpController {
     interp: Interpreter,
     beams: Vec<bool>,
+    stateless: bool,
 }
 
 impl InterpController {
     pub fn new(p: Program) -> InterpController {
         InterpController {
             beams: beam_mask(&p),
+            stateless: stateless(&p),
             interp: Interpreter::new(p),
         }
     }
@@ -77,12 +85,16 @@ impl Controller for InterpController {
     fn beams_needed(&self) -> Option<&[bool]> {
         Some(&self.beams)
     }
+    fn stateless(&self) -> bool {
+        self.stateless
+    }
 }
 
 /// Compiled code as a simulator controller.
 pub struct JitController {
     code: crate::jit::CompiledController,
     beams: Vec<bool>,
+    stateless: bool,
 }
 
 impl JitController {
@@ -90,6 +102,7 @@ impl JitController {
         Ok(JitController {
             code: crate::jit::CompiledController::compile(p)?,
             beams: beam_mask(p),
+            stateless: stateless(p),
         })
     }
 }
@@ -103,6 +116,9 @@ impl Controller for JitController {
     }
     fn beams_needed(&self) -> Option<&[bool]> {
         Some(&self.beams)
+    }
+    fn stateless(&self) -> bool {
+        self.stateless
     }
 }
 

@@ -278,6 +278,44 @@ fn scan_min_is_bit_equal_to_the_full_scans_minimum() {
     }
 }
 
+/// The masked scan with the minimum over every beam: the cast beams bit for bit `scan`'s with
+/// the same mask, the minimum bit for bit the full scan's, on every world and mask.
+#[test]
+fn masked_scan_with_the_whole_minimum_equals_both_scans() {
+    let mut laser = Laser::new();
+    let mut other = Laser::new();
+    let (mut full, mut masked, mut both) = (
+        vec![0.0; SCAN_BEAMS],
+        vec![0.0; SCAN_BEAMS],
+        vec![0.0; SCAN_BEAMS],
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    for (k, m) in worlds().iter().enumerate() {
+        let g = m.geometry();
+        for (p, th) in poses(m, &g, 60, 3000 + k as u64) {
+            let min = laser.scan(&g, p, th, None, &mut full);
+            for mask in masks(&mut rng) {
+                laser.scan(&g, p, th, Some(&mask), &mut masked);
+                let whole = other.scan_masked_min(&g, p, th, &mask, &mut both);
+                assert_eq!(
+                    whole.to_bits(),
+                    min.to_bits(),
+                    "{}: pose {p:?} {th}",
+                    m.name
+                );
+                for i in 0..SCAN_BEAMS {
+                    assert_eq!(
+                        both[i].to_bits(),
+                        masked[i].to_bits(),
+                        "{}: beam {i}",
+                        m.name
+                    );
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn scans_are_deterministic_whatever_came_before() {
     // The scratch state of a laser never leaks into a result: the same pose gives the same bits

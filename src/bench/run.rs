@@ -31,6 +31,8 @@ impl BenchConfig {
             trace: self.traces,
             scan_all: false,
             end_on_contact: true,
+            // A bench reads no laser metric.
+            min_all: false,
         }
     }
 }

@@ -119,9 +119,10 @@ impl SimEvaluator {
             episode: EpisodeConfig {
                 time_limit: exp.t_sim,
                 dt: exp.dt,
-                // Laser-read proximity needs every beam; with true clearance only the beams
-                // the controller reads are cast.
-                scan_all: exp.proximity == Proximity::Laser,
+                // Only the beams the controller reads are cast; laser-read proximity needs the
+                // minimum over every beam, computed exactly without casting the rest.
+                scan_all: false,
+                min_all: exp.proximity == Proximity::Laser,
                 end_on_contact: exp.end_on_contact,
                 ..EpisodeConfig::default()
             },

@@ -23,6 +23,13 @@ pub trait Controller {
     fn beams_needed(&self) -> Option<&[bool]> {
         None
     }
+    /// Whether the output is a function of this step's inputs alone (no state carried from
+    /// step to step, such as ifGrDelay timers): then a step whose inputs repeat the previous
+    /// step's repeats its output, and an episode that reaches such a fixed point is finished
+    /// without calling the controller again. Default false.
+    fn stateless(&self) -> bool {
+        false
+    }
     /// Why the controller could not do its job (an external process that died), if it
     /// failed; an episode it failed in says nothing about it.
     fn failure(&self) -> Option<String> {
@@ -47,6 +54,10 @@ pub struct EpisodeConfig {
     /// End the episode at the first contact (its outcome is then fixed: a collision), as the
     /// BARN challenge and collision-ending fitness functions do.
     pub end_on_contact: bool,
+    /// With `scan_all` false, keep the laser metrics over all 680 beams anyway: the minimum is
+    /// computed exactly (`Laser::scan_masked_min`) while only the controller's beams are cast,
+    /// so the episode is bit for bit the one `scan_all` gives.
+    pub min_all: bool,
 }
 
 impl EpisodeConfig {
@@ -69,6 +80,7 @@ impl Default for EpisodeConfig {
             trace: false,
             scan_all: true,
             end_on_contact: false,
+            min_all: false,
         }
     }
 }
@@ -205,48 +217,33 @@ impl Sim {
     }
 
     /// Runs one episode from the map's start.
+    ///
+    /// A stateless controller (`Controller::stateless`) whose step left the pose and the wheel
+    /// speeds exactly as they were has reached a fixed point: every later step would sense the
+    /// same inputs, command the same wheels and end at the same pose. Those steps are then only
+    /// counted (the same metric updates, in the same order, so the episode is bit for bit the
+    /// one simulated step by step) without sensing, calling the controller or moving.
     pub fn run(&mut self, controller: &mut dyn Controller, cfg: &EpisodeConfig) -> Episode {
         controller.reset();
-        let use_mask = !cfg.scan_all && controller.beams_needed().is_some();
+        let mut use_mask = !cfg.scan_all && controller.beams_needed().is_some();
         if use_mask {
             let need = controller.beams_needed().unwrap_or(&[]);
             for (i, m) in self.mask.iter_mut().enumerate() {
                 *m = need.get(i).copied().unwrap_or(false);
             }
+            // Every beam read: the unmasked scan casts the same beams, faster.
+            use_mask = !self.mask.iter().all(|&m| m);
         }
         let n_steps = cfg.steps();
         let mut trace = cfg.trace.then(|| Vec::with_capacity(n_steps + 1));
+        let may_freeze = !cfg.trace && controller.stateless();
         let r_body = self.params.body_radius;
         let goal = self.goal;
         let gdist = |p: Pose| (goal[0] - p.x).hypot(goal[1] - p.y);
         let mut pose = self.start;
         let mut wheels = [0.0; 2];
         let mut d_prev = gdist(pose);
-        let mut ep = Episode {
-            reached: false,
-            time_to_goal: None,
-            final_distance: d_prev,
-            d_max: self.d_max,
-            collisions: 0,
-            contact_steps: 0,
-            laser_under_020: 0,
-            laser_under_030: 0,
-            laser_under_045: 0,
-            laser_min_min: LASER_RANGE,
-            laser_min_mean: 0.0,
-            path_length: 0.0,
-            min_clearance: f64::INFINITY,
-            clearance_under_020: 0,
-            clearance_under_030: 0,
-            clearance_under_045: 0,
-            steps: 0,
-            sum_ds: 0.0,
-            progress: 0.0,
-            regress: 0.0,
-            final_pose: pose,
-            collision_points: Vec::new(),
-            trace: None,
-        };
+        let mut ep = Episode::start(d_prev, self.d_max, pose);
         let mut clearance = centre_distance(&self.geom, pose.pos()) - r_body;
         ep.min_clearance = clearance;
         let mut in_contact = clearance <= CONTACT_EPS;
@@ -257,18 +254,21 @@ impl Sim {
             ep.time_to_goal = Some(0.0);
         }
         let mut k = 0;
+        // The last step's laser minimum and motion, repeated once frozen at a fixed point.
+        let (mut lmin, mut last, mut frozen) = (LASER_RANGE, None, false);
         while !ep.reached && k < n_steps {
-            let mask = use_mask.then_some(&self.mask[..]);
-            let lmin = fill_inputs(
-                &self.geom,
-                &mut self.laser,
-                &self.params,
-                self.goal,
-                pose,
-                wheels,
-                mask,
-                &mut buf,
-            );
+            if !frozen {
+                let mask = use_mask.then_some(&self.mask[..]);
+                let o = sensor_position(pose.x, pose.y, pose.theta, self.params.laser_offset);
+                fill_goal_inputs(&mut buf, self.goal, pose, wheels);
+                let scan = &mut buf[SCAN..SCAN + SCAN_BEAMS];
+                lmin = match mask {
+                    Some(m) if cfg.min_all => self
+                        .laser
+                        .scan_masked_min(&self.geom, o, pose.theta, m, scan),
+                    _ => self.laser.scan(&self.geom, o, pose.theta, mask, scan),
+                };
+            }
             laser_sum += lmin;
             ep.laser_min_min = ep.laser_min_min.min(lmin);
             ep.laser_under_020 += (lmin < 0.2) as u32;
@@ -277,20 +277,22 @@ impl Sim {
             ep.clearance_under_020 += (clearance < 0.2) as u32;
             ep.clearance_under_030 += (clearance < 0.3) as u32;
             ep.clearance_under_045 += (clearance < 0.45) as u32;
-            let out = controller.step(&buf, cfg.dt);
-            wheels = wheels_from_output(out, self.params.max_wheel_speed);
-            let res = step(
-                &self.geom,
-                &self.params,
-                pose,
-                wheels,
-                cfg.dt,
-                &mut self.motion,
-            );
             let row_pose = pose;
+            let res = match last.filter(|_| frozen) {
+                Some(r) => r,
+                None => {
+                    let out = controller.step(&buf, cfg.dt);
+                    let w = wheels_from_output(out, self.params.max_wheel_speed);
+                    let r = step(&self.geom, &self.params, pose, w, cfg.dt, &mut self.motion);
+                    frozen = may_freeze && same_bits(&[pose, r.pose], &[wheels, w]);
+                    wheels = w;
+                    last = Some(r);
+                    clearance = centre_distance(&self.geom, r.pose.pos()) - r_body;
+                    r
+                }
+            };
             pose = res.pose;
             ep.path_length += res.path;
-            clearance = centre_distance(&self.geom, pose.pos()) - r_body;
             ep.min_clearance = ep.min_clearance.min(clearance);
             let contact = res.hit || clearance <= CONTACT_EPS;
             if contact {
@@ -361,6 +363,46 @@ impl Sim {
     }
 }
 
+/// Whether a step left the state exactly as it found it: `poses` before and after, and the
+/// wheel speeds it sensed (the previous command) and commanded. Bits, not `==`: −0.0 and +0.0
+/// are different inputs to a controller.
+fn same_bits(poses: &[Pose; 2], wheels: &[[f64; 2]; 2]) -> bool {
+    let p = |q: &Pose| [q.x.to_bits(), q.y.to_bits(), q.theta.to_bits()];
+    let w = |v: &[f64; 2]| [v[0].to_bits(), v[1].to_bits()];
+    p(&poses[0]) == p(&poses[1]) && w(&wheels[0]) == w(&wheels[1])
+}
+
+impl Episode {
+    /// The metrics before the first step, `d` from the goal at `pose`.
+    fn start(d: f64, d_max: f64, pose: Pose) -> Episode {
+        Episode {
+            reached: false,
+            time_to_goal: None,
+            final_distance: d,
+            d_max,
+            collisions: 0,
+            contact_steps: 0,
+            laser_under_020: 0,
+            laser_under_030: 0,
+            laser_under_045: 0,
+            laser_min_min: LASER_RANGE,
+            laser_min_mean: 0.0,
+            path_length: 0.0,
+            min_clearance: f64::INFINITY,
+            clearance_under_020: 0,
+            clearance_under_030: 0,
+            clearance_under_045: 0,
+            steps: 0,
+            sum_ds: 0.0,
+            progress: 0.0,
+            regress: 0.0,
+            final_pose: pose,
+            collision_points: Vec::new(),
+            trace: None,
+        }
+    }
+}
+
 /// Fills the Table 3 inputs for `pose`: in1 wheels, in2..in4 goal, in9 scan. Returns the laser
 /// minimum over the cast beams.
 #[allow(clippy::too_many_arguments)]
@@ -374,6 +416,13 @@ pub fn fill_inputs(
     mask: Option<&[bool]>,
     buf: &mut [f64],
 ) -> f64 {
+    fill_goal_inputs(buf, goal, pose, wheels);
+    let o = sensor_position(pose.x, pose.y, pose.theta, params.laser_offset);
+    laser.scan(geom, o, pose.theta, mask, &mut buf[SCAN..SCAN + SCAN_BEAMS])
+}
+
+/// The inputs other than the scan: in1 wheels, in2..in4 goal.
+fn fill_goal_inputs(buf: &mut [f64], goal: P2, pose: Pose, wheels: [f64; 2]) {
     assert!(buf.len() >= INPUT_LEN, "input buffer too short");
     buf[WHEELS] = wheels[0];
     buf[WHEELS + 1] = wheels[1];
@@ -381,8 +430,6 @@ pub fn fill_inputs(
     let dx = goal[0] - pose.x;
     let dy = goal[1] - pose.y;
     inputs::fill_goal(buf, c * dx + s * dy, -s * dx + c * dy);
-    let o = sensor_position(pose.x, pose.y, pose.theta, params.laser_offset);
-    laser.scan(geom, o, pose.theta, mask, &mut buf[SCAN..SCAN + SCAN_BEAMS])
 }
 
 /// Runs one episode of `controller` on `map` with robot `params`.
@@ -453,5 +500,8 @@ impl Controller for ConstantController {
     fn reset(&mut self) {}
     fn step(&mut self, _inputs: &[f64], _dt: f64) -> &[f64] {
         &self.0
+    }
+    fn stateless(&self) -> bool {
+        true
     }
 }

@@ -584,6 +584,10 @@ fn avx2() -> bool {
     std::arch::is_x86_feature_detected!("avx2")
 }
 
+/// Which beams a scan casts (all for `None`) and whether it returns the minimum over every
+/// beam anyway.
+type Mode<'a> = (Option<&'a [bool]>, bool);
+
 /// The laser, with its precomputed beam directions and scratch buffers (reuse one per thread).
 #[derive(Debug, Clone)]
 pub struct Laser {
@@ -629,30 +633,47 @@ impl Laser {
         mask: Option<&[bool]>,
         out: &mut [f64],
     ) -> f64 {
+        self.scan_dispatch(geom, o, heading, (mask, false), out)
+    }
+
+    /// [`Laser::scan`] of the beams in `mask` (the others read 5.6), returning the minimum over
+    /// **all** 680 beams: bit for bit what `scan` without a mask returns, at the cost of the
+    /// masked scan plus [`Laser::scan_min`]'s few extra beams (one set-up of the primitives
+    /// serves both). For a fitness that reads the laser minimum and a controller that reads a
+    /// few beams.
+    pub fn scan_masked_min(
+        &mut self,
+        geom: &Geometry,
+        o: P2,
+        heading: f64,
+        mask: &[bool],
+        out: &mut [f64],
+    ) -> f64 {
+        self.scan_dispatch(geom, o, heading, (Some(mask), true), out)
+    }
+
+    /// `scan_impl` in the AVX2 build where the CPU has it, else the portable one.
+    #[inline(always)]
+    fn scan_dispatch(&mut self, g: &Geometry, o: P2, th: f64, m: Mode, out: &mut [f64]) -> f64 {
         #[cfg(target_arch = "x86_64")]
         if avx2() {
             // SAFETY: `scan_avx2` only requires AVX2, and the CPU has it (checked just above).
-            return unsafe { self.scan_avx2(geom, o, heading, mask, out) };
+            return unsafe { self.scan_avx2(g, o, th, m, out) };
         }
-        self.scan_impl(geom, o, heading, mask, out, false)
+        self.scan_impl(g, o, th, m.0, out, m.1, false)
     }
 
     /// [`Laser::scan`] compiled for AVX2 (same bits).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn scan_avx2(
-        &mut self,
-        geom: &Geometry,
-        o: P2,
-        heading: f64,
-        mask: Option<&[bool]>,
-        out: &mut [f64],
-    ) -> f64 {
-        self.scan_impl(geom, o, heading, mask, out, true)
+    fn scan_avx2(&mut self, g: &Geometry, o: P2, th: f64, m: Mode, out: &mut [f64]) -> f64 {
+        self.scan_impl(g, o, th, m.0, out, m.1, true)
     }
 
-    /// The scan; `avx` is true only in the AVX2 build.
+    /// The scan; with `min_all` the result is the minimum over every beam, not only the cast
+    /// ones. `avx` is true only in the AVX2 build.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn scan_impl(
         &mut self,
         geom: &Geometry,
@@ -660,6 +681,7 @@ impl Laser {
         heading: f64,
         mask: Option<&[bool]>,
         out: &mut [f64],
+        min_all: bool,
         avx: bool,
     ) -> f64 {
         let out = &mut out[..SCAN_BEAMS];
@@ -687,9 +709,18 @@ impl Laser {
                     bm.cmax.iter().rposition(|&c| c >= 0.0),
                 ) else {
                     out.fill(LASER_RANGE);
-                    return LASER_RANGE;
+                    return if min_all {
+                        self.scan_min_impl(geom, o, heading, avx)
+                    } else {
+                        LASER_RANGE
+                    };
                 };
-                (first * LANES, last * LANES + LANES - 1)
+                // The minimum over every beam needs every beam's span.
+                if min_all {
+                    (0, SCAN_BEAMS - 1)
+                } else {
+                    (first * LANES, last * LANES + LANES - 1)
+                }
             }
         };
         let frame = Frame::new(o, heading);
@@ -732,7 +763,14 @@ impl Laser {
                 *r = select(*r < 0.0, LASER_RANGE, *r) + 0.0;
             }
         }
-        fmin(fmin(acc[0], acc[1]), fmin(acc[2], acc[3]))
+        let m = fmin(fmin(acc[0], acc[1]), fmin(acc[2], acc[3]));
+        // A cast beam's range is a true range, so starting the search from the cast beams'
+        // minimum only culls more; the disc case (0) is already the minimum.
+        if min_all && mask.is_some() && m > 0.0 {
+            self.min_search(m)
+        } else {
+            m
+        }
     }
 
     /// The laser minimum over all 680 beams: bit for bit the value [`Laser::scan`] returns
@@ -767,10 +805,15 @@ impl Laser {
         {
             return 0.0;
         }
+        self.min_search(LASER_RANGE)
+    }
+
+    /// `min(m, every beam's range)` over the primitives `fill` set up for all beams.
+    #[inline(always)]
+    fn min_search(&self, mut m: f64) -> f64 {
         // Near buckets first; every primitive of a bucket whose lower edge is past the minimum
         // has a lower bound past it too (`bucket` is monotone), so the search stops there.
         let q = &self.queue;
-        let mut m = LASER_RANGE;
         for key in 0..NBUCKETS {
             if key as f64 > m * BUCKET_SCALE {
                 break;
@@ -926,9 +969,13 @@ mod tests {
             for _ in 0..200 {
                 let p = [rng.random_range(x0..x1), rng.random_range(y0..y1)];
                 let th = rng.random_range(-4.0..4.0);
-                for m in [None, Some(&mask[..])] {
-                    let ma = a.scan(&g, p, th, m, &mut oa);
-                    let mb = b.scan_impl(&g, p, th, m, &mut ob, false);
+                for (m, all) in [
+                    (None, false),
+                    (Some(&mask[..]), false),
+                    (Some(&mask[..]), true),
+                ] {
+                    let ma = a.scan_dispatch(&g, p, th, (m, all), &mut oa);
+                    let mb = b.scan_impl(&g, p, th, m, &mut ob, all, false);
                     assert_eq!(ma.to_bits(), mb.to_bits(), "{f} {p:?} {th}");
                     assert!(oa.iter().zip(&ob).all(|(x, y)| x.to_bits() == y.to_bits()));
                 }
