@@ -54,6 +54,13 @@ pub(crate) fn norm(a: P2) -> f64 {
 /// Distance from point `p` to segment `s`.
 #[inline]
 pub fn point_segment_distance(p: P2, s: &Segment) -> f64 {
+    norm(segment_offset(p, s))
+}
+
+/// `p` less the nearest point of `s` to it: the vector whose [`norm`] is
+/// [`point_segment_distance`].
+#[inline]
+pub(crate) fn segment_offset(p: P2, s: &Segment) -> P2 {
     let e = sub(s.b, s.a);
     let w = sub(p, s.a);
     let ee = dot(e, e);
@@ -63,7 +70,21 @@ pub fn point_segment_distance(p: P2, s: &Segment) -> f64 {
         0.0
     };
     let q = [s.a[0] + t * e[0], s.a[1] + t * e[1]];
-    norm(sub(p, q))
+    sub(p, q)
+}
+
+/// A lower bound of [`norm`]`(a)` (`hypot`, within an ulp of the true length) for the price of
+/// a square root: `sqrt(x² + y²)` is within a few ulp of the length where the squares neither
+/// overflow nor leave the normal range, so 1e-12 less is below `norm`; elsewhere 0. Culling by
+/// it never drops a distance that could matter.
+#[inline]
+pub(crate) fn norm_lower_bound(a: P2) -> f64 {
+    let s = (a[0] * a[0] + a[1] * a[1]).sqrt();
+    if s.is_finite() && s > 1e-150 {
+        s * (1.0 - 1e-12)
+    } else {
+        0.0
+    }
 }
 
 /// Distance from point `p` to the disc `c` (0 inside).

@@ -1,7 +1,9 @@
 //! Exact differential-drive kinematics over one control period and the swept-circle collision
 //! rule (time of impact along the arc; the body never penetrates, moving away is free).
 
-use super::geom::{cross, dot, norm, point_segment_distance, sub, Geometry, P2};
+use super::geom::{
+    cross, dot, norm, norm_lower_bound, point_segment_distance, segment_offset, sub, Geometry, P2,
+};
 use super::RobotParams;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -224,12 +226,20 @@ pub struct MotionScratch {
 /// (the centre is never inside a solid). `f64::INFINITY` in an empty world.
 #[inline]
 pub fn centre_distance(geom: &Geometry, p: P2) -> f64 {
+    // `hypot` is slow; an obstacle whose cheap lower bound is already no nearer than the
+    // nearest so far cannot lower the minimum, so only the others get the exact distance.
     let mut d = f64::INFINITY;
     for s in &geom.segments {
-        d = d.min(point_segment_distance(p, s));
+        let v = segment_offset(p, s);
+        if norm_lower_bound(v) < d {
+            d = d.min(norm(v));
+        }
     }
     for c in &geom.circles {
-        d = d.min(norm(sub(p, c.c)) - c.r);
+        let v = sub(p, c.c);
+        if norm_lower_bound(v) - c.r < d {
+            d = d.min(norm(v) - c.r);
+        }
     }
     d
 }
@@ -282,8 +292,13 @@ pub fn step(
     let reach = big_r + dev + v.abs() * dt + CONTACT_EPS + 1e-9;
     scratch.near_seg.clear();
     scratch.near_circ.clear();
+    // Exact distances only where the cheap lower bound is within reach (the same obstacles).
     for (k, s) in geom.segments.iter().enumerate() {
-        let d = point_segment_distance(p0, s);
+        let v = segment_offset(p0, s);
+        if norm_lower_bound(v) > reach {
+            continue;
+        }
+        let d = norm(v);
         if d <= reach {
             scratch
                 .near_seg
@@ -291,7 +306,11 @@ pub fn step(
         }
     }
     for (k, c) in geom.circles.iter().enumerate() {
-        let d = norm(sub(p0, c.c)) - c.r;
+        let v = sub(p0, c.c);
+        if norm_lower_bound(v) - c.r > reach {
+            continue;
+        }
+        let d = norm(v) - c.r;
         if d <= reach {
             scratch
                 .near_circ
@@ -379,6 +398,41 @@ mod tests {
 
     fn p() -> RobotParams {
         RobotParams::default()
+    }
+
+    /// The culled minimum is bit for bit the plain one (every obstacle's exact distance), at
+    /// random points of a BARN world and a boxes map, and near and inside obstacles.
+    #[test]
+    fn centre_distance_equals_the_plain_minimum() {
+        use rand::{RngExt, SeedableRng};
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(5);
+        for f in ["maps/barn/barn_250.json", "maps/fig5-rooms.toml"] {
+            let g = crate::sim::Map::load(root.join(f)).unwrap().geometry();
+            let plain = |p: P2| {
+                let s = g.segments.iter().map(|s| point_segment_distance(p, s));
+                let c = g.circles.iter().map(|c| norm(sub(p, c.c)) - c.r);
+                s.chain(c).fold(f64::INFINITY, f64::min)
+            };
+            let mut pts: Vec<P2> = g.circles.iter().map(|c| [c.c[0] + c.r, c.c[1]]).collect();
+            pts.extend(g.segments.iter().map(|s| s.a));
+            for _ in 0..3000 {
+                pts.push([rng.random_range(-1.0..8.0), rng.random_range(-1.0..8.0)]);
+            }
+            for p in pts {
+                assert_eq!(
+                    centre_distance(&g, p).to_bits(),
+                    plain(p).to_bits(),
+                    "{f} {p:?}"
+                );
+            }
+        }
+        for k in -400..400 {
+            let x = 1.7f64.powi(k);
+            for a in [[x, 0.3 * x], [-x, x], [x, 0.0], [0.0, -x]] {
+                assert!(norm_lower_bound(a) <= norm(a), "{a:?}");
+            }
+        }
     }
 
     #[test]
