@@ -1,11 +1,11 @@
-//! Simulator benchmarks: 680-beam scans (full, minimum only, one masked fifth, and the
-//! brute-force reference) on the Fig. 5 maps, a generated 200-circle map, the peer worlds
+//! Simulator benchmarks: 680-beam scans (full, minimum only, one masked fifth, the masked fifth
+//! with the whole minimum, and the brute-force reference) on the Fig. 5 maps, a generated 200-circle map, the peer worlds
 //! (10 boxes, 200 circles) and two BARN worlds, and whole control steps (scan + inputs +
 //! kinematics + metrics) with a trivial controller.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use gpc::inputs::SCAN_BEAMS;
-use gpc::sim::{ConstantController, EpisodeConfig, Laser, Map, Sim};
+use gpc::sim::{Controller, EpisodeConfig, Laser, Map, Sim};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use std::hint::black_box;
@@ -58,6 +58,17 @@ fn maps() -> Vec<Map> {
         }
     }
     v
+}
+
+/// Constant wheel speeds, but not `stateless`: a robot stuck against an obstacle is simulated
+/// step by step, so every step timed is a whole one.
+struct Steady([f64; 2]);
+
+impl Controller for Steady {
+    fn reset(&mut self) {}
+    fn step(&mut self, _inputs: &[f64], _dt: f64) -> &[f64] {
+        &self.0
+    }
 }
 
 fn poses(m: &Map, n: usize) -> Vec<([f64; 2], f64)> {
@@ -115,6 +126,13 @@ fn bench(c: &mut Criterion) {
                 black_box(laser.scan(&g, p, th, Some(&mask), &mut out))
             })
         });
+        grp.bench_function("masked_fifth_min", |b| {
+            b.iter(|| {
+                let (p, th) = ps[k & 255];
+                k += 1;
+                black_box(laser.scan_masked_min(&g, p, th, &mask, &mut out))
+            })
+        });
         grp.bench_function("reference", |b| {
             b.iter(|| {
                 let (p, th) = ps[k & 255];
@@ -131,7 +149,7 @@ fn bench(c: &mut Criterion) {
         let cfg = EpisodeConfig::default();
         grp.bench_function("episode_300_steps", |b| {
             b.iter_batched(
-                || ConstantController([2.0, 2.3]),
+                || Steady([2.0, 2.3]),
                 |mut ctl| black_box(sim.run(&mut ctl, &cfg).steps),
                 BatchSize::SmallInput,
             )
