@@ -82,6 +82,15 @@ impl FitnessFn {
         !matches!(self, FitnessFn::F1 | FitnessFn::F2)
     }
 
+    /// Whether the score reads the steps near obstacles (`near_020`, `near_030`, `near_045`:
+    /// C_i and O_i); the others never need the laser minimum.
+    pub fn reads_proximity(self) -> bool {
+        matches!(
+            self,
+            FitnessFn::F1 | FitnessFn::F2 | FitnessFn::F4 | FitnessFn::F6
+        )
+    }
+
     /// Whether the score depends on the generation (eq. 2's γ).
     pub fn depends_on_generation(self) -> bool {
         self == FitnessFn::F2
@@ -211,6 +220,20 @@ mod tests {
         let s = FitnessFn::Success.score(&[a, b, crash], 0);
         assert!((s - (0.375 + 1.3 + 0.125) / 3.0).abs() < 1e-12, "{s}");
         assert_eq!(FitnessFn::Success.score(&[], 0), 0.0);
+    }
+
+    /// A function that does not read the near counts scores the same whatever they are.
+    #[test]
+    fn only_proximity_readers_see_the_near_counts() {
+        for f in FitnessFn::ALL {
+            let base = [ep(true, 5.0, 4.0, [0; 3]), ep(false, 30.0, 2.0, [0; 3])];
+            let near = [
+                ep(true, 5.0, 4.0, [3, 5, 9]),
+                ep(false, 30.0, 2.0, [1, 1, 4]),
+            ];
+            let same = f.score(&base, 7).to_bits() == f.score(&near, 7).to_bits();
+            assert_eq!(same, !f.reads_proximity(), "{}", f.name());
+        }
     }
 
     #[test]

@@ -76,6 +76,8 @@ pub struct SimEvaluator {
     episode: EpisodeConfig,
     engine: Engine,
     proximity: Proximity,
+    /// The fitness reads the steps near obstacles, so scoring needs the laser minimum.
+    fitness_reads_proximity: bool,
     warned: AtomicBool,
 }
 
@@ -128,6 +130,7 @@ impl SimEvaluator {
             },
             engine: exp.engine,
             proximity: exp.proximity,
+            fitness_reads_proximity: exp.fitness.reads_proximity(),
             warned: AtomicBool::new(false),
         })
     }
@@ -145,7 +148,11 @@ impl SimEvaluator {
     /// One episode per map, optionally with traces.
     pub fn episodes(&self, tree: &Tree, trace: bool) -> Vec<Episode> {
         let maps: Vec<&Map> = self.maps.iter().collect();
-        self.episodes_on(tree, &maps, trace)
+        let cfg = EpisodeConfig {
+            trace,
+            ..self.episode
+        };
+        self.episodes_on(tree, &maps, &cfg)
     }
 
     /// The training maps of `generation`: drawn from the pool, or the experiment's maps.
@@ -157,7 +164,7 @@ impl SimEvaluator {
     }
 
     /// One episode per map of `maps`.
-    fn episodes_on(&self, tree: &Tree, maps: &[&Map], trace: bool) -> Vec<Episode> {
+    fn episodes_on(&self, tree: &Tree, maps: &[&Map], cfg: &EpisodeConfig) -> Vec<Episode> {
         let program = expr::lower(&Expr::from_tree(&self.grammar, tree));
         let warn = |m: &str| {
             if !self.warned.swap(true, Ordering::Relaxed) {
@@ -166,12 +173,8 @@ impl SimEvaluator {
         };
         let steps = self.episode.steps() * maps.len();
         let mut ctl = backend::controller(&program, self.engine, steps, &warn);
-        let cfg = EpisodeConfig {
-            trace,
-            ..self.episode
-        };
         maps.iter()
-            .map(|m| Sim::new(m, &m.robot).run(ctl.as_mut(), &cfg))
+            .map(|m| Sim::new(m, &m.robot).run(ctl.as_mut(), cfg))
             .collect()
     }
 
@@ -229,7 +232,13 @@ impl SimEvaluator {
 impl Evaluator for SimEvaluator {
     fn evaluate(&self, tree: &Tree, generation: u64) -> Vec<EpisodeSummary> {
         let maps = self.training_maps(generation);
-        self.episodes_on(tree, &maps, false)
+        // A fitness that reads no proximity scores the same without the laser minimum, so
+        // scoring casts only the controller's beams (`episodes`, which people read, keeps it).
+        let cfg = EpisodeConfig {
+            min_all: self.episode.min_all && self.fitness_reads_proximity,
+            ..self.episode
+        };
+        self.episodes_on(tree, &maps, &cfg)
             .iter()
             .zip(maps)
             .map(|(e, m)| self.summarize(e, m))
