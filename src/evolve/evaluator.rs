@@ -77,6 +77,8 @@ pub struct SimEvaluator {
     episode: EpisodeConfig,
     engine: Engine,
     proximity: Proximity,
+    /// The fitness reads the steps near obstacles, so scoring needs the laser minimum.
+    fitness_reads_proximity: bool,
     warned: AtomicBool,
 }
 
@@ -120,14 +122,16 @@ impl SimEvaluator {
             episode: EpisodeConfig {
                 time_limit: exp.t_sim,
                 dt: exp.dt,
-                // Laser-read proximity needs every beam; with true clearance only the beams
-                // the controller reads are cast.
-                scan_all: exp.proximity == Proximity::Laser,
+                // Only the beams the controller reads are cast; laser-read proximity needs the
+                // minimum over every beam, computed exactly without casting the rest.
+                scan_all: false,
+                min_all: exp.proximity == Proximity::Laser,
                 end_on_contact: exp.end_on_contact,
                 ..EpisodeConfig::default()
             },
             engine: exp.engine,
             proximity: exp.proximity,
+            fitness_reads_proximity: exp.fitness.reads_proximity(),
             warned: AtomicBool::new(false),
         })
     }
@@ -145,7 +149,11 @@ impl SimEvaluator {
     /// One episode per map, optionally with traces.
     pub fn episodes(&self, tree: &Tree, trace: bool) -> Vec<Episode> {
         let maps: Vec<&Map> = self.maps.iter().collect();
-        self.episodes_on(tree, &maps, trace)
+        let cfg = EpisodeConfig {
+            trace,
+            ..self.episode
+        };
+        self.episodes_on(tree, &maps, &cfg)
     }
 
     /// The training maps of `generation`: drawn from the pool, or the experiment's maps.
@@ -173,6 +181,16 @@ impl SimEvaluator {
         backend::controller(program, self.engine, steps, &warn)
     }
 
+    /// The episode settings of scoring: a fitness that reads no proximity scores the same
+    /// without the laser minimum, so scoring then casts only the controller's beams
+    /// ([`SimEvaluator::episodes`], which people read, keeps it).
+    fn scoring_episode(&self) -> EpisodeConfig {
+        EpisodeConfig {
+            min_all: self.episode.min_all && self.fitness_reads_proximity,
+            ..self.episode
+        }
+    }
+
     /// The fitness inputs of `program`'s episode on training map `k` of `generation` alone:
     /// bit for bit the `k`-th summary of [`Evaluator::evaluate`] (every episode starts from a
     /// reset controller, and the engine is chosen for the whole evaluation), which is what
@@ -182,7 +200,7 @@ impl SimEvaluator {
         let maps = self.training_maps(generation);
         let m = maps[k];
         let mut ctl = self.controller(program, maps.len());
-        let e = Sim::new(m, &m.robot).run(ctl.as_mut(), &self.episode);
+        let e = Sim::new(m, &m.robot).run(ctl.as_mut(), &self.scoring_episode());
         self.summarize(&e, m)
     }
 
@@ -206,7 +224,7 @@ impl SimEvaluator {
         let text = format!(
             "{:?}|{pool:?}|{:?}|{:?}|{:?}|{:016x}",
             strip(&self.maps),
-            self.episode,
+            self.scoring_episode(),
             self.engine,
             self.proximity,
             self.grammar.hash
@@ -215,14 +233,10 @@ impl SimEvaluator {
     }
 
     /// One episode per map of `maps`.
-    fn episodes_on(&self, tree: &Tree, maps: &[&Map], trace: bool) -> Vec<Episode> {
+    fn episodes_on(&self, tree: &Tree, maps: &[&Map], cfg: &EpisodeConfig) -> Vec<Episode> {
         let mut ctl = self.controller(&self.program(tree), maps.len());
-        let cfg = EpisodeConfig {
-            trace,
-            ..self.episode
-        };
         maps.iter()
-            .map(|m| Sim::new(m, &m.robot).run(ctl.as_mut(), &cfg))
+            .map(|m| Sim::new(m, &m.robot).run(ctl.as_mut(), cfg))
             .collect()
     }
 
@@ -280,7 +294,7 @@ impl SimEvaluator {
 impl Evaluator for SimEvaluator {
     fn evaluate(&self, tree: &Tree, generation: u64) -> Vec<EpisodeSummary> {
         let maps = self.training_maps(generation);
-        self.episodes_on(tree, &maps, false)
+        self.episodes_on(tree, &maps, &self.scoring_episode())
             .iter()
             .zip(maps)
             .map(|(e, m)| self.summarize(e, m))
