@@ -65,14 +65,7 @@ fn resume_matches(fitness: &str) {
     let mut h = read(&history);
     h.push_str("{\"generation\":3,\"fitness\":0,\"size\":1,\"tree\":\"ones\"}\n{\"generat");
     std::fs::write(&history, h).unwrap();
-    evolve_ok(&[
-        "evolve",
-        "--resume",
-        split.to_str().unwrap(),
-        "--generations",
-        "6",
-        "-q",
-    ]);
+    resume_to(&split, "6");
     assert_eq!(
         read(&whole.join("best.tree")),
         read(&split.join("best.tree"))
@@ -354,14 +347,7 @@ seed = 3
     assert_eq!(json["suites"].as_array().unwrap().len(), 2);
     // Stopped after generation 1 and resumed: the same draws, the same final controller.
     evolve_into(cfg.to_str().unwrap(), &c, &["--generations", "1"]);
-    evolve_ok(&[
-        "evolve",
-        "--resume",
-        c.to_str().unwrap(),
-        "--generations",
-        "3",
-        "--quiet",
-    ]);
+    resume_to(&c, "3");
     assert_eq!(read(&a.join("best.tree")), read(&c.join("best.tree")));
     assert_eq!(read(&a.join("bench.txt")), read(&c.join("bench.txt")));
     let (code, out, err) = gpc(&["report", a.to_str().unwrap()]);
@@ -452,14 +438,7 @@ fn islands_are_deterministic_and_resume_exactly() {
     assert_eq!(streams, [0, 1, 2], "one generator stream per island");
     // Stopped between migrations (after generation 3) and resumed: the same run.
     evolve_into(&cfg, &c, &["--generations", "3"]);
-    evolve_ok(&[
-        "evolve",
-        "--resume",
-        c.to_str().unwrap(),
-        "--generations",
-        "6",
-        "-q",
-    ]);
+    resume_to(&c, "6");
     assert_eq!(read(&a.join("best.tree")), read(&c.join("best.tree")));
     assert_eq!(stats_without_wall(&a), stats_without_wall(&c));
     // Three islands of 12 are a population of 36, not the one-island run.

@@ -91,3 +91,15 @@ pub fn evolve_into(cfg: &str, dir: &Path, extra: &[&str]) {
     args.extend_from_slice(extra);
     evolve_ok(&args);
 }
+
+/// `gpc evolve --resume dir --generations generations -q`, insisting that it succeeds.
+pub fn resume_to(dir: &Path, generations: &str) {
+    evolve_ok(&[
+        "evolve",
+        "--resume",
+        dir.to_str().unwrap(),
+        "--generations",
+        generations,
+        "-q",
+    ]);
+}
