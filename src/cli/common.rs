@@ -10,7 +10,8 @@ use std::sync::Arc;
 #[derive(clap::Args, Debug)]
 pub struct GrammarArg {
     /// The grammar of the tree; by default `grammar.cfg` beside the tree, else
-    /// `grammars/<name>.cfg` with the name from the tree's header.
+    /// `grammars/<name>.cfg` (name from the tree's header) in the working directory or beside
+    /// a folder above the tree.
     #[arg(long, short = 'g')]
     pub grammar: Option<PathBuf>,
 }
