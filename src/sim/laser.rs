@@ -17,6 +17,9 @@ use std::f64::consts::PI;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
+mod cache;
+
+use cache::{Bounds, GeomCache, Sector};
 
 /// Field of view in radians (240°).
 pub const FOV: f64 = 4.0 * PI / 3.0;
@@ -260,32 +263,49 @@ struct Group {
     key: [i32; LANES],
 }
 
+/// The spans of a group no cast beam sees.
+const NO_SPANS: [[i32; LANES]; 4] = [[0; LANES], [-1; LANES], [0; LANES], [-1; LANES]];
+
 /// Primitives in the sensor frame: segments at indices `0..ns`, discs at `ds..ds + nc` (`ds` is
-/// `ns` rounded up to a whole group, so no group mixes the two).
+/// `ns` rounded up to a whole group, so no group mixes the two), in the order of the
+/// [`GeomCache`] they were filled from.
 #[derive(Debug, Clone, Default)]
 struct Prims {
     ns: usize,
     ds: usize,
     nc: usize,
     groups: Vec<Group>,
+    /// Scratch of the AVX2 fill: the segment and disc groups that passed the bounds test.
+    live: [Vec<u32>; 2],
+}
+
+/// Whether group `k` (of `b`'s groups) may be seen from `f` by a beam of `s`; every group is
+/// when not culling (`cull` is only false in the tests comparing culled and unculled scans).
+#[inline(always)]
+fn group_live(b: &[Bounds], k: usize, f: &Frame, s: &Sector, cull: bool) -> bool {
+    !cull || s.live(&b[k / LANES], k % LANES, f)
 }
 
 impl Prims {
-    /// Fills the groups for `geom` seen from `f`, spans clipped to `[from, to]`. Returns whether
-    /// the sensor is inside a disc. `avx` is true only in the AVX2 builds of the scans.
+    /// Fills the groups for the geometry of `c` seen from `f`, spans clipped to `[from, to]`
+    /// (the beams of `s`); a group whose bounds fail `s` (when `cull`) gets empty spans and
+    /// nothing else. Returns whether the sensor is inside a disc. `avx` is true only in the
+    /// AVX2 builds of the scans.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn fill(
         &mut self,
         q: &mut Queue,
+        c: &GeomCache,
         f: &Frame,
-        geom: &Geometry,
+        s: &Sector,
+        cull: bool,
         from: f64,
         to: f64,
         avx: bool,
     ) -> bool {
-        self.ns = geom.segments.len();
-        self.nc = geom.circles.len();
+        self.ns = c.segments().len();
+        self.nc = c.discs.len();
         self.ds = self.ns.next_multiple_of(LANES);
         let ng = (self.ds + self.nc).div_ceil(LANES);
         if self.groups.len() < ng {
@@ -296,18 +316,30 @@ impl Prims {
         if avx {
             // SAFETY: `avx` is only true in the AVX2 builds of the scans, which run only after
             // AVX2 was detected.
-            return unsafe { avx2::fill(self, q, f, geom, from, to) };
+            return unsafe { avx2::fill(self, q, c, f, s, cull, from, to) };
         }
         #[cfg(not(target_arch = "x86_64"))]
         let _ = avx;
-        for (i, s) in geom.segments.iter().enumerate() {
-            self.fill_segment(i, f, s, from, to);
+        let sg = self.ds / LANES;
+        for gi in 0..sg {
+            if !group_live(&c.sb, gi, f, s, cull) {
+                self.groups[gi].span = NO_SPANS;
+                continue;
+            }
+            for (i, seg) in c.segments().iter().enumerate().skip(LANES * gi).take(LANES) {
+                self.fill_segment(i, f, seg, from, to);
+            }
         }
         let mut inside = false;
-        for (i, c) in geom.circles.iter().enumerate() {
-            inside |= self.fill_disc(self.ds + i, f, c, from, to);
+        for gi in 0..ng - sg {
+            if !group_live(&c.db, gi, f, s, cull) {
+                self.groups[sg + gi].span = NO_SPANS;
+                continue;
+            }
+            for (i, d) in c.discs.iter().enumerate().skip(LANES * gi).take(LANES) {
+                inside |= self.fill_disc(self.ds + i, f, d, from, to);
+            }
         }
-        let sg = self.ds / LANES;
         for (gi, gr) in self.groups[..ng].iter().enumerate() {
             let (kind, base, n) = if gi < sg {
                 (0, 0, self.ns)
@@ -592,8 +624,12 @@ type Mode<'a> = (Option<&'a [bool]>, bool);
 #[derive(Debug, Clone)]
 pub struct Laser {
     beams: Box<Beams>,
+    cache: GeomCache,
     prims: Prims,
     queue: Queue,
+    /// Fill every group, culling none (the tests' unculled scans).
+    #[cfg(test)]
+    no_cull: bool,
 }
 
 impl Default for Laser {
@@ -617,8 +653,11 @@ impl Laser {
         }
         Laser {
             beams,
+            cache: GeomCache::default(),
             prims: Prims::default(),
             queue: Queue::new(),
+            #[cfg(test)]
+            no_cull: false,
         }
     }
 
@@ -725,11 +764,9 @@ impl Laser {
         };
         let frame = Frame::new(o, heading);
         let mut acc = [LASER_RANGE; LANES];
+        let sector = self.sector(from, to);
         let (from, to) = (from as f64, to as f64);
-        if self
-            .prims
-            .fill(&mut self.queue, &frame, geom, from, to, avx)
-        {
+        if self.fill(geom, &frame, &sector, from, to, avx) {
             // Inside a disc every cast beam reads 0, the disc's range in every direction.
             for r in out.iter_mut() {
                 *r = select(*r >= 0.0, 0.0, -1.0);
@@ -798,14 +835,46 @@ impl Laser {
     #[inline(always)]
     fn scan_min_impl(&mut self, geom: &Geometry, o: P2, heading: f64, avx: bool) -> f64 {
         let frame = Frame::new(o, heading);
+        let sector = self.sector(0, SCAN_BEAMS - 1);
         let last = (SCAN_BEAMS - 1) as f64;
-        if self
-            .prims
-            .fill(&mut self.queue, &frame, geom, 0.0, last, avx)
-        {
+        if self.fill(geom, &frame, &sector, 0.0, last, avx) {
             return 0.0;
         }
         self.min_search(LASER_RANGE)
+    }
+
+    /// The sector of beams `from..=to`, bounded by the directions those two beams are cast
+    /// along.
+    #[inline(always)]
+    fn sector(&self, from: usize, to: usize) -> Sector {
+        let b = &self.beams;
+        let dir = |i: usize| [b.dx[i / LANES][i % LANES], b.dy[i / LANES][i % LANES]];
+        Sector {
+            l: dir(from),
+            r: dir(to),
+            wide: (to - from) as f64 * BEAM_STEP > PI,
+        }
+    }
+
+    /// [`Prims::fill`] from the cached copy of `geom` (brought up to date first).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn fill(
+        &mut self,
+        geom: &Geometry,
+        f: &Frame,
+        s: &Sector,
+        from: f64,
+        to: f64,
+        avx: bool,
+    ) -> bool {
+        self.cache.sync(geom);
+        #[cfg(not(test))]
+        let cull = true;
+        #[cfg(test)]
+        let cull = !self.no_cull;
+        let (p, q) = (&mut self.prims, &mut self.queue);
+        p.fill(q, &self.cache, f, s, cull, from, to, avx)
     }
 
     /// `min(m, every beam's range)` over the primitives `fill` set up for all beams.
@@ -1004,6 +1073,155 @@ mod tests {
                 let mb = b.scan_min_impl(&g, p, th, false);
                 assert_eq!(ma.to_bits(), mb.to_bits(), "{f} {p:?} {th}");
             }
+        }
+    }
+
+    /// Scans of every kind with the group culling and without it, on `g` from `p`: the same
+    /// bits, in the AVX2 build and in the portable one.
+    fn assert_culling_changes_nothing(g: &Geometry, p: P2, th: f64, masks: &[Vec<bool>]) {
+        let (mut a, mut b) = (Laser::new(), Laser::new());
+        b.no_cull = true;
+        let (mut oa, mut ob) = (vec![0.0; SCAN_BEAMS], vec![0.0; SCAN_BEAMS]);
+        for avx in [true, false] {
+            let mut modes: Vec<Mode> = vec![(None, false)];
+            for m in masks {
+                modes.extend([(Some(&m[..]), false), (Some(&m[..]), true)]);
+            }
+            for (m, all) in modes {
+                let (ma, mb) = if avx {
+                    (
+                        a.scan_dispatch(g, p, th, (m, all), &mut oa),
+                        b.scan_dispatch(g, p, th, (m, all), &mut ob),
+                    )
+                } else {
+                    (
+                        a.scan_impl(g, p, th, m, &mut oa, all, false),
+                        b.scan_impl(g, p, th, m, &mut ob, all, false),
+                    )
+                };
+                assert_eq!(ma.to_bits(), mb.to_bits(), "{p:?} {th} {all}");
+                for (i, (x, y)) in oa.iter().zip(&ob).enumerate() {
+                    assert_eq!(x.to_bits(), y.to_bits(), "{p:?} {th} beam {i}: {x} vs {y}");
+                }
+            }
+            let (ma, mb) = if avx {
+                (a.scan_min(g, p, th), b.scan_min(g, p, th))
+            } else {
+                (
+                    a.scan_min_impl(g, p, th, false),
+                    b.scan_min_impl(g, p, th, false),
+                )
+            };
+            assert_eq!(ma.to_bits(), mb.to_bits(), "{p:?} {th} min");
+        }
+    }
+
+    /// Masks whose sectors are narrow, a half turn or so, and wide.
+    fn sector_masks() -> Vec<Vec<bool>> {
+        [
+            (0, 4),
+            (100, 250),
+            (336, 344),
+            (0, 340),
+            (90, 600),
+            (676, 680),
+        ]
+        .iter()
+        .map(|&(a, b)| (0..SCAN_BEAMS).map(|i| (a..b).contains(&i)).collect())
+        .collect()
+    }
+
+    /// Group culling (by range, behind the sensor, outside a mask's sector) changes no bit of
+    /// any scan: on the shipped worlds and BARN worlds from random poses, and on poses that put
+    /// primitives just inside and just outside the range, and just inside and outside the
+    /// field of view's edges and a mask sector's edges.
+    #[test]
+    fn group_culling_changes_no_bit() {
+        use rand::{RngExt, SeedableRng};
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(13);
+        let masks = sector_masks();
+        for f in [
+            "maps/fig5-random.toml",
+            "maps/fig5-rooms.toml",
+            "maps/fig26-behind.toml",
+            "maps/barn/barn_1.json",
+            "../shared/benchmarks/barn/barn_20.json",
+            "../shared/benchmarks/barn/barn_250.json",
+            "../shared/benchmarks/peers/circles.toml",
+        ] {
+            let path = root.join(f);
+            if !path.exists() {
+                continue;
+            }
+            let map = crate::sim::Map::load(path).unwrap();
+            let g = map.geometry();
+            let [x0, y0, x1, y1] = map.bounds;
+            for _ in 0..40 {
+                let p = [rng.random_range(x0..x1), rng.random_range(y0..y1)];
+                assert_culling_changes_nothing(&g, p, rng.random_range(-4.0..4.0), &masks);
+            }
+            // A primitive's point at the range limit or at an edge of a sector, give or take.
+            let points: Vec<(P2, f64)> = g
+                .circles
+                .iter()
+                .map(|c| (c.c, c.r))
+                .chain(g.segments.iter().map(|s| (s.a, 0.0)))
+                .collect();
+            for _ in 0..30 {
+                let (c, r) = points[rng.random_range(0..points.len())];
+                let d = LASER_RANGE
+                    + r
+                    + [-1e-3, -1e-6, 0.0, 1e-7, 1e-6, 1e-5, 1e-3][rng.random_range(0..7)];
+                let d = select(
+                    rng.random_range(0..3) == 0,
+                    rng.random_range(0.2..LASER_RANGE),
+                    d,
+                );
+                let a: f64 = rng.random_range(-PI..PI);
+                let p = [c[0] - d * a.cos(), c[1] - d * a.sin()];
+                let edge = [0.0, HALF_FOV, -HALF_FOV, beam_angle(100), beam_angle(249)];
+                let off = [0.0, 1e-6, -1e-6, 1e-4, -1e-4, 0.02, -0.02][rng.random_range(0..7)];
+                let th = a - edge[rng.random_range(0..edge.len())] + off;
+                assert_culling_changes_nothing(&g, p, th, &masks);
+            }
+        }
+    }
+
+    /// The same, in a world built for it: a row of small discs and short walls at the range
+    /// limit (some just in, some just out), discs grouped far behind and beside the sensor, and
+    /// a wall behind them all.
+    #[test]
+    fn group_culling_at_the_edges_changes_no_bit() {
+        let mut g = Geometry::default();
+        for k in 0..64 {
+            let a = -PI + 2.0 * PI * k as f64 / 64.0;
+            let d = LASER_RANGE + [-2e-6, -1e-9, 0.0, 1e-9, 2e-6, 1e-3][k % 6];
+            let c = [d * a.cos(), d * a.sin()];
+            g.circles.push(Circle { c, r: 1e-3 });
+            g.circles.push(Circle {
+                c: [c[0] * 1.01, c[1] * 1.01],
+                r: 0.05,
+            });
+            g.segments.push(Segment {
+                a: [c[0] * 0.9, c[1] * 0.9],
+                b: [c[0] * 0.9 + 0.01, c[1] * 0.9 - 0.01],
+            });
+        }
+        g.add_polyline(&[[-7.0, -7.0], [7.0, -7.0], [7.0, 7.0]]);
+        let masks = sector_masks();
+        for th in [0.0, 0.1, PI / 2.0, PI, -2.0, HALF_FOV, -HALF_FOV, PI / 32.0] {
+            for p in [[0.0, 0.0], [1e-7, 0.0], [0.0, -1e-6], [0.3, 0.2]] {
+                assert_culling_changes_nothing(&g, p, th, &masks);
+            }
+        }
+        // The culling did cull here, and not everything.
+        #[cfg(target_arch = "x86_64")]
+        if avx2() {
+            let mut l = Laser::new();
+            l.scan(&g, [0.0, 0.0], 0.0, None, &mut vec![0.0; SCAN_BEAMS]);
+            let n = l.prims.live[1].len();
+            assert!(0 < n && n < g.circles.len().div_ceil(LANES), "{n}");
         }
     }
 

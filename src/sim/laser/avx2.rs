@@ -4,12 +4,12 @@
 //! and ceil are exact, so only their semantics must match), so both give the same bits. Only
 //! called after AVX2 was detected at run time.
 
+use super::cache::{Bounds, GeomCache, Sector};
 use super::{
     Beams, Frame, Group, Prims, Queue, ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE, BUCKET_SCALE,
-    DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NONE, SCAN_BEAMS,
+    DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NONE, NO_SPANS, SCAN_BEAMS,
     WELL_CONDITIONED,
 };
-use crate::sim::geom::Geometry;
 use std::arch::x86_64::*;
 use std::f64::consts::PI;
 
@@ -213,38 +213,69 @@ fn local(f: &Frame, x: V, y: V) -> (V, V) {
     )
 }
 
-/// `v` in groups of four, a last partial group padded with copies of its last element.
+/// `Sector::live` of four groups at once (the same operations lane-wise): bit `k` of the result
+/// is set when group `k` of `b` may be seen.
 #[inline]
-fn padded<T: Copy>(v: &[T]) -> impl Iterator<Item = [T; LANES]> + '_ {
-    let (full, rest) = v.as_chunks::<LANES>();
-    let last = (!rest.is_empty()).then(|| std::array::from_fn(|j| rest[j.min(rest.len() - 1)]));
-    full.iter().copied().chain(last)
+#[target_feature(enable = "avx2")]
+fn live4(b: &Bounds, f: &Frame, s: &Sector) -> i32 {
+    let (w0, w1) = local(f, ld(&b.c[0]), ld(&b.c[1]));
+    let d2 = add(mul(w0, w0), mul(w1, w1));
+    let sl = sub(mul(k(s.l[0]), w1), mul(k(s.l[1]), w0));
+    let sr = sub(mul(k(s.r[1]), w0), mul(k(s.r[0]), w1));
+    let reach = ld(&b.reach);
+    let (ol, or) = (ge(sl, reach), ge(sr, reach));
+    let outside = if s.wide {
+        and(ol, or)
+    } else {
+        _mm256_or_pd(ol, or)
+    };
+    !_mm256_movemask_pd(_mm256_or_pd(ge(d2, ld(&b.far2)), outside)) & 0xf
 }
 
-/// `Prims::fill`: every group of four (a last partial group repeats its last primitive in the
-/// spare lanes, which nothing reads). Three passes with short dependency chains each, so the
-/// processor overlaps groups (one pass doing everything is too long for its reorder window).
+/// The indices of the groups of `groups` (bounds `b`) that may be seen, into `live`; the others
+/// get empty spans, which is all that is read of them.
+#[inline]
 #[target_feature(enable = "avx2")]
+fn cull(groups: &mut [Group], b: &[Bounds], f: &Frame, s: &Sector, on: bool, live: &mut Vec<u32>) {
+    live.clear();
+    for (e, gs) in groups.chunks_mut(LANES).enumerate() {
+        let m = if on { live4(&b[e], f, s) } else { 0xf };
+        for (j, gr) in gs.iter_mut().enumerate() {
+            if m >> j & 1 != 0 {
+                live.push((LANES * e + j) as u32);
+            } else {
+                gr.span = NO_SPANS;
+            }
+        }
+    }
+}
+
+/// `Prims::fill`: every group of four that passes the bounds test (a last partial group repeats
+/// its last primitive in the spare lanes, which nothing reads). Three passes with short
+/// dependency chains each, so the processor overlaps groups (one pass doing everything is too
+/// long for its reorder window).
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
 pub(super) fn fill(
     p: &mut Prims,
     q: &mut Queue,
+    c: &GeomCache,
     f: &Frame,
-    geom: &Geometry,
+    s: &Sector,
+    on: bool,
     from: f64,
     to: f64,
 ) -> bool {
     let (from, to) = (k(from), k(to));
-    let (segs, discs) = (&geom.segments, &geom.circles);
     let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
     let (sgroups, dgroups) = p.groups[..dg].split_at_mut(sg);
-    for (gr, [s0, s1, s2, s3]) in sgroups.iter_mut().zip(padded(segs)) {
-        macro_rules! lane {
-            ($($f:tt)*) => {
-                _mm256_set_pd(s3.$($f)*, s2.$($f)*, s1.$($f)*, s0.$($f)*)
-            };
-        }
-        let (p0, p1) = local(f, lane!(a[0]), lane!(a[1]));
-        let (q0, q1) = local(f, lane!(b[0]), lane!(b[1]));
+    let [slive, dlive] = &mut p.live;
+    cull(sgroups, &c.sb, f, s, on, slive);
+    cull(dgroups, &c.db, f, s, on, dlive);
+    for &gi in slive.iter() {
+        let (gr, sgc) = (&mut sgroups[gi as usize], &c.sg[gi as usize]);
+        let (p0, p1) = local(f, ld(&sgc.a[0]), ld(&sgc.a[1]));
+        let (q0, q1) = local(f, ld(&sgc.b[0]), ld(&sgc.b[1]));
         let e0 = sub(q0, p0);
         let e1 = sub(q1, p1);
         let ee = add(mul(e0, e0), mul(e1, e1));
@@ -273,11 +304,13 @@ pub(super) fn fill(
             st(a, v);
         }
     }
-    for gr in sgroups.iter_mut() {
+    for &gi in slive.iter() {
+        let gr = &mut sgroups[gi as usize];
         st(&mut gr.l, atan2(ld(&gr.g[1]), ld(&gr.g[0])));
         st(&mut gr.h, atan2(ld(&gr.tmp[3]), ld(&gr.tmp[2])));
     }
-    for (gi, gr) in sgroups.iter_mut().enumerate() {
+    for &gi in slive.iter() {
+        let (gi, gr) = (gi as usize, &mut sgroups[gi as usize]);
         let (a0, a1) = (ld(&gr.l), ld(&gr.h));
         let (lbr, near) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]));
         let d = sub(a1, a0);
@@ -292,14 +325,10 @@ pub(super) fn fill(
         q.push_group(gr, LANES * gi, (p.ns - LANES * gi).min(LANES), 0);
     }
     let mut inside = zero();
-    for (gr, [c0, c1, c2, c3]) in dgroups.iter_mut().zip(padded(discs)) {
-        macro_rules! lane {
-            ($($f:tt)*) => {
-                _mm256_set_pd(c3.$($f)*, c2.$($f)*, c1.$($f)*, c0.$($f)*)
-            };
-        }
-        let r = lane!(r);
-        let (w0, w1) = local(f, lane!(c[0]), lane!(c[1]));
+    for &gi in dlive.iter() {
+        let (gr, dgc) = (&mut dgroups[gi as usize], &c.dg[gi as usize]);
+        let r = ld(&dgc.r);
+        let (w0, w1) = local(f, ld(&dgc.c[0]), ld(&dgc.c[1]));
         let dd = add(mul(w0, w0), mul(w1, w1));
         let cc = sub(dd, mul(r, r));
         let ok = le(dd, mul(k(WELL_CONDITIONED), cc));
@@ -318,7 +347,8 @@ pub(super) fn fill(
     // Groups of discs all out of range or behind need no interval (nor the root and quotient
     // below, the fill's slowest operations).
     let dead = |gr: &Group| _mm256_movemask_pd(ld(&gr.tmp[0])) == 0;
-    for gr in dgroups.iter_mut() {
+    for &gi in dlive.iter() {
+        let gr = &mut dgroups[gi as usize];
         if dead(gr) {
             continue;
         }
@@ -329,9 +359,10 @@ pub(super) fn fill(
         st(&mut gr.tmp[1], div(r, d));
         st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
     }
-    for (gi, gr) in dgroups.iter_mut().enumerate() {
+    for &gi in dlive.iter() {
+        let (gi, gr) = (gi as usize, &mut dgroups[gi as usize]);
         if dead(gr) {
-            gr.span = [[0; LANES], [-1; LANES], [0; LANES], [-1; LANES]];
+            gr.span = NO_SPANS;
             continue;
         }
         let (live, x, ac) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]), ld(&gr.tmp[2]));

@@ -1,0 +1,242 @@
+//! The laser's pose-independent copy of a geometry: its primitives by coordinate in groups of
+//! four (the fill's vector width; discs reordered along a Morton curve so each group's four lie
+//! together), and each group's bounding circle, so a scan can pass over a whole group out of
+//! range or outside the cast beams' sector with one cheap test. Rebuilt whenever the geometry
+//! differs from the copy (compared bit for bit at every scan). The order of the primitives never
+//! changes a range (every range is a minimum over primitives), only the work.
+
+use super::{Frame, LANES};
+use crate::inputs::LASER_RANGE;
+use crate::sim::geom::{Circle, Geometry, Segment, P2};
+
+/// Slack of a group's bounds, in metres: far above the rounding of the bound itself and of the
+/// test in the sensor frame (a few ulp of coordinates within a few metres), so a group that
+/// fails the test provably holds no primitive any cast beam can reach.
+const BOUND_MARGIN: f64 = 1e-6;
+
+/// Four segments, lane `j` being segment `4·group + j` (a last partial group repeats its last
+/// segment in the spare lanes, as the fill computes every lane).
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(32))]
+pub(super) struct SegGroup {
+    pub a: [[f64; LANES]; 2],
+    pub b: [[f64; LANES]; 2],
+}
+
+/// Four discs of [`GeomCache::discs`], padded like [`SegGroup`].
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(32))]
+pub(super) struct DiscGroup {
+    pub c: [[f64; LANES]; 2],
+    pub r: [f64; LANES],
+}
+
+/// Bounding circles of four groups (lane `k` is group `4·entry + k`), so four groups are
+/// tested at once. A spare lane of the last entry belongs to no group (nothing reads it).
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(32))]
+pub(super) struct Bounds {
+    /// Centre.
+    pub c: [[f64; LANES]; 2],
+    /// `(5.6 + radius + margin)²`: from at least this far (squared), no primitive of the group
+    /// is in range.
+    pub far2: [f64; LANES],
+    /// `radius + margin`: a group this far beyond a line through the sensor lies wholly on
+    /// that side of it.
+    pub reach: [f64; LANES],
+}
+
+/// The sector of the beams a scan casts, as the two half-planes bounded by its first and last
+/// beams' lines: a group at least `reach` outside the first's (left of beam `from`) or the
+/// last's (right of beam `to`) is seen by no cast beam; when the sector is wider than a half
+/// turn, only a group outside both (in the blind wedge between them) is.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Sector {
+    /// Directions of the first and the last cast beam, in the sensor frame (the very vectors
+    /// the sweep casts).
+    pub l: P2,
+    pub r: P2,
+    /// Wider than a half turn.
+    pub wide: bool,
+}
+
+impl Sector {
+    /// Whether group `k` of `b` may hold a primitive a cast beam reaches from `f` (false only
+    /// when provably not; a NaN anywhere keeps it). `Bounds` lane `k` mirrors the AVX2 test's
+    /// operations exactly, so both builds cull the same groups.
+    #[inline(always)]
+    pub fn live(&self, b: &Bounds, k: usize, f: &Frame) -> bool {
+        let w = f.local([b.c[0][k], b.c[1][k]]);
+        let d2 = w[0] * w[0] + w[1] * w[1];
+        let sl = self.l[0] * w[1] - self.l[1] * w[0];
+        let sr = self.r[1] * w[0] - self.r[0] * w[1];
+        let (ol, or) = (sl >= b.reach[k], sr >= b.reach[k]);
+        let outside = if self.wide { ol & or } else { ol | or };
+        !((d2 >= b.far2[k]) | outside)
+    }
+}
+
+/// See the module documentation.
+#[derive(Debug, Clone, Default)]
+pub(super) struct GeomCache {
+    /// The geometry copied, to tell when it changes.
+    segs: Vec<Segment>,
+    circles: Vec<Circle>,
+    /// The discs in group order.
+    pub discs: Vec<Circle>,
+    pub sg: Vec<SegGroup>,
+    pub dg: Vec<DiscGroup>,
+    /// Bounds of the segment groups and of the disc groups, four groups an entry.
+    pub sb: Vec<Bounds>,
+    pub db: Vec<Bounds>,
+}
+
+impl GeomCache {
+    /// Makes the copy match `geom`.
+    #[inline]
+    pub fn sync(&mut self, geom: &Geometry) {
+        if !self.same(geom) {
+            self.build(geom);
+        }
+    }
+
+    /// The segments, in the geometry's order.
+    #[inline]
+    pub fn segments(&self) -> &[Segment] {
+        &self.segs
+    }
+
+    /// Bit-for-bit equality (so a NaN or a −0 never keeps a stale copy); branch-free, so it runs
+    /// at memory speed.
+    #[inline]
+    fn same(&self, geom: &Geometry) -> bool {
+        if self.segs.len() != geom.segments.len() || self.circles.len() != geom.circles.len() {
+            return false;
+        }
+        let b = |x: f64, y: f64| x.to_bits() ^ y.to_bits();
+        let mut d = 0;
+        for (s, t) in self.segs.iter().zip(&geom.segments) {
+            d |= b(s.a[0], t.a[0]) | b(s.a[1], t.a[1]) | b(s.b[0], t.b[0]) | b(s.b[1], t.b[1]);
+        }
+        for (s, t) in self.circles.iter().zip(&geom.circles) {
+            d |= b(s.c[0], t.c[0]) | b(s.c[1], t.c[1]) | b(s.r, t.r);
+        }
+        d == 0
+    }
+
+    fn build(&mut self, geom: &Geometry) {
+        self.segs = geom.segments.clone();
+        self.circles = geom.circles.clone();
+        self.discs = morton_order(&self.circles);
+        self.sg = self
+            .segs
+            .chunks(LANES)
+            .map(|ch| {
+                let s = |j: usize| ch[j.min(ch.len() - 1)];
+                SegGroup {
+                    a: [0, 1].map(|k| std::array::from_fn(|j| s(j).a[k])),
+                    b: [0, 1].map(|k| std::array::from_fn(|j| s(j).b[k])),
+                }
+            })
+            .collect();
+        self.dg = self
+            .discs
+            .chunks(LANES)
+            .map(|ch| {
+                let d = |j: usize| ch[j.min(ch.len() - 1)];
+                DiscGroup {
+                    c: [0, 1].map(|k| std::array::from_fn(|j| d(j).c[k])),
+                    r: std::array::from_fn(|j| d(j).r),
+                }
+            })
+            .collect();
+        let seg_discs = |ch: &[Segment]| -> Vec<(P2, f64)> {
+            ch.iter().flat_map(|s| [(s.a, 0.0), (s.b, 0.0)]).collect()
+        };
+        self.sb = bounds(self.segs.chunks(LANES).map(seg_discs));
+        self.db = bounds(
+            self.discs
+                .chunks(LANES)
+                .map(|ch| ch.iter().map(|c| (c.c, c.r)).collect()),
+        );
+    }
+}
+
+/// The discs sorted along a Morton curve of their centres (a 2¹⁶ grid over their bounding box;
+/// ties by index, so the order is deterministic), so groups of four are compact.
+fn morton_order(circles: &[Circle]) -> Vec<Circle> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for c in circles {
+        for k in 0..2 {
+            lo[k] = lo[k].min(c.c[k]);
+            hi[k] = hi[k].max(c.c[k]);
+        }
+    }
+    let cell = |v: f64, k: usize| -> u32 {
+        let span = hi[k] - lo[k];
+        if span > 0.0 && span.is_finite() && v.is_finite() {
+            (((v - lo[k]) / span) * 65535.0).clamp(0.0, 65535.0) as u32
+        } else {
+            0
+        }
+    };
+    let spread = |mut x: u32| {
+        x &= 0xffff;
+        x = (x | (x << 8)) & 0x00ff_00ff;
+        x = (x | (x << 4)) & 0x0f0f_0f0f;
+        x = (x | (x << 2)) & 0x3333_3333;
+        (x | (x << 1)) & 0x5555_5555
+    };
+    let mut order: Vec<(u32, usize)> = circles
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (spread(cell(c.c[0], 0)) | (spread(cell(c.c[1], 1)) << 1), i))
+        .collect();
+    order.sort_unstable();
+    order.iter().map(|&(_, i)| circles[i]).collect()
+}
+
+/// The bounds of groups given as discs (centre, radius; a segment as its two end points, whose
+/// hull it lies in), four groups an entry.
+fn bounds(groups: impl Iterator<Item = Vec<(P2, f64)>>) -> Vec<Bounds> {
+    let one = |g: &[(P2, f64)]| -> (P2, f64) {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for (c, _) in g {
+            for k in 0..2 {
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
+            }
+        }
+        let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+        let mut radius = 0.0;
+        for (c, r) in g {
+            let d = (c[0] - centre[0]).hypot(c[1] - centre[1]) + r;
+            // Not `f64::max`: a NaN must propagate.
+            radius = if d > radius || d.is_nan() { d } else { radius };
+        }
+        // Relative slack for the rounding of the radius itself, and for the test's rounding,
+        // which grows with the distance from the sensor (at most 5.6 m plus the radius there).
+        let reach = radius * (1.0 + 1e-9) + BOUND_MARGIN;
+        // Infinite bounds could still cull (∞ ≥ ∞), so they become NaN, which never does.
+        let finite = centre[0].is_finite() && centre[1].is_finite() && reach.is_finite();
+        if finite {
+            (centre, reach)
+        } else {
+            ([f64::NAN; 2], f64::NAN)
+        }
+    };
+    let all: Vec<(P2, f64)> = groups.map(|g| one(&g)).collect();
+    all.chunks(LANES)
+        .map(|ch| {
+            let mut b = Bounds::default();
+            for (k, &(c, reach)) in ch.iter().enumerate() {
+                b.c[0][k] = c[0];
+                b.c[1][k] = c[1];
+                let far = LASER_RANGE + reach;
+                b.far2[k] = far * far;
+                b.reach[k] = reach;
+            }
+            b
+        })
+        .collect()
+}
