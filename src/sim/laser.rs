@@ -1,7 +1,9 @@
 //! The Hokuyo URG-04LX laser model: 680 beams over 240°, range 5.6 m, exact f64 ray casts by an
 //! angular sweep (each primitive only meets the beams inside its angular interval, nearest
-//! primitives first, beam chunks already nearer skipped), the laser minimum alone
-//! (`scan_min`), and the brute-force reference cast both are tested against.
+//! primitives first, beam chunks already nearer skipped; whole groups of primitives out of range
+//! or outside the cast beams' sector skipped before any set-up, by bounds computed once per
+//! geometry in `laser/cache.rs`), the laser minimum alone (`scan_min`), and the brute-force
+//! reference cast both are tested against.
 //!
 //! Exactness contract. Every (beam, primitive) pair has one fixed formula (`seg_t`, `circ_t`),
 //! and a beam's range is the minimum of 5.6 and that formula over every primitive it hits. All
