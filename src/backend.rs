@@ -4,7 +4,7 @@
 
 use crate::inputs;
 use crate::interp::Interpreter;
-use crate::ir::{Op, Program};
+use crate::ir::Program;
 use crate::sim::Controller;
 use serde::{Deserialize, Serialize};
 
@@ -52,10 +52,10 @@ pub fn beam_mask(p: &Program) -> Vec<bool> {
     p.inputs_read(inputs::INPUT_LEN)[inputs::SCAN..].to_vec()
 }
 
-/// Whether a program keeps no state between steps: it has no ifGrDelay (whose timers are the
-/// only state a program has).
+/// Whether a program keeps no state between steps: it has no state cells (ifGrDelay timers
+/// and sinceBest records are the only state a program has).
 pub fn stateless(p: &Program) -> bool {
-    !p.ops.iter().any(|o| matches!(o, Op::IfGrDelay { .. }))
+    p.state_len == 0
 }
 
 /// The interpreter as a simulator controller.

@@ -176,6 +176,18 @@ impl Interpreter {
                     );
                     1
                 }
+                Op::SinceBest { a, m, state } => {
+                    let at = *state as usize;
+                    let cells = &mut self.state[at..at + ops::SINCE_BEST_CELLS];
+                    out[0] = ops::since_best_step(cells, ops::first(val(*a)), ops::first(val(*m)), dt);
+                    1
+                }
+                Op::Rotate { a, b } => {
+                    let a = val(*a);
+                    let a2 = a.get(1).copied().unwrap_or(0.0);
+                    out[..2].copy_from_slice(&ops::rotate(ops::first(a), a2, ops::first(val(*b))));
+                    2
+                }
             };
             self.lens[i] = n;
         }

@@ -938,6 +938,93 @@ fn free_heading_matches_the_interpreter_bit_for_bit() {
     }
 }
 
+/// nav-plus's sinceBest (state carried from line to line) and rotate run in C copies in
+/// compiled controllers: the same wheels as the interpreter, bit for bit, along made-up
+/// episodes where the goal distance falls, stalls past the patience (so the turned goal is
+/// used) and falls again; and on random trees that use either.
+#[test]
+fn since_best_and_rotate_match_the_interpreter_bit_for_bit() {
+    // Gain 1, so the wheels (1 ± the heading) are never clamped and every heading shows.
+    let text = "# gpc tree\ngrammar = \"navplus\"\n---\nplusMinus(ones, \
+                productNumber(freeHeading(scan, ones, danger, rotate(goal, \
+                ifGreater(sinceBest(goal_dist, danger), plusLong(laser_range, laser_range), \
+                ones, zeros))), ones))\n";
+    let ctl = compile_text(text, &[]);
+    let mut rng = ChaCha8Rng::seed_from_u64(32);
+    let mut interp = Interpreter::new(ctl.program.clone());
+    let (mut input, mut want) = (String::new(), Vec::new());
+    let mut turned = 0;
+    for episode in 0..4 {
+        if episode > 0 {
+            input.push_str("{\"reset\": true}\n");
+            interp.reset();
+        }
+        let (mut low, mut dist): (f64, f64) = (8.0, rng.random_range(6.0..8.0));
+        for step in 0..400 {
+            // Progress, then 20 s without (past the 11.2 s patience), then progress again.
+            if !(100..300).contains(&step) {
+                dist = (dist - rng.random_range(0.0..0.02)).max(0.1);
+                low = low.min(dist);
+            } else {
+                dist = low + rng.random_range(0.0..0.15);
+            }
+            let angle: f64 = rng.random_range(-1.5..1.5);
+            let mut buf = inputs::new_buffer();
+            for x in &mut buf[SCAN..INPUT_LEN] {
+                *x = LASER_RANGE;
+            }
+            let (at, width) = (rng.random_range(0..SCAN_BEAMS - 100), rng.random_range(1..100));
+            let r = rng.random_range(0.3..1.5);
+            for x in &mut buf[SCAN + at..SCAN + at + width] {
+                *x = r;
+            }
+            inputs::fill_goal(&mut buf, dist * angle.cos(), dist * angle.sin());
+            let w = wheels_from_output(interp.step(&buf, 0.1), max_speed());
+            // The same step without the memory: the turn shows when the outputs differ.
+            let mut plain = Interpreter::new(ctl.program.clone());
+            let pw = wheels_from_output(plain.step(&buf, 0.1), max_speed());
+            if (120..300).contains(&step) && w != pw {
+                turned += 1;
+            }
+            want.push(w);
+            input.push_str(&exact_line(&buf, 0.1));
+            input.push('\n');
+        }
+    }
+    assert!(turned > 100, "the turned goal changed only {turned} steps");
+    let (out, err, code) = run(&ctl.exe, &input);
+    assert_eq!(code, 0, "stderr: {err}");
+    assert_eq!(out.len(), want.len());
+    for (i, (o, w)) in out.iter().zip(&want).enumerate() {
+        assert_same(o, *w, &format!("step {i}"));
+    }
+
+    let g = Arc::new(Grammar::load(Path::new("grammars/navplus.cfg")).unwrap());
+    let lang = Language::new(
+        g.clone(),
+        &Selection {
+            subsets: vec![1, 2, 3, 4, 5],
+            inputs: None,
+        },
+    )
+    .unwrap();
+    let mut trng = gp::rng_from_seed(6);
+    let (mut memory, mut rotation) = (0, 0);
+    while memory < 2 || rotation < 2 {
+        let tree = gp::individual(&lang, None, InitMethod::Grow, 6, &mut trng);
+        let prog = expr::lower(&Expr::from_tree(&g, &tree));
+        let has = |f: fn(&gpc::ir::Op) -> bool| prog.ops.iter().any(f);
+        let m = has(|op| matches!(op, gpc::ir::Op::SinceBest { .. }));
+        let r = has(|op| matches!(op, gpc::ir::Op::Rotate { .. }));
+        if !(m && memory < 2 || r && rotation < 2) {
+            continue;
+        }
+        memory += usize::from(m);
+        rotation += usize::from(r);
+        check_random_lines(&compile_tree(&lang, &tree, &[]), 50 + memory as u64 + 3 * rotation as u64, 80);
+    }
+}
+
 /// A robot unlike the simulator's: other wheels, axle and clamp.
 const OTHER_ROBOT: &str = "# a larger robot\n[robot]\nwheel_radius = 0.0975\naxle_length = 0.331\n\
 body_radius = 0.2\nmax_wheel_speed = 9.5\nlaser_offset = [0.05, 0.0]\n";

@@ -32,9 +32,9 @@ fn nav() -> Language {
     language("grammars/nav.cfg", &[1, 2, 3])
 }
 
-/// nav-plus adds freeHeading, which the JIT calls as a native function.
+/// nav-plus adds freeHeading, sinceBest and rotate, which the JIT calls as native functions.
 fn navplus() -> Language {
-    language("grammars/navplus.cfg", &[1, 2, 3, 4])
+    language("grammars/navplus.cfg", &[1, 2, 3, 4, 5])
 }
 
 /// Trees per CI run; `GPC_JIT_TREES` raises it for a longer opt-in run.

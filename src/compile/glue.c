@@ -29,7 +29,8 @@ size_t gpc_controller_state_size(void) { return GPC_STATE_SIZE; }
 
 void gpc_controller_reset(void *state) {
     double *timers = state;
-    /* Only the timers carry over between steps; the rest is written before it is read. */
+    /* Only the state cells (timers, records) carry over between steps; the rest is written
+     * before it is read. */
     for (size_t i = 0; i < (size_t)GPC__STATE_LEN; i++) timers[i] = 0.0;
 }
 
@@ -153,4 +154,30 @@ __attribute__((visibility("hidden"))) double gpc_free_heading(const double *s, u
     }
     free(diff);
     return found ? -(half - (double)best * step) : GPC_PI;
+}
+
+/* sinceBest (nav-plus): ir::semantics::since_best_step on the record's three cells. The
+ * generated code calls it by name (jit::SINCE_BEST_SYMBOL). */
+__attribute__((visibility("hidden"))) double gpc_since_best(double *c, double a1, double m1,
+                                                             double dt) {
+    int record = c[2] == 0.0 ? !(a1 != a1) : a1 < c[1] - m1;
+    if (record) {
+        c[0] = 0.0;
+        c[1] = a1;
+        c[2] = 1.0;
+    } else {
+        c[0] += 1.0;
+    }
+    return c[0] * dt;
+}
+
+/* rotate (nav-plus): ir::semantics::rotate of a's first two elements (missing ones read 0),
+ * with the same libm sin and cos (jit::ROTATE_SYMBOL). */
+__attribute__((visibility("hidden"))) void gpc_rotate(const double *a, uint64_t n, double theta,
+                                                       double *out) {
+    double a1 = n > 0 ? a[0] : 0.0;
+    double a2 = n > 1 ? a[1] : 0.0;
+    double s = sin(theta), c = cos(theta);
+    out[0] = a1 * c - a2 * s;
+    out[1] = a1 * s + a2 * c;
 }

@@ -24,7 +24,8 @@ pub fn lower_with_slots(e: &Expr) -> (Program, Vec<Slot>) {
 #[derive(Default)]
 struct Lowering {
     ops: Vec<Op>,
-    /// Pure ops already emitted, for sharing. ifGrDelay is never shared: each has its timer.
+    /// Pure ops already emitted, for sharing. ifGrDelay and sinceBest are never shared: each
+    /// has its own state cells.
     memo: HashMap<String, Slot>,
     states: u32,
     /// The slot of each expression node, in pre-order.
@@ -105,6 +106,23 @@ impl Lowering {
                             g: a[3],
                         },
                     ),
+                    Operation::Rotate => self.push(
+                        Some(format!("r{a:?}")),
+                        Op::Rotate { a: a[0], b: a[1] },
+                    ),
+                    Operation::SinceBest => {
+                        // Its own record: never shared (as ifGrDelay's timer).
+                        let state = self.states;
+                        self.states += crate::ir::semantics::SINCE_BEST_CELLS as u32;
+                        self.push(
+                            None,
+                            Op::SinceBest {
+                                a: a[0],
+                                m: a[1],
+                                state,
+                            },
+                        )
+                    }
                     Operation::IfGrDelay => {
                         let state = self.states;
                         self.states += 1;

@@ -62,6 +62,14 @@ pub fn simplify(e: &Expr) -> Expr {
                 };
             }
         }
+        // A record changes with time even for a constant argument.
+        Operation::SinceBest => {}
+        Operation::Rotate => {
+            if let (Some(a), Some(b)) = (&vals[0], &vals[1]) {
+                let a2 = a.get(1).copied().unwrap_or(0.0);
+                return konst(ops::rotate(ops::first(a), a2, ops::first(b)).to_vec());
+            }
+        }
         Operation::FreeHeading => {
             if let (Some(s), Some(l), Some(w), Some(g)) = (&vals[0], &vals[1], &vals[2], &vals[3]) {
                 return konst(vec![ops::free_heading(s, ops::first(l), ops::first(w), g)]);

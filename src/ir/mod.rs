@@ -54,11 +54,15 @@ pub enum Operation {
     IfGrDelay,
     /// nav-plus (not in the thesis): the free heading closest to a goal.
     FreeHeading,
+    /// nav-plus (not in the thesis): seconds since the first argument last set a new low.
+    SinceBest,
+    /// nav-plus (not in the thesis): a 2-D rotation of the first argument's first two elements.
+    Rotate,
 }
 
 impl Operation {
     /// All operations with their file names, in Table 4 order.
-    pub const ALL: [(&'static str, Operation); 27] = [
+    pub const ALL: [(&'static str, Operation); 29] = [
         ("min", Operation::Unary(UnaryOp::Min)),
         ("max", Operation::Unary(UnaryOp::Max)),
         ("mean", Operation::Unary(UnaryOp::Mean)),
@@ -86,6 +90,8 @@ impl Operation {
         ("ifGreater", Operation::IfGreater),
         ("ifGrDelay", Operation::IfGrDelay),
         ("freeHeading", Operation::FreeHeading),
+        ("sinceBest", Operation::SinceBest),
+        ("rotate", Operation::Rotate),
     ];
 
     /// The operation called `name` in a grammar or tree file.
@@ -109,7 +115,7 @@ impl Operation {
     pub fn arity(self) -> usize {
         match self {
             Operation::Unary(_) => 1,
-            Operation::Binary(_) => 2,
+            Operation::Binary(_) | Operation::SinceBest | Operation::Rotate => 2,
             Operation::IfGreater | Operation::FreeHeading => 4,
             Operation::IfGrDelay => 5,
         }
@@ -159,6 +165,18 @@ pub enum Op {
         w: Slot,
         g: Slot,
     },
+    /// `[seconds since a1 last fell below its lowest value by more than m1]`; its record
+    /// is the three cells from `state[state]` ([`semantics::since_best_step`]).
+    SinceBest {
+        a: Slot,
+        m: Slot,
+        state: u32,
+    },
+    /// `a`'s first two elements rotated by `b1` radians ([`semantics::rotate`]).
+    Rotate {
+        a: Slot,
+        b: Slot,
+    },
 }
 
 impl Op {
@@ -171,6 +189,8 @@ impl Op {
             Op::IfGreater { a, b, c, d } => vec![a, b, c, d],
             Op::IfGrDelay { a, b, c, d, e, .. } => vec![a, b, c, d, e],
             Op::FreeHeading { s, l, w, g } => vec![s, l, w, g],
+            Op::SinceBest { a, m, .. } => vec![a, m],
+            Op::Rotate { a, b } => vec![a, b],
         }
     }
 }
@@ -198,7 +218,8 @@ pub struct Program {
     pub ops: Vec<Op>,
     /// The slot holding the controller's output vector.
     pub output: Slot,
-    /// Number of `f64` state cells (one per ifGrDelay timer), reset to 0.0 per episode.
+    /// Number of `f64` state cells (one per ifGrDelay timer, three per sinceBest record),
+    /// reset to 0.0 per episode.
     pub state_len: usize,
     /// Length bound of every slot, parallel to `ops`.
     pub lens: Vec<LenBound>,
@@ -246,6 +267,11 @@ impl Program {
                     join(l(*c), l(*e))
                 }
                 Op::FreeHeading { .. } => LenBound::exact(1),
+                Op::SinceBest { state, .. } => {
+                    state_len = state_len.max(*state as usize + semantics::SINCE_BEST_CELLS);
+                    LenBound::exact(1)
+                }
+                Op::Rotate { .. } => LenBound::exact(2),
             };
             lens.push(bound);
         }

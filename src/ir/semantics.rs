@@ -185,6 +185,39 @@ pub fn delay_step(hold: &mut f64, test: bool, d1: f64, dt: f64) -> bool {
     }
 }
 
+/// State cells of one sinceBest: `[steps since the record, the record, 1 once there is one]`.
+pub const SINCE_BEST_CELLS: usize = 3;
+
+/// One step of sinceBest(a, m) (nav-plus, `docs/semantics.md`) on its cells `c`: `a1` sets a
+/// new record when it is the first non-NaN value of the episode or lies more than `m1` below
+/// the record (`a1 < record − m1`, false for NaN). A record restarts the count; any other step
+/// adds one. Returns `[count · dt]`, the seconds since the last record.
+#[inline]
+pub fn since_best_step(c: &mut [f64], a1: f64, m1: f64, dt: f64) -> f64 {
+    let record = if c[2] == 0.0 {
+        !a1.is_nan()
+    } else {
+        a1 < c[1] - m1
+    };
+    if record {
+        c[0] = 0.0;
+        c[1] = a1;
+        c[2] = 1.0;
+    } else {
+        c[0] += 1.0;
+    }
+    c[0] * dt
+}
+
+/// rotate(a, b) (nav-plus, `docs/semantics.md`): `[a1 cos θ − a2 sin θ, a1 sin θ + a2 cos θ]`
+/// with `θ = b1` (counter-clockwise, towards the robot's left, for a vector in its frame);
+/// missing elements read 0, and the result always has two elements.
+#[inline]
+pub fn rotate(a1: f64, a2: f64, theta: f64) -> [f64; 2] {
+    let (s, c) = (theta.sin(), theta.cos());
+    [a1 * c - a2 * s, a1 * s + a2 * c]
+}
+
 /// The laser's field of view that [`free_heading`] spreads its scan over (240°).
 pub const FREE_HEADING_FOV: f64 = 4.0 * std::f64::consts::FRAC_PI_3;
 
@@ -321,5 +354,54 @@ mod free_heading_tests {
             right
         };
         assert_eq!(h, -(FREE_HEADING_FOV / 2.0 - want as f64 * step));
+    }
+}
+
+#[cfg(test)]
+mod memory_tests {
+    use super::*;
+
+    /// Runs sinceBest over `xs` with margin `m` at 0.1 s; returns the outputs.
+    fn since_best(xs: &[f64], m: f64) -> Vec<f64> {
+        let mut c = [0.0; SINCE_BEST_CELLS];
+        xs.iter().map(|&x| since_best_step(&mut c, x, m, 0.1)).collect()
+    }
+
+    #[test]
+    fn since_best_counts_the_steps_since_a_record_by_the_margin() {
+        // 5 is the first record; 4.9 is not 0.2 below it, 4.7 is; 4.6 is not below 4.7 − 0.2.
+        let got = since_best(&[5.0, 4.9, 4.9, 4.7, 4.6, 6.0, 4.4], 0.2);
+        let want = [0.0, 0.1, 0.2, 0.0, 0.1, 0.2, 0.0];
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "{got:?}");
+        }
+        // Counted in whole steps: 30 steps are 30 · 0.1, not a sum of thirty 0.1s.
+        let flat = since_best(&[1.0; 31], 0.0);
+        assert_eq!(flat[30], 30.0 * 0.1);
+    }
+
+    #[test]
+    fn since_best_edge_cases() {
+        // NaN before the first value is no record: the count runs from the episode's start.
+        assert_eq!(since_best(&[f64::NAN, f64::NAN, 2.0, 3.0], 0.0)[1..], [0.2, 0.0, 0.1][..]);
+        // A NaN after it is never a record.
+        assert_eq!(since_best(&[2.0, f64::NAN, 1.0], 0.5)[1..], [0.1, 0.0][..]);
+        // A NaN margin allows no record after the first; a negative one re-records values
+        // up to |m| above the record.
+        assert_eq!(since_best(&[2.0, 1.0, 0.0], f64::NAN), vec![0.0, 0.1, 0.2]);
+        assert_eq!(since_best(&[2.0, 2.5, 3.4, 4.5], -1.0), vec![0.0, 0.0, 0.0, 0.1]);
+        // -inf is a record once; nothing lies below it.
+        assert_eq!(since_best(&[f64::NEG_INFINITY, -1e308], 0.0), vec![0.0, 0.1]);
+    }
+
+    #[test]
+    fn rotate_turns_left_by_the_angle() {
+        let [x, y] = rotate(1.0, 0.0, std::f64::consts::FRAC_PI_2);
+        assert!(x.abs() < 1e-15 && y == 1.0);
+        assert_eq!(rotate(3.0, -2.0, 0.0), [3.0, -2.0]);
+        let [x, y] = rotate(3.0, 4.0, 1.2);
+        assert!((x.hypot(y) - 5.0).abs() < 1e-12);
+        assert!(rotate(1.0, 0.0, f64::NAN).iter().all(|v| v.is_nan()));
+        assert!(rotate(1.0, 0.0, f64::INFINITY).iter().all(|v| v.is_nan()));
     }
 }

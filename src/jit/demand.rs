@@ -2,7 +2,7 @@
 //! only its first element.
 //!
 //! The interpreter computes every slot every step, but only two things are observable: the
-//! output vector and the ifGrDelay timers. Many arguments are read only through `first()` (the
+//! output vector and the state (ifGrDelay timers, sinceBest records). Many arguments are read only through `first()` (the
 //! tests of ifGreater/ifGrDelay, the number of the `…Number` ops, mergeFirst), so a subtree like
 //! `double(in9)` used as a test costs one multiply instead of 680.
 
@@ -34,7 +34,7 @@ pub(super) fn analyse(program: &Program) -> Vec<Demand> {
     // Post-order: every reader comes after what it reads, so one backward pass is a fixpoint.
     for (i, op) in program.ops.iter().enumerate().rev() {
         let here = demand[i];
-        let timer = matches!(op, Op::IfGrDelay { .. });
+        let timer = matches!(op, Op::IfGrDelay { .. } | Op::SinceBest { .. });
         if !here.any() && !timer {
             continue;
         }
@@ -46,6 +46,14 @@ pub(super) fn analyse(program: &Program) -> Vec<Demand> {
                 first(d, l);
                 first(d, w);
                 full(d, g);
+            }
+            Op::SinceBest { a, m, .. } => {
+                first(d, a);
+                first(d, m);
+            }
+            Op::Rotate { a, b } => {
+                full(d, a);
+                first(d, b);
             }
             Op::Unary { op, a } => match op {
                 UnaryOp::Double if !here.full => first(d, a),

@@ -15,8 +15,8 @@
 //!                    scratch: *mut f64, out: *mut f64) -> u64   // output length
 //! ```
 //! `inputs` is the flat [`crate::inputs`] buffer (at least [`Layout::inputs_len`] values),
-//! read in place; `state` holds the [`Layout::state_len`] ifGrDelay timers (0.0 at the start of
-//! an episode); `scratch` is [`Layout::scratch_len`] f64 of working memory whose contents do not
+//! read in place; `state` holds the [`Layout::state_len`] state cells (ifGrDelay timers and
+//! sinceBest records, 0.0 at the start of an episode); `scratch` is [`Layout::scratch_len`] f64 of working memory whose contents do not
 //! matter between calls; `out` receives the output vector (room for [`Layout::out_len`]).
 //! The code generation is generic over [`cranelift_module::Module`]: [`define_controller`]
 //! emits the same function into an `ObjectModule` for a standalone controller, where a C
@@ -89,10 +89,52 @@ pub unsafe extern "C" fn gpc_free_heading(
     crate::ir::semantics::free_heading(s, look, width, g)
 }
 
+/// The symbol the generated code calls for sinceBest: [`gpc_since_best`] in the JIT, the C
+/// runtime's copy in compiled controllers.
+pub const SINCE_BEST_SYMBOL: &str = "gpc_since_best";
+
+/// sinceBest for generated code: [`crate::ir::semantics::since_best_step`] on the record's
+/// cells.
+///
+/// # Safety
+/// `cells` must point to [`crate::ir::semantics::SINCE_BEST_CELLS`] writable `f64`, not
+/// aliased during the call.
+pub unsafe extern "C" fn gpc_since_best(cells: *mut f64, a1: f64, m1: f64, dt: f64) -> f64 {
+    use crate::ir::semantics::{since_best_step, SINCE_BEST_CELLS};
+    // SAFETY: the caller's contract above.
+    let c = unsafe { std::slice::from_raw_parts_mut(cells, SINCE_BEST_CELLS) };
+    since_best_step(c, a1, m1, dt)
+}
+
+/// The symbol the generated code calls for rotate: [`gpc_rotate`] in the JIT, the C runtime's
+/// copy in compiled controllers.
+pub const ROTATE_SYMBOL: &str = "gpc_rotate";
+
+/// rotate for generated code: [`crate::ir::semantics::rotate`] of `a`'s first two elements
+/// (missing ones read 0), written to `out[0..2]`.
+///
+/// # Safety
+/// `a` must point to `n` readable `f64` (dangling when `n` is 0) and `out` to two writable
+/// `f64` that do not overlap them.
+pub unsafe extern "C" fn gpc_rotate(a: *const f64, n: u64, theta: f64, out: *mut f64) {
+    // SAFETY: the caller's contract above; only the elements that exist are read.
+    let (a1, a2) = unsafe {
+        (
+            if n > 0 { *a } else { 0.0 },
+            if n > 1 { *a.add(1) } else { 0.0 },
+        )
+    };
+    let r = crate::ir::semantics::rotate(a1, a2, theta);
+    // SAFETY: the caller's contract above.
+    unsafe { std::ptr::copy_nonoverlapping(r.as_ptr(), out, 2) };
+}
+
 /// A JIT builder that resolves the natives generated code may call.
 fn jit_builder(isa: OwnedTargetIsa) -> JITBuilder {
     let mut b = JITBuilder::with_isa(isa, default_libcall_names());
     b.symbol(FREE_HEADING_SYMBOL, gpc_free_heading as *const u8);
+    b.symbol(SINCE_BEST_SYMBOL, gpc_since_best as *const u8);
+    b.symbol(ROTATE_SYMBOL, gpc_rotate as *const u8);
     b
 }
 
@@ -181,7 +223,9 @@ pub fn validate(program: &Program) -> Result<(), JitError> {
             Op::Input { offset, len } if offset as usize + len as usize > MAX_ELEMS => {
                 return bad(format!("op {i} reads input window {offset}+{len}"));
             }
-            Op::IfGrDelay { state, .. } if state as usize >= MAX_ELEMS => {
+            Op::IfGrDelay { state, .. } | Op::SinceBest { state, .. }
+                if state as usize >= MAX_ELEMS =>
+            {
                 return bad(format!("op {i} uses state cell {state}"));
             }
             _ => {}

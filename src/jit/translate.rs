@@ -95,7 +95,7 @@ impl<M: Module> Translator<'_, M> {
         let d = self.demand[s as usize];
         let program = self.program;
         let op = &program.ops[s as usize];
-        if !d.any() && !matches!(op, Op::IfGrDelay { .. }) {
+        if !d.any() && !matches!(op, Op::IfGrDelay { .. } | Op::SinceBest { .. }) {
             return Ok(());
         }
         match *op {
@@ -115,6 +115,8 @@ impl<M: Module> Translator<'_, M> {
             Op::FreeHeading { s: scan, l, w, g } => {
                 self.translate_free_heading(s, [scan, l, w, g])?
             }
+            Op::SinceBest { a, m, state } => self.translate_since_best(s, a, m, state)?,
+            Op::Rotate { a, b } => self.translate_rotate(s, a, b)?,
         }
         Ok(())
     }
@@ -677,18 +679,69 @@ impl<M: Module> Translator<'_, M> {
         let look = self.first(l);
         let width = self.first(w);
         let ptr = self.module.target_config().pointer_type();
-        let mut sig = self.module.make_signature();
-        for t in [ptr, types::I64, types::F64, types::F64, ptr, types::I64] {
-            sig.params.push(AbiParam::new(t));
-        }
-        sig.returns.push(AbiParam::new(types::F64));
-        let id = self
-            .module
-            .declare_function(super::FREE_HEADING_SYMBOL, Linkage::Import, &sig)?;
-        let fref = self.module.declare_func_in_func(id, self.b.func);
+        let (f, i) = (types::F64, types::I64);
+        let fref = self.import(super::FREE_HEADING_SYMBOL, &[ptr, i, f, f, ptr, i], &[f])?;
         let call = self.b.ins().call(fref, &[sp, sn, look, width, gp, gn]);
         let v = self.b.inst_results(call)[0];
         self.set(s, Len::Const(1), Some(Vector::Regs(vec![v])), Some(v));
+        Ok(())
+    }
+
+    /// A function the generated code imports by `name`, with these parameter and result types.
+    fn import(
+        &mut self,
+        name: &str,
+        params: &[types::Type],
+        returns: &[types::Type],
+    ) -> Result<cranelift_codegen::ir::FuncRef, JitError> {
+        let mut sig = self.module.make_signature();
+        sig.params.extend(params.iter().map(|&t| AbiParam::new(t)));
+        sig.returns.extend(returns.iter().map(|&t| AbiParam::new(t)));
+        let id = self.module.declare_function(name, Linkage::Import, &sig)?;
+        Ok(self.module.declare_func_in_func(id, self.b.func))
+    }
+
+    /// sinceBest: a call of the native [`super::SINCE_BEST_SYMBOL`] on the record's cells in
+    /// the caller's state block (run every step, as the record must see every value).
+    fn translate_since_best(
+        &mut self,
+        s: Slot,
+        a: Slot,
+        m: Slot,
+        state: u32,
+    ) -> Result<(), JitError> {
+        let ptr = self.module.target_config().pointer_type();
+        let cells = self.b.ins().iadd_imm_s(self.state, i64::from(state) * 8);
+        let a1 = self.first(a);
+        let m1 = self.first(m);
+        let f = types::F64;
+        let fref = self.import(super::SINCE_BEST_SYMBOL, &[ptr, f, f, f], &[f])?;
+        let call = self.b.ins().call(fref, &[cells, a1, m1, self.dt]);
+        let v = self.b.inst_results(call)[0];
+        self.set(s, Len::Const(1), Some(Vector::Regs(vec![v])), Some(v));
+        Ok(())
+    }
+
+    /// rotate: a call of the native [`super::ROTATE_SYMBOL`], which writes the two elements
+    /// (the same libm `sin` and `cos` as the interpreter's).
+    fn translate_rotate(&mut self, s: Slot, a: Slot, b: Slot) -> Result<(), JitError> {
+        let ptr = self.module.target_config().pointer_type();
+        let ma = self.mem_of(a);
+        let ap = self.addr(ma);
+        let an = self.len_value(ma.len);
+        let theta = self.first(b);
+        let dest = self.dest(s, false);
+        let Dest::Mem { base, off } = dest else {
+            unreachable!("an unknown-length destination is memory")
+        };
+        let out = self.addr(Mem {
+            base,
+            off,
+            len: Len::Const(2),
+        });
+        let fref = self.import(super::ROTATE_SYMBOL, &[ptr, types::I64, types::F64, ptr], &[])?;
+        self.b.ins().call(fref, &[ap, an, theta, out]);
+        self.finish(s, dest, Len::Const(2));
         Ok(())
     }
 

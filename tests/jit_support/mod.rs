@@ -156,6 +156,10 @@ impl ProgramGen {
             Operation::IfGrDelay
         } else if rng.random_bool(0.05) {
             Operation::FreeHeading
+        } else if rng.random_bool(0.05) {
+            Operation::SinceBest
+        } else if rng.random_bool(0.05) {
+            Operation::Rotate
         } else if rng.random_bool(0.4) {
             Operation::Unary(UNARY[rng.random_range(0..UNARY.len())])
         } else {
@@ -206,6 +210,18 @@ impl ProgramGen {
                 l: args[1],
                 w: args[2],
                 g: args[3],
+            },
+            Operation::SinceBest => {
+                self.states += gpc::ir::semantics::SINCE_BEST_CELLS as u32;
+                Op::SinceBest {
+                    a: args[0],
+                    m: args[1],
+                    state: self.states - gpc::ir::semantics::SINCE_BEST_CELLS as u32,
+                }
+            }
+            Operation::Rotate => Op::Rotate {
+                a: args[0],
+                b: args[1],
             },
         };
         self.push(op)
