@@ -105,6 +105,20 @@ fn grammar_template_matching_no_production() {
 }
 
 #[test]
+fn grammar_include_of_a_missing_part() {
+    bad_grammar(
+        "include_part.cfg",
+        &["8:24"],
+        "controllers/recipe.tree has 4 evolved parts, so there is no part 5",
+    );
+    bad_grammar(
+        "include_part_zero.cfg",
+        &["8:36"],
+        "`0` is not a part number (1 for the first)",
+    );
+}
+
+#[test]
 fn grammar_bad_selection() {
     bad_grammar("bad_select.cfg", &["3:8"], "no rules are in subset 4");
 }

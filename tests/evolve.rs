@@ -475,3 +475,61 @@ fn mpi_without_the_feature_is_a_clear_error() {
     );
     assert!(!out.exists(), "nothing is written");
 }
+
+/// The navplus `escape` template is a second stage: it keeps the four evolved parts of a
+/// `steer` tree (controllers/recipe.tree by default, `--include` another), evolves only its
+/// three holes, and the run directory carries the included tree so its trees show and resume.
+#[test]
+fn escape_builds_on_the_evolved_parts_of_a_steer_tree() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = format!(
+        r#"
+name = "escape-tiny"
+grammar = "{root}/grammars/navplus.cfg"
+template = "escape"
+subsets = [1, 2, 3, 4, 5]
+maps = ["{root}/maps/fig6-a.toml", "{root}/maps/fig5-rooms.toml"]
+end_on_contact = true
+fitness = "success"
+population = 8
+generations = 2
+t_sim = 10.0
+seed = 4
+"#
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("escape.toml");
+    std::fs::write(&cfg, text).unwrap();
+    let flat = |s: &str| s.split_whitespace().collect::<String>();
+    // The evolved parts of a steer tree, as its file prints them.
+    let parts = |tree: &str| -> Vec<String> {
+        let body = flat(read(Path::new(tree)).split("---\n").nth(1).unwrap());
+        let speed = body["{plusMinus}(".len()..body.find(",{productNumber}").unwrap()].to_string();
+        let gain_at = body.rfind("{goal}),").unwrap() + "{goal}),".len();
+        let gain = body[gain_at..body.len() - 2].to_string();
+        vec![speed, gain]
+    };
+    for (include, dir) in [
+        (None, tmp.path().join("default")),
+        (Some(format!("{root}/controllers/barn-best.tree")), tmp.path().join("other")),
+    ] {
+        let mut args = vec!["evolve", "--config", cfg.to_str().unwrap()];
+        args.extend(["--out", dir.to_str().unwrap(), "-q"]);
+        if let Some(i) = &include {
+            args.extend(["--include", i]);
+        }
+        evolve_ok(&args);
+        let source = include
+            .clone()
+            .unwrap_or(format!("{root}/controllers/recipe.tree"));
+        assert_eq!(read(&dir.join("include.tree")), read(Path::new(&source)));
+        let best = flat(&read(&dir.join("best.tree")));
+        for p in parts(&source) {
+            assert!(best.contains(&format!("{{{p}}}")), "{p} frozen in {best}");
+        }
+        assert!(best.contains("{sinceBest}({goal_dist},"), "{best}");
+        let (code, out, err) = gpc(&["show", dir.join("best.tree").to_str().unwrap()]);
+        assert_eq!(code, 0, "{err}");
+        assert!(out.contains("rotate"), "{out}");
+    }
+}

@@ -108,6 +108,7 @@ impl<'g> Resolver<'g> {
                 name,
                 name_span,
                 args,
+                ..
             } => {
                 let Some(op) = Operation::from_name(name) else {
                     let hint = if g.input(name).is_some() {
@@ -200,7 +201,7 @@ impl<'g> Resolver<'g> {
                     }
                 }
             }
-            SynKind::Include(file) => {
+            SynKind::Include { file, part } => {
                 if !self.allowed.includes {
                     diag.error(e.span, "include(...) is only allowed in templates");
                     return;
@@ -214,7 +215,20 @@ impl<'g> Resolver<'g> {
                     None => self.base_dir.join(file),
                 };
                 self.included.push(path.clone());
-                match self.include(&path, nt) {
+                let part = match part {
+                    None => None,
+                    Some((text, span)) => match text.parse::<usize>() {
+                        Ok(k) if k >= 1 => Some(k),
+                        _ => {
+                            diag.error(
+                                *span,
+                                format!("`{text}` is not a part number (1 for the first)"),
+                            );
+                            return;
+                        }
+                    },
+                };
+                match self.include(&path, part, nt) {
                     Ok(nodes) => out.extend(nodes.into_iter().map(|n| (n, e.span))),
                     Err(msg) => diag.error(e.span, msg),
                 }
@@ -222,8 +236,14 @@ impl<'g> Resolver<'g> {
         }
     }
 
-    /// Reads a `.tree` file and resolves its expression as a `nt`.
-    fn include(&mut self, path: &Path, nt: NtId) -> Result<Vec<TemplateNode>, String> {
+    /// Reads a `.tree` file and resolves its expression, or its `part`-th evolved part
+    /// ([`SynExpr::evolved_parts`], 1-based), as a `nt`.
+    fn include(
+        &mut self,
+        path: &Path,
+        part: Option<usize>,
+        nt: NtId,
+    ) -> Result<Vec<TemplateNode>, String> {
         let source =
             crate::syntax::source::read_text(path).map_err(|e| format!("cannot include {e}"))?;
         let mut inner = Diagnostics::collector(&source, path);
@@ -240,7 +260,24 @@ impl<'g> Resolver<'g> {
                 ));
             }
         };
-        let syn = SynExpr::from_pair(expr);
+        let whole = SynExpr::from_pair(expr);
+        let syn = match part {
+            None => whole,
+            Some(k) => {
+                let parts = whole.evolved_parts();
+                match parts.get(k - 1) {
+                    Some(&p) => p.clone(),
+                    None => {
+                        return Err(format!(
+                            "{} has {} evolved part{}, so there is no part {k}",
+                            path.display(),
+                            parts.len(),
+                            if parts.len() == 1 { "" } else { "s" }
+                        ))
+                    }
+                }
+            }
+        };
         let mut nested = Resolver {
             grammar: self.grammar,
             base_dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),

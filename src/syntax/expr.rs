@@ -21,11 +21,15 @@ pub enum SynKind {
         name: String,
         name_span: Span,
         args: Vec<SynExpr>,
+        /// Written `{name}(...)`: a frozen node, as `gpc show` marks one.
+        frozen: bool,
     },
     Name(String),
     Const(Vec<f64>),
     Hole(String),
-    Include(String),
+    /// `include("file")`, or `include("file", k)` for the k-th evolved part of the tree in
+    /// it (the number as written, and where).
+    Include { file: String, part: Option<(String, Span)> },
     /// `{...}`: a frozen part, as `gpc show` marks it.
     Frozen(Box<SynExpr>),
 }
@@ -50,11 +54,13 @@ impl SynExpr {
                 let head = it.next().expect("call name");
                 // `{op}(args)` marks a frozen node; which nodes are frozen comes from the
                 // template, so the mark is read past.
+                let frozen = head.as_rule() == Rule::frozen_op;
                 let name_pair = match head.as_rule() {
                     Rule::frozen_op => head.into_inner().next().expect("ident"),
                     _ => head,
                 };
                 SynKind::Call {
+                    frozen,
                     name: name_pair.as_str().to_string(),
                     name_span: Span::of(&name_pair.as_span()),
                     args: it
@@ -71,8 +77,14 @@ impl SynExpr {
             Rule::vector => SynKind::Const(parse_vector(&inner).unwrap_or_default()),
             Rule::hole => SynKind::Hole(inner.into_inner().next().expect("ident").as_str().into()),
             Rule::include => {
-                let s = inner.into_inner().next().expect("string");
-                SynKind::Include(s.into_inner().next().map_or("", |b| b.as_str()).to_string())
+                let mut it = inner.into_inner();
+                let s = it.next().expect("string");
+                SynKind::Include {
+                    file: s.into_inner().next().map_or("", |b| b.as_str()).to_string(),
+                    part: it
+                        .next()
+                        .map(|n| (n.as_str().to_string(), Span::of(&n.as_span()))),
+                }
             }
             Rule::frozen => SynKind::Frozen(Box::new(SynExpr::from_pair(
                 inner.into_inner().next().expect("frozen expr"),
@@ -122,6 +134,26 @@ pub fn check_nesting(source: &str, path: &Path) -> Result<(), Diagnostic> {
     Ok(())
 }
 
+impl SynExpr {
+    /// The evolved parts of a tree as `gpc show` prints it, in reading order: the maximal
+    /// subexpressions not marked frozen (`{op}(...)` and `{...}` are the template's). A tree
+    /// written without a template is one part, the whole tree.
+    pub fn evolved_parts(&self) -> Vec<&SynExpr> {
+        let mut out = Vec::new();
+        let mut todo = vec![self];
+        while let Some(e) = todo.pop() {
+            match &e.kind {
+                SynKind::Frozen(_) => {}
+                SynKind::Call {
+                    frozen: true, args, ..
+                } => todo.extend(args.iter().rev()),
+                _ => out.push(e),
+            }
+        }
+        out
+    }
+}
+
 /// The expression of a parsed `tree_file`.
 pub fn tree_file_expr(file: Pair<'_, Rule>) -> Pair<'_, Rule> {
     file.into_inner()
@@ -132,6 +164,31 @@ pub fn tree_file_expr(file: Pair<'_, Rule>) -> Pair<'_, Rule> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn parse_tree(text: &str) -> SynExpr {
+        use pest::Parser;
+        let mut p = crate::syntax::CfgParser::parse(Rule::tree_file, text).unwrap();
+        SynExpr::from_pair(tree_file_expr(p.next().unwrap()))
+    }
+
+    #[test]
+    fn evolved_parts_are_the_unmarked_subtrees_in_reading_order() {
+        let e = parse_tree(
+            "---\n{plusMinus}(min(scan), {productNumber}({freeHeading}({scan}, ones, \
+             mergeFirst(danger, ones), {goal}), {rotate(goal, zeros)}))\n",
+        );
+        let parts: Vec<String> = e
+            .evolved_parts()
+            .iter()
+            .map(|p| format!("{:?}", p.kind).chars().take(40).collect())
+            .collect();
+        assert_eq!(parts.len(), 3, "{parts:?}");
+        assert!(parts[0].contains("\"min\""), "{parts:?}");
+        assert!(parts[1].contains("\"ones\""), "{parts:?}");
+        assert!(parts[2].contains("\"mergeFirst\""), "{parts:?}");
+        // Without marks the whole tree is the one part.
+        assert_eq!(parse_tree("---\nmin(scan)\n").evolved_parts().len(), 1);
+    }
 
     #[test]
     fn nesting_limit_is_located_and_ignores_comments_and_strings() {
