@@ -179,7 +179,8 @@ impl Interpreter {
                 Op::SinceBest { a, m, state } => {
                     let at = *state as usize;
                     let cells = &mut self.state[at..at + ops::SINCE_BEST_CELLS];
-                    out[0] = ops::since_best_step(cells, ops::first(val(*a)), ops::first(val(*m)), dt);
+                    out[0] =
+                        ops::since_best_step(cells, ops::first(val(*a)), ops::first(val(*m)), dt);
                     1
                 }
                 Op::Rotate { a, b } => {

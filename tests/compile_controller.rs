@@ -973,7 +973,10 @@ fn since_best_and_rotate_match_the_interpreter_bit_for_bit() {
             for x in &mut buf[SCAN..INPUT_LEN] {
                 *x = LASER_RANGE;
             }
-            let (at, width) = (rng.random_range(0..SCAN_BEAMS - 100), rng.random_range(1..100));
+            let (at, width) = (
+                rng.random_range(0..SCAN_BEAMS - 100),
+                rng.random_range(1..100),
+            );
             let r = rng.random_range(0.3..1.5);
             for x in &mut buf[SCAN + at..SCAN + at + width] {
                 *x = r;
@@ -1021,7 +1024,11 @@ fn since_best_and_rotate_match_the_interpreter_bit_for_bit() {
         }
         memory += usize::from(m);
         rotation += usize::from(r);
-        check_random_lines(&compile_tree(&lang, &tree, &[]), 50 + memory as u64 + 3 * rotation as u64, 80);
+        check_random_lines(
+            &compile_tree(&lang, &tree, &[]),
+            50 + memory as u64 + 3 * rotation as u64,
+            80,
+        );
     }
 }
 

@@ -511,7 +511,10 @@ seed = 4
     };
     for (include, dir) in [
         (None, tmp.path().join("default")),
-        (Some(format!("{root}/controllers/barn-best.tree")), tmp.path().join("other")),
+        (
+            Some(format!("{root}/controllers/recipe-x4.tree")),
+            tmp.path().join("other"),
+        ),
     ] {
         let mut args = vec!["evolve", "--config", cfg.to_str().unwrap()];
         args.extend(["--out", dir.to_str().unwrap(), "-q"]);

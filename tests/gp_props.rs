@@ -78,8 +78,12 @@ proptest! {
     }
 
     #[test]
-    fn print_parse_is_identity(seed in any::<u64>(), d in 2u32..7) {
-        let lang = lang("grammars/nav.cfg", &[1, 2, 3]);
+    fn print_parse_is_identity(seed in any::<u64>(), d in 2u32..7, plus in any::<bool>()) {
+        let lang = if plus {
+            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5])
+        } else {
+            lang("grammars/nav.cfg", &[1, 2, 3])
+        };
         let g = &lang.grammar;
         let mut rng = gp::rng_from_seed(seed);
         let t = gp::individual(&lang, None, InitMethod::Grow, d, &mut rng);
@@ -90,8 +94,15 @@ proptest! {
     }
 
     #[test]
-    fn simplify_keeps_semantics(seed in any::<u64>(), d in 2u32..6, scan_seed in any::<u64>()) {
-        let lang = lang("grammars/nav.cfg", &[1, 2, 3]);
+    fn simplify_keeps_semantics(
+        seed in any::<u64>(), d in 2u32..6, scan_seed in any::<u64>(), plus in any::<bool>()
+    ) {
+        // navplus adds sinceBest, whose record must survive simplification step after step.
+        let lang = if plus {
+            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5])
+        } else {
+            lang("grammars/nav.cfg", &[1, 2, 3])
+        };
         let g = &lang.grammar;
         let mut rng = gp::rng_from_seed(seed);
         let t = gp::individual(&lang, None, InitMethod::Grow, d, &mut rng);
@@ -101,7 +112,7 @@ proptest! {
         let mut b = Interpreter::new(expr::lower(&s));
         let mut inputs = gpc::inputs::new_buffer();
         let mut r = gp::rng_from_seed(scan_seed);
-        for step in 0..5 {
+        for step in 0..30 {
             use rand::RngExt;
             for x in inputs.iter_mut().take(7) { *x = r.random_range(-3.0..3.0); }
             for x in inputs.iter_mut().skip(gpc::inputs::SCAN) { *x = r.random_range(0.0..5.6); }

@@ -106,10 +106,9 @@ impl Lowering {
                             g: a[3],
                         },
                     ),
-                    Operation::Rotate => self.push(
-                        Some(format!("r{a:?}")),
-                        Op::Rotate { a: a[0], b: a[1] },
-                    ),
+                    Operation::Rotate => {
+                        self.push(Some(format!("r{a:?}")), Op::Rotate { a: a[0], b: a[1] })
+                    }
                     Operation::SinceBest => {
                         // Its own record: never shared (as ifGrDelay's timer).
                         let state = self.states;

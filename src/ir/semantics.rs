@@ -364,7 +364,9 @@ mod memory_tests {
     /// Runs sinceBest over `xs` with margin `m` at 0.1 s; returns the outputs.
     fn since_best(xs: &[f64], m: f64) -> Vec<f64> {
         let mut c = [0.0; SINCE_BEST_CELLS];
-        xs.iter().map(|&x| since_best_step(&mut c, x, m, 0.1)).collect()
+        xs.iter()
+            .map(|&x| since_best_step(&mut c, x, m, 0.1))
+            .collect()
     }
 
     #[test]
@@ -383,15 +385,24 @@ mod memory_tests {
     #[test]
     fn since_best_edge_cases() {
         // NaN before the first value is no record: the count runs from the episode's start.
-        assert_eq!(since_best(&[f64::NAN, f64::NAN, 2.0, 3.0], 0.0)[1..], [0.2, 0.0, 0.1][..]);
+        assert_eq!(
+            since_best(&[f64::NAN, f64::NAN, 2.0, 3.0], 0.0)[1..],
+            [0.2, 0.0, 0.1][..]
+        );
         // A NaN after it is never a record.
         assert_eq!(since_best(&[2.0, f64::NAN, 1.0], 0.5)[1..], [0.1, 0.0][..]);
         // A NaN margin allows no record after the first; a negative one re-records values
         // up to |m| above the record.
         assert_eq!(since_best(&[2.0, 1.0, 0.0], f64::NAN), vec![0.0, 0.1, 0.2]);
-        assert_eq!(since_best(&[2.0, 2.5, 3.4, 4.5], -1.0), vec![0.0, 0.0, 0.0, 0.1]);
+        assert_eq!(
+            since_best(&[2.0, 2.5, 3.4, 4.5], -1.0),
+            vec![0.0, 0.0, 0.0, 0.1]
+        );
         // -inf is a record once; nothing lies below it.
-        assert_eq!(since_best(&[f64::NEG_INFINITY, -1e308], 0.0), vec![0.0, 0.1]);
+        assert_eq!(
+            since_best(&[f64::NEG_INFINITY, -1e308], 0.0),
+            vec![0.0, 0.1]
+        );
     }
 
     #[test]

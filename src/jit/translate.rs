@@ -696,7 +696,8 @@ impl<M: Module> Translator<'_, M> {
     ) -> Result<cranelift_codegen::ir::FuncRef, JitError> {
         let mut sig = self.module.make_signature();
         sig.params.extend(params.iter().map(|&t| AbiParam::new(t)));
-        sig.returns.extend(returns.iter().map(|&t| AbiParam::new(t)));
+        sig.returns
+            .extend(returns.iter().map(|&t| AbiParam::new(t)));
         let id = self.module.declare_function(name, Linkage::Import, &sig)?;
         Ok(self.module.declare_func_in_func(id, self.b.func))
     }
@@ -739,7 +740,11 @@ impl<M: Module> Translator<'_, M> {
             off,
             len: Len::Const(2),
         });
-        let fref = self.import(super::ROTATE_SYMBOL, &[ptr, types::I64, types::F64, ptr], &[])?;
+        let fref = self.import(
+            super::ROTATE_SYMBOL,
+            &[ptr, types::I64, types::F64, ptr],
+            &[],
+        )?;
         self.b.ins().call(fref, &[ap, an, theta, out]);
         self.finish(s, dest, Len::Const(2));
         Ok(())

@@ -29,7 +29,10 @@ pub enum SynKind {
     Hole(String),
     /// `include("file")`, or `include("file", k)` for the k-th evolved part of the tree in
     /// it (the number as written, and where).
-    Include { file: String, part: Option<(String, Span)> },
+    Include {
+        file: String,
+        part: Option<(String, Span)>,
+    },
     /// `{...}`: a frozen part, as `gpc show` marks it.
     Frozen(Box<SynExpr>),
 }

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The best recipe from scratch, in two stages (as the thesis's §4.4 scheme):
+#   stage 1 is the main job (examples/recipe.toml: the `steer` template from random trees;
+#     with its seed 2 it evolves exactly controllers/recipe.tree),
+#   stage 2 is examples/barn-best.toml (the `escape` template) on stage 1's best.tree.
+# About 10 minutes on two cores. Usage: examples/barn-best.sh [OUT_DIR] [extra gpc evolve flags]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-runs/barn-best}
+shift || true
+gpc=${GPC:-target/release/gpc}
+[ -x "$gpc" ] || cargo build --release
+"$gpc" evolve --config examples/recipe.toml --out "$out/stage1" "$@"
+"$gpc" evolve --config examples/barn-best.toml --include "$out/stage1/best.tree" --out "$out/stage2" "$@"
+"$gpc" report "$out/stage1" "$out/stage2"
