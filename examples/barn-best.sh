@@ -3,7 +3,8 @@
 #   stage 1 is the main job (examples/recipe.toml: the `steer` template from random trees;
 #     with its seed 2 it evolves exactly controllers/recipe.tree),
 #   stage 2 is examples/barn-best.toml (the `escape` template) on stage 1's best.tree.
-# About 10 minutes on two cores. Usage: examples/barn-best.sh [OUT_DIR] [extra gpc evolve flags]
+# About half an hour on two cores (stage 2 took 23 min 25 s under load).
+# Usage: examples/barn-best.sh [OUT_DIR] [extra gpc evolve flags]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-runs/barn-best}
