@@ -79,7 +79,8 @@ pub struct EvolveArgs {
     /// Evolve only the holes of this template of the grammar.
     #[arg(long)]
     pub template: Option<String>,
-    /// A .tree file to use for the template's include(...).
+    /// A .tree file to read in place of every include(...) of the grammar's templates (its k-th
+    /// evolved part for include(FILE, k)).
     #[arg(long)]
     pub include: Option<PathBuf>,
     /// interp, jit, or auto (the JIT only for programs that run long enough to repay it).
