@@ -184,9 +184,7 @@ impl Interpreter {
                     1
                 }
                 Op::Rotate { a, b } => {
-                    let a = val(*a);
-                    let a2 = a.get(1).copied().unwrap_or(0.0);
-                    out[..2].copy_from_slice(&ops::rotate(ops::first(a), a2, ops::first(val(*b))));
+                    out[..2].copy_from_slice(&ops::rotate(val(*a), ops::first(val(*b))));
                     2
                 }
             };

@@ -66,8 +66,7 @@ pub fn simplify(e: &Expr) -> Expr {
         Operation::SinceBest => {}
         Operation::Rotate => {
             if let (Some(a), Some(b)) = (&vals[0], &vals[1]) {
-                let a2 = a.get(1).copied().unwrap_or(0.0);
-                return konst(ops::rotate(ops::first(a), a2, ops::first(b)).to_vec());
+                return konst(ops::rotate(a, ops::first(b)).to_vec());
             }
         }
         Operation::FreeHeading => {

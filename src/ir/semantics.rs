@@ -211,9 +211,10 @@ pub fn since_best_step(c: &mut [f64], a1: f64, m1: f64, dt: f64) -> f64 {
 
 /// rotate(a, b) (nav-plus, `docs/semantics.md`): `[a1 cos θ − a2 sin θ, a1 sin θ + a2 cos θ]`
 /// with `θ = b1` (counter-clockwise, towards the robot's left, for a vector in its frame);
-/// missing elements read 0, and the result always has two elements.
+/// missing elements of `a` read 0, and the result always has two elements.
 #[inline]
-pub fn rotate(a1: f64, a2: f64, theta: f64) -> [f64; 2] {
+pub fn rotate(a: &[f64], theta: f64) -> [f64; 2] {
+    let (a1, a2) = (first(a), a.get(1).copied().unwrap_or(0.0));
     let (s, c) = (theta.sin(), theta.cos());
     [a1 * c - a2 * s, a1 * s + a2 * c]
 }
@@ -407,12 +408,14 @@ mod memory_tests {
 
     #[test]
     fn rotate_turns_left_by_the_angle() {
-        let [x, y] = rotate(1.0, 0.0, std::f64::consts::FRAC_PI_2);
+        let [x, y] = rotate(&[1.0, 0.0], std::f64::consts::FRAC_PI_2);
         assert!(x.abs() < 1e-15 && y == 1.0);
-        assert_eq!(rotate(3.0, -2.0, 0.0), [3.0, -2.0]);
-        let [x, y] = rotate(3.0, 4.0, 1.2);
+        assert_eq!(rotate(&[3.0, -2.0], 0.0), [3.0, -2.0]);
+        let [x, y] = rotate(&[3.0, 4.0], 1.2);
         assert!((x.hypot(y) - 5.0).abs() < 1e-12);
-        assert!(rotate(1.0, 0.0, f64::NAN).iter().all(|v| v.is_nan()));
-        assert!(rotate(1.0, 0.0, f64::INFINITY).iter().all(|v| v.is_nan()));
+        assert!(rotate(&[1.0, 0.0], f64::NAN).iter().all(|v| v.is_nan()));
+        assert!(rotate(&[1.0, 0.0], f64::INFINITY)
+            .iter()
+            .all(|v| v.is_nan()));
     }
 }

@@ -71,22 +71,23 @@ pub unsafe extern "C" fn gpc_free_heading(
     g: *const f64,
     gn: u64,
 ) -> f64 {
-    // SAFETY: the caller's contract above; empty slices are built without the pointer.
-    let (s, g) = unsafe {
-        (
-            if n == 0 {
-                &[][..]
-            } else {
-                std::slice::from_raw_parts(s, n as usize)
-            },
-            if gn == 0 {
-                &[][..]
-            } else {
-                std::slice::from_raw_parts(g, gn as usize)
-            },
-        )
-    };
+    // SAFETY: the caller's contract above.
+    let (s, g) = unsafe { (vector(s, n), vector(g, gn)) };
     crate::ir::semantics::free_heading(s, look, width, g)
+}
+
+/// A vector the generated code passes as a pointer and a length.
+///
+/// # Safety
+/// `p` must point to `n` readable `f64` for `'a` (it may be dangling when `n` is 0: an empty
+/// slice is built without it).
+unsafe fn vector<'a>(p: *const f64, n: u64) -> &'a [f64] {
+    if n == 0 {
+        &[]
+    } else {
+        // SAFETY: the contract above.
+        unsafe { std::slice::from_raw_parts(p, n as usize) }
+    }
 }
 
 /// The symbol the generated code calls for sinceBest: [`gpc_since_best`] in the JIT, the C
@@ -117,14 +118,8 @@ pub const ROTATE_SYMBOL: &str = "gpc_rotate";
 /// `a` must point to `n` readable `f64` (dangling when `n` is 0) and `out` to two writable
 /// `f64` that do not overlap them.
 pub unsafe extern "C" fn gpc_rotate(a: *const f64, n: u64, theta: f64, out: *mut f64) {
-    // SAFETY: the caller's contract above; only the elements that exist are read.
-    let (a1, a2) = unsafe {
-        (
-            if n > 0 { *a } else { 0.0 },
-            if n > 1 { *a.add(1) } else { 0.0 },
-        )
-    };
-    let r = crate::ir::semantics::rotate(a1, a2, theta);
+    // SAFETY: the caller's contract above.
+    let r = crate::ir::semantics::rotate(unsafe { vector(a, n) }, theta);
     // SAFETY: the caller's contract above.
     unsafe { std::ptr::copy_nonoverlapping(r.as_ptr(), out, 2) };
 }
