@@ -220,3 +220,57 @@ fn bad_suites_and_controllers_are_clear_errors() {
         "{err}"
     );
 }
+
+#[test]
+fn barn_style_worlds_from_map_gen_and_as_a_suite() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("b.toml");
+    let f = file.to_str().unwrap();
+    let (code, out, err) = gpc(&["map", "gen", "--kind", "barn", "--seed", "7", "-o", f]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("obstacles"), "{out}");
+    // The file and the suite's first world are the same map: the same episode, bit for bit.
+    let one = bench_json(&["dwa", "--suite", f]);
+    let suite = bench_json(&["dwa", "--suite", "gen:seed=7,kind=barn,n=2"]);
+    assert_eq!(suite["suites"][0]["suite"], "gen:kind=barn,n=2,seed=7");
+    let maps = &suite["suites"][0]["controllers"][0]["maps"];
+    assert_eq!(maps[0]["map"], "gen-barn-7");
+    assert_eq!(maps[1]["map"], "gen-barn-8");
+    let solo = &one["suites"][0]["controllers"][0]["maps"][0];
+    for key in [
+        "outcome",
+        "time",
+        "path_length",
+        "min_clearance",
+        "optimal_time",
+    ] {
+        assert_eq!(solo[key], maps[0][key], "{key}");
+    }
+    // BARN's layout: 1 m goal radius 10 m ahead, so the optimal time is over 30 s.
+    assert!(maps[0]["optimal_time"].as_f64().unwrap() > 30.0);
+    for (args, msg) in [
+        (
+            vec![
+                "map",
+                "gen",
+                "--kind",
+                "barn",
+                "--seed",
+                "1",
+                "--obstacles",
+                "5",
+                "-o",
+                f,
+            ],
+            "--obstacles does not apply to --kind barn",
+        ),
+        (
+            vec!["bench", "dwa", "--suite", "gen:kind=barn,size=8x8"],
+            "`size` does not apply to kind=barn",
+        ),
+    ] {
+        let (code, _, err) = gpc(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(err.contains(msg), "{err}");
+    }
+}

@@ -34,7 +34,8 @@ pub fn barn_dir() -> PathBuf {
 /// A generated suite: `n` maps from `gpc map gen` with seeds `seed`, `seed + 1`, …
 #[derive(Clone, Debug, PartialEq)]
 pub struct GenSpec {
-    /// `boxes`, `circles`, `rooms`, or `mixed` (the three in turn).
+    /// `boxes`, `circles`, `rooms`, `mixed` (the three in turn), or `barn` (BARN's layout, so
+    /// `size` and `obstacles` do not apply and may not be given).
     pub kind: String,
     pub n: usize,
     pub seed: u64,
@@ -58,11 +59,15 @@ impl GenSpec {
     /// Parses `kind=boxes,n=100,...` (any subset of the keys, defaults for the rest).
     pub fn parse(params: &str) -> Result<GenSpec, String> {
         let mut g = GenSpec::default();
+        let mut shaped = None;
         for kv in params.split(',').filter(|s| !s.trim().is_empty()) {
             let (k, v) = kv
                 .split_once('=')
                 .ok_or_else(|| format!("`{kv}` is not key=value"))?;
             let (k, v) = (k.trim(), v.trim());
+            if k == "size" || k == "obstacles" {
+                shaped = Some(k.to_string());
+            }
             let num = |what: &str| format!("`{k}` must be {what}, got `{v}`");
             match k {
                 "kind" => {
@@ -91,11 +96,19 @@ impl GenSpec {
         if g.n == 0 || g.n > 100_000 {
             return Err("`n` must be between 1 and 100000".into());
         }
+        if let (true, Some(k)) = (g.kind == "barn", shaped) {
+            return Err(format!(
+                "`{k}` does not apply to kind=barn (BARN's fixed layout; the fill and smoothing come from BARN's parameter grid by the seed)"
+            ));
+        }
         Ok(g)
     }
 
     /// The name that reproduces this suite.
     pub fn name(&self) -> String {
+        if self.kind == "barn" {
+            return format!("gen:kind=barn,n={},seed={}", self.n, self.seed);
+        }
         format!(
             "gen:kind={},n={},seed={},size={}x{},obstacles={}",
             self.kind, self.n, self.seed, self.size[0], self.size[1], self.obstacles
@@ -250,6 +263,24 @@ mod tests {
         let again = Suite::parse("gen:n=3,seed=7,kind=circles").unwrap();
         assert_eq!(s.maps, again.maps, "a suite is a pure function of its name");
         assert!(GenSpec::parse("kind=blobs").is_err());
+        let b = GenSpec::parse("seed=600,kind=barn,n=2").unwrap();
+        assert_eq!(b.name(), "gen:kind=barn,n=2,seed=600");
+        assert_eq!(GenSpec::parse(&b.name()[4..]).unwrap(), b);
+        let names: Vec<String> = Suite::parse(&b.name())
+            .unwrap()
+            .maps
+            .iter()
+            .map(|m| m.name.clone())
+            .collect();
+        assert_eq!(names, ["gen-barn-600", "gen-barn-601"]);
+        for given in ["size=8x8", "obstacles=20"] {
+            let e = GenSpec::parse(&format!("kind=barn,{given}")).unwrap_err();
+            let key = given.split('=').next().unwrap();
+            assert!(
+                e.contains(&format!("`{key}` does not apply to kind=barn")),
+                "{e}"
+            );
+        }
         assert!(GenSpec::parse("n=0").is_err());
         assert!(GenSpec::parse("colour=red")
             .unwrap_err()

@@ -11,7 +11,9 @@ use std::path::PathBuf;
     after_help = "SUITE is barn (the 250 shipped BARN worlds), barn-train, barn-val, \
                   barn-test (their fixed split, see maps/barn/README.md), \
                   gen:kind=boxes,n=100,seed=1000,size=8x8,obstacles=20 (generated maps; any \
-                  key may be left out, kind may be mixed), a folder of maps, a map, or a .txt \
+                  key may be left out, kind may be mixed), gen:kind=barn,n=100,seed=1000 (BARN-style \
+                  worlds: BARN's layout, fields grown by BARN's cellular automaton), a folder \
+                  of maps, a map, or a .txt \
                   file listing maps. Success is reaching the goal without a collision; an \
                   episode ends at its first contact."
 )]

@@ -37,13 +37,14 @@ pub enum MapSub {
         /// Random seed (the map is a pure function of the arguments).
         #[arg(long)]
         seed: u64,
-        /// World size in metres, `W,H`.
-        #[arg(long, default_value = "7,7")]
-        size: String,
-        /// Number of obstacles.
-        #[arg(long, default_value_t = 12)]
-        obstacles: usize,
-        /// Obstacle kind: boxes, circles or rooms.
+        /// World size in metres, `W,H` [default: 7,7; not for barn].
+        #[arg(long)]
+        size: Option<String>,
+        /// Number of obstacles [default: 12; not for barn].
+        #[arg(long)]
+        obstacles: Option<usize>,
+        /// Obstacle kind: boxes, circles, rooms, or barn (a world in the layout of the shipped
+        /// BARN worlds, its cylinder field grown by BARN's cellular automaton).
         #[arg(long, default_value = "boxes")]
         kind: MapKind,
         /// Output file (.toml), written atomically.
@@ -74,8 +75,20 @@ impl MapCmd {
                 kind,
                 out,
             } => {
-                let size = parse_list::<2>(&size, "--size")?;
-                let m = generate(seed, size, obstacles, kind)?;
+                if kind == MapKind::Barn {
+                    if let Some(flag) = [
+                        size.as_ref().map(|_| "--size"),
+                        obstacles.map(|_| "--obstacles"),
+                    ]
+                    .into_iter()
+                    .flatten()
+                    .next()
+                    {
+                        bail!("{flag} does not apply to --kind barn (BARN's fixed layout)");
+                    }
+                }
+                let size = parse_list::<2>(size.as_deref().unwrap_or("7,7"), "--size")?;
+                let m = generate(seed, size, obstacles.unwrap_or(12), kind)?;
                 m.save_toml(&out)?;
                 outln!(
                     "wrote {} ({} obstacles)",

@@ -224,8 +224,12 @@ impl Geometry {
 
     /// Is `p` strictly inside a solid polygon or a disc?
     pub fn inside_solid(&self, p: P2) -> bool {
-        self.circles.iter().any(|c| norm(sub(p, c.c)) < c.r)
-            || self.solids.iter().any(|poly| point_in_polygon(p, poly))
+        self.circles.iter().any(|c| norm(sub(p, c.c)) < c.r) || self.inside_polygon(p)
+    }
+
+    /// Whether `p` is strictly inside a solid polygon (the polygon half of `inside_solid`).
+    pub fn inside_polygon(&self, p: P2) -> bool {
+        self.solids.iter().any(|poly| point_in_polygon(p, poly))
     }
 
     /// Reference ray cast: brute force over every primitive, exact in f64; `max` if no return.

@@ -1,5 +1,8 @@
-//! Random map generation (boxes, circles, two rooms) with a guaranteed-solvable goal, checked by
-//! a breadth-first search over an occupancy grid inflated by the robot's radius.
+//! Random map generation (boxes, circles, two rooms, BARN-style cylinder fields) with a
+//! guaranteed-solvable goal, checked by a breadth-first search over an occupancy grid inflated
+//! by the robot's radius.
+
+pub mod barn;
 
 use super::geom::{norm, point_segment_distance, sub, Circle, Geometry, Segment, P2};
 use super::map::{BoxObs, CircleObs, Map, MapError};
@@ -20,6 +23,9 @@ pub enum MapKind {
     Circles,
     /// Two rooms in opposite corners (start and goal), with doors, and boxes between them.
     Rooms,
+    /// A world in the layout of the shipped BARN worlds whose cylinder field is grown by
+    /// BARN's cellular automaton ([`barn`]); the size and the obstacle count do not apply.
+    Barn,
 }
 
 impl std::str::FromStr for MapKind {
@@ -39,8 +45,12 @@ pub const MAX_SIZE: f64 = 100.0;
 pub const MAX_GENERATED_OBSTACLES: usize = 10_000;
 
 /// Generates a map of `size` metres with `obstacles` obstacles whose goal is reachable for the
-/// default robot; deterministic in `seed`. Retries with derived seeds if unsolvable.
+/// default robot; deterministic in `seed`. Retries with derived seeds if unsolvable. A
+/// [`MapKind::Barn`] world has BARN's fixed layout and ignores `size` and `obstacles`.
 pub fn generate(seed: u64, size: P2, obstacles: usize, kind: MapKind) -> Result<Map, MapError> {
+    if kind == MapKind::Barn {
+        return barn_world(seed);
+    }
     let side = 2.0..=MAX_SIZE;
     if !(side.contains(&size[0]) && side.contains(&size[1])) {
         return Err(MapError::Generation(format!(
@@ -62,6 +72,25 @@ pub fn generate(seed: u64, size: P2, obstacles: usize, kind: MapKind) -> Result<
     }
     Err(MapError::Generation(format!(
         "no solvable {kind:?} map with {obstacles} obstacles in {size:?} m after {MAX_ATTEMPTS} attempts (seed {seed}); use fewer obstacles or a larger world"
+    )))
+}
+
+fn barn_world(seed: u64) -> Result<Map, MapError> {
+    let (fill, smoothing) = barn::params(seed);
+    for attempt in 0..MAX_ATTEMPTS {
+        let s = seed.wrapping_add(attempt.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut rng = ChaCha8Rng::seed_from_u64(s);
+        let field = barn::grow(&mut rng, fill, smoothing);
+        if !barn::crossable(&field) {
+            continue;
+        }
+        let m = barn::world(seed, &field);
+        if m.validate().is_ok() && bfs_path(&m, GRID_RES).is_some() {
+            return Ok(m);
+        }
+    }
+    Err(MapError::Generation(format!(
+        "no crossable BARN-style field after {MAX_ATTEMPTS} attempts (seed {seed}, fill {fill}, {smoothing} smoothing rounds)"
     )))
 }
 
@@ -165,11 +194,17 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
     let ny = ((y1 - y0) / res).ceil() as usize;
     let r = map.robot.body_radius;
     let centre = |i: usize, j: usize| [x0 + (i as f64 + 0.5) * res, y0 + (j as f64 + 0.5) * res];
-    let free: Vec<bool> = (0..nx * ny)
-        .map(|k| {
-            let p = centre(k % nx, k / nx);
-            clear_by(&g, p, r) && !g.inside_solid(p)
-        })
+    let grid = Grid {
+        origin: [x0, y0],
+        res,
+        n: [nx, ny],
+    };
+    // Clear by r ≥ 0 is outside every disc already (the same distance, compared with r instead
+    // of 0), so only the polygons are left of `inside_solid`.
+    let free: Vec<bool> = clear_cells(&g, r, &grid)
+        .into_iter()
+        .enumerate()
+        .map(|(k, clear)| clear && !g.inside_polygon(centre(k % nx, k / nx)))
         .collect();
     let cell = |p: P2| -> Option<usize> {
         let i = ((p[0] - x0) / res).floor();
@@ -221,22 +256,91 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
 /// Exactly `centre_distance(g, p) >= r` (for `r >= 0`), without computing the distance to an
 /// obstacle whose bounding box, widened by 2r, misses `p`: that one is farther than r whatever
 /// the rounding, so it cannot decide the test. The grid of a generated map asks this of every
-/// cell, and most obstacles are far from most cells.
+/// cell, and most obstacles are far from most cells. (`clear_cells` is the same tests obstacle
+/// by obstacle; this is their reference.)
+#[cfg(test)]
 fn clear_by(g: &Geometry, p: P2, r: f64) -> bool {
+    !g.segments.iter().any(|s| segment_near(p, s, r))
+        && !g.circles.iter().any(|c| circle_near(p, c, r))
+}
+
+/// The bounding box of a segment and of a disc.
+fn segment_box(s: &Segment) -> (P2, P2) {
+    (
+        [s.a[0].min(s.b[0]), s.a[1].min(s.b[1])],
+        [s.a[0].max(s.b[0]), s.a[1].max(s.b[1])],
+    )
+}
+
+fn circle_box(c: &Circle) -> (P2, P2) {
+    ([c.c[0] - c.r, c.c[1] - c.r], [c.c[0] + c.r, c.c[1] + c.r])
+}
+
+/// Whether `p` is outside the box widened by `m` on every side.
+fn far(p: P2, (lo, hi): (P2, P2), m: f64) -> bool {
+    p[0] < lo[0] - m || p[0] > hi[0] + m || p[1] < lo[1] - m || p[1] > hi[1] + m
+}
+
+fn segment_near(p: P2, s: &Segment, r: f64) -> bool {
+    !far(p, segment_box(s), 2.0 * r) && point_segment_distance(p, s) < r
+}
+
+fn circle_near(p: P2, c: &Circle, r: f64) -> bool {
+    !far(p, circle_box(c), 2.0 * r) && norm(sub(p, c.c)) - c.r < r
+}
+
+/// A grid of `n[0] × n[1]` cells of side `res` from `origin`, row-major.
+struct Grid {
+    origin: P2,
+    res: f64,
+    n: [usize; 2],
+}
+
+impl Grid {
+    fn centre(&self, i: usize, j: usize) -> P2 {
+        [
+            self.origin[0] + (i as f64 + 0.5) * self.res,
+            self.origin[1] + (j as f64 + 0.5) * self.res,
+        ]
+    }
+
+    /// Column (or row, `axis` 1) indices whose centres may lie in `[lo, hi]`: one cell more on
+    /// each side than the division says, so rounding cannot drop one (the exact test decides).
+    fn span(&self, axis: usize, lo: f64, hi: f64) -> std::ops::Range<usize> {
+        let at = |x: f64| (x - self.origin[axis]) / self.res;
+        let a = (at(lo).floor() - 1.0).max(0.0);
+        let b = (at(hi).ceil() + 1.0).min(self.n[axis] as f64);
+        if a < b {
+            a as usize..b as usize
+        } else {
+            0..0
+        }
+    }
+}
+
+/// `clear_by(g, centre, r)` for every cell of the grid, obstacle by obstacle over only the
+/// cells near each one's widened box: the same tests as cell by cell, a BARN-style world's 400
+/// discs times 38,000 cells made that most of a map's generation.
+fn clear_cells(g: &Geometry, r: f64, grid: &Grid) -> Vec<bool> {
+    let mut clear = vec![true; grid.n[0] * grid.n[1]];
     let m = 2.0 * r;
-    let far = |lo: P2, hi: P2| {
-        p[0] < lo[0] - m || p[0] > hi[0] + m || p[1] < lo[1] - m || p[1] > hi[1] + m
+    let mut block = |(lo, hi): (P2, P2), near: &dyn Fn(P2) -> bool| {
+        for j in grid.span(1, lo[1] - m, hi[1] + m) {
+            for i in grid.span(0, lo[0] - m, hi[0] + m) {
+                let k = j * grid.n[0] + i;
+                if clear[k] && near(grid.centre(i, j)) {
+                    clear[k] = false;
+                }
+            }
+        }
     };
-    let segment_near = |s: &Segment| {
-        let lo = [s.a[0].min(s.b[0]), s.a[1].min(s.b[1])];
-        let hi = [s.a[0].max(s.b[0]), s.a[1].max(s.b[1])];
-        !far(lo, hi) && point_segment_distance(p, s) < r
-    };
-    let circle_near = |c: &Circle| {
-        !far([c.c[0] - c.r, c.c[1] - c.r], [c.c[0] + c.r, c.c[1] + c.r])
-            && norm(sub(p, c.c)) - c.r < r
-    };
-    !g.segments.iter().any(segment_near) && !g.circles.iter().any(circle_near)
+    for s in &g.segments {
+        block(segment_box(s), &|p| segment_near(p, s, r));
+    }
+    for c in &g.circles {
+        block(circle_box(c), &|p| circle_near(p, c, r));
+    }
+    clear
 }
 
 /// Whether the map's goal is reachable for its robot (see [`bfs_path`]).
@@ -264,6 +368,33 @@ mod tests {
     fn impossible_is_a_clear_error() {
         let e = generate(1, [1.0, 1.0], 3, MapKind::Boxes).unwrap_err();
         assert!(e.to_string().contains("between 2 and 100 m"), "{e}");
+    }
+
+    #[test]
+    fn the_grid_by_obstacle_is_the_grid_by_cell() {
+        let maps = [
+            generate(3, [8.0, 8.0], 20, MapKind::Boxes).unwrap(),
+            generate(4, [8.0, 8.0], 20, MapKind::Rooms).unwrap(),
+            generate(5, [8.0, 8.0], 20, MapKind::Barn).unwrap(),
+        ];
+        for m in &maps {
+            let g = m.geometry();
+            // A grid that starts off the map and ends past it, at an awkward resolution.
+            let grid = Grid {
+                origin: [m.bounds[0] - 0.37, m.bounds[1] - 0.11],
+                res: 0.0437,
+                n: [180, 360],
+            };
+            for r in [0.0, 0.1, 0.3] {
+                let fast = clear_cells(&g, r, &grid);
+                for (k, &c) in fast.iter().enumerate() {
+                    let p = grid.centre(k % grid.n[0], k / grid.n[0]);
+                    assert_eq!(c, clear_by(&g, p, r), "{} {p:?} {r}", m.name);
+                }
+                assert!(fast.iter().any(|&c| c));
+                assert!(r == 0.0 || fast.iter().any(|&c| !c));
+            }
+        }
     }
 
     #[test]
