@@ -186,6 +186,40 @@ fn tree_literal_outside_template() {
 }
 
 #[test]
+fn evolved_constants_out_of_their_range() {
+    bad_grammar(
+        "const_bounds.cfg",
+        &["6:15"],
+        "an evolved constant needs finite bounds, the lower first",
+    );
+    // navplus's subset 6 is `R ::= const(-1, 1)`: -0.25 is a constant it could have drawn,
+    // 1.5 is not.
+    let path = "tests/data/trees/const_range.tree";
+    let (code, _, err) = gpc(&["show", path, "--grammar", "grammars/navplus.cfg"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("`R ::= const(lo, hi)` with lo ≤ it ≤ hi"),
+        "{err}"
+    );
+    assert!(err.contains(&format!("--> {path}:4:18")), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let ok = dir.path().join("ok.tree");
+    std::fs::write(
+        &ok,
+        "# gpc tree\ngrammar = \"navplus\"\n---\nplusNumber(scan, -0.25)\n",
+    )
+    .unwrap();
+    let (code, out, err) = gpc(&[
+        "show",
+        ok.to_str().unwrap(),
+        "--grammar",
+        "grammars/navplus.cfg",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.trim(), "plusNumber(scan, -0.25)");
+}
+
+#[test]
 fn tree_trailing_text() {
     bad_tree("trailing.tree", "5:11", "expected");
 }

@@ -536,3 +536,72 @@ seed = 4
         assert!(out.contains("rotate"), "{out}");
     }
 }
+
+/// The navplus `squeeze` template with evolved constants (subset 6), trained on BARN-style
+/// worlds: its trees carry constants drawn in `[-1, 1)`, which the run's files print and read
+/// back, so a stopped run resumes into the same run as one that never stopped.
+#[test]
+fn squeeze_evolves_constants_on_barn_style_worlds() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = format!(
+        r#"
+name = "squeeze-tiny"
+grammar = "{root}/grammars/navplus.cfg"
+template = "squeeze"
+subsets = [1, 2, 3, 4, 5, 6]
+maps = ["{root}/maps/fig6-a.toml"]
+train_suites = ["gen:kind=barn,n=4,seed=1"]
+maps_per_generation = 2
+end_on_contact = true
+fitness = "success"
+population = 12
+generations = 3
+t_sim = 8.0
+seed = 4
+"#
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = tmp.path().join("squeeze.toml");
+    std::fs::write(&cfg, text).unwrap();
+    let cfg = cfg.to_str().unwrap().to_string();
+    let whole = tmp.path().join("whole");
+    let split = tmp.path().join("split");
+    evolve_into(&cfg, &whole, &[]);
+    evolve_into(&cfg, &split, &["--generations", "1"]);
+    resume_to(&split, "3");
+    assert_eq!(
+        read(&whole.join("best.tree")),
+        read(&split.join("best.tree"))
+    );
+    // Every literal of the population's evolved parts is an evolved constant in [-1, 1); the
+    // frozen parts from controllers/recipe.tree hold none.
+    let checkpoint: serde_json::Value =
+        serde_json::from_str(&read(&whole.join("checkpoint.json"))).unwrap();
+    let mut constants = Vec::new();
+    for ind in checkpoint["population"].as_array().unwrap() {
+        let body = ind["tree"].as_str().unwrap().split("---\n").nth(1).unwrap();
+        let body: String = body.split_whitespace().collect();
+        assert!(body.contains("{sinceBest}({goal_dist},"), "{body}");
+        let mut rest = body.as_str();
+        while let Some(at) = rest.find(|c: char| c.is_ascii_digit()) {
+            let start = if rest[..at].ends_with('-') {
+                at - 1
+            } else {
+                at
+            };
+            let len = rest[at..]
+                .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'))
+                .unwrap_or(rest.len() - at);
+            constants.push(rest[start..at + len].parse::<f64>().unwrap());
+            rest = &rest[at + len..];
+        }
+    }
+    assert!(constants.len() >= 3, "{constants:?}");
+    assert!(
+        constants.iter().all(|x| (-1.0..1.0).contains(x)),
+        "{constants:?}"
+    );
+    let (code, out, err) = gpc(&["show", whole.join("best.tree").to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("{freeHeading}"), "{out}");
+}

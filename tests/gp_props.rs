@@ -5,7 +5,7 @@
 use gpc::expr::{self, Expr, PrintOptions};
 use gpc::files::tree_file::{self as file, TreeMeta};
 use gpc::gp::{self, InitMethod, OperatorConfig};
-use gpc::grammar::{Grammar, Language, Selection};
+use gpc::grammar::{Grammar, Language, Rhs, Selection};
 use gpc::interp::Interpreter;
 use gpc::tree::{NodeKind, Tree};
 use proptest::prelude::*;
@@ -25,10 +25,26 @@ fn lang(path: &str, subsets: &[u32]) -> Language {
 }
 
 fn assert_grammatical(lang: &Language, t: &Tree) {
-    t.check(&lang.grammar).expect("tree is grammatical");
-    for n in &t.nodes {
-        if let (NodeKind::Alt(a), false) = (&n.kind, n.frozen) {
-            assert!(lang.enabled[*a], "evolved node uses a disabled production");
+    let g = &lang.grammar;
+    t.check(g).expect("tree is grammatical");
+    let types = t.types(g);
+    for (i, n) in t.nodes.iter().enumerate() {
+        match (&n.kind, n.frozen) {
+            (NodeKind::Alt(a), false) => {
+                assert!(lang.enabled[*a], "evolved node uses a disabled production");
+            }
+            (NodeKind::Const(bits), false) => {
+                // An evolved constant: one value, drawn from an enabled `const(lo, hi)`.
+                let v = f64::from_bits(bits[0]);
+                assert_eq!(bits.len(), 1);
+                assert!(
+                    g.alts.iter().enumerate().any(|(k, a)| lang.enabled[k]
+                        && a.lhs == types[i]
+                        && matches!(a.rhs, Rhs::Random(r) if r.lo() <= v && v < r.hi())),
+                    "evolved constant {v} from no enabled range"
+                );
+            }
+            _ => {}
         }
     }
 }
@@ -78,9 +94,25 @@ proptest! {
     }
 
     #[test]
+    fn operators_keep_evolved_constants_in_range(seed in any::<u64>()) {
+        let lang = lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6]);
+        let mut rng = gp::rng_from_seed(seed);
+        let cfg = OperatorConfig { max_depth: 8, mutation_depth: 4, retries: 8 };
+        let pop = gp::ramped_half_and_half(&lang, None, 6, 2, 5, 1000, &mut rng).unwrap();
+        for t in &pop {
+            assert_grammatical(&lang, t);
+        }
+        let (a, b) = gp::crossover(&lang, &pop[0], &pop[1], &cfg, &mut rng);
+        let m = gp::mutate(&lang, &a, &cfg, &mut rng);
+        for t in [&a, &b, &m] {
+            assert_grammatical(&lang, t);
+        }
+    }
+
+    #[test]
     fn print_parse_is_identity(seed in any::<u64>(), d in 2u32..7, plus in any::<bool>()) {
         let lang = if plus {
-            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5])
+            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6])
         } else {
             lang("grammars/nav.cfg", &[1, 2, 3])
         };
@@ -99,7 +131,7 @@ proptest! {
     ) {
         // navplus adds sinceBest, whose record must survive simplification step after step.
         let lang = if plus {
-            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5])
+            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6])
         } else {
             lang("grammars/nav.cfg", &[1, 2, 3])
         };

@@ -32,9 +32,10 @@ fn nav() -> Language {
     language("grammars/nav.cfg", &[1, 2, 3])
 }
 
-/// nav-plus adds freeHeading, sinceBest and rotate, which the JIT calls as native functions.
+/// nav-plus adds freeHeading, sinceBest and rotate, which the JIT calls as native functions,
+/// and evolved constants.
 fn navplus() -> Language {
-    language("grammars/navplus.cfg", &[1, 2, 3, 4, 5])
+    language("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6])
 }
 
 /// Trees per CI run; `GPC_JIT_TREES` raises it for a longer opt-in run.

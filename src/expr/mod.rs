@@ -66,6 +66,8 @@ impl Expr {
                         },
                     }
                 }
+                // Tree::check: the nodes of an evolved constant are literals.
+                Rhs::Random(_) => unreachable!("an evolved constant's node is a literal"),
                 Rhs::Op { op, .. } => ExprKind::Call {
                     op: *op,
                     args: t

@@ -283,12 +283,18 @@ fn resolve_tree(
             diag.error(spans.get(i).copied().unwrap_or_default(), msg);
         }
     }
+    let types = tree.types(g);
     for (i, n) in tree.nodes.iter().enumerate() {
-        if !n.frozen && matches!(n.kind, NodeKind::Const(_)) {
-            diag.error(
-                spans[i],
-                "a literal constant is only allowed in a template's frozen part",
-            );
+        if let NodeKind::Const(bits) = &n.kind {
+            if !n.frozen && !g.admits_constant(types[i], bits) {
+                diag.error(
+                    spans[i],
+                    format!(
+                        "a literal constant is only allowed in a template's frozen part, or as one number where the grammar has `{} ::= const(lo, hi)` with lo ≤ it ≤ hi",
+                        g.nonterminals[types[i]]
+                    ),
+                );
+            }
         }
     }
     Some(tree)

@@ -3,8 +3,8 @@
 //! each hole.
 
 use super::{GpError, Rng};
-use crate::grammar::{AltId, Language, NtId, Template};
-use crate::tree::{Node, NodeKind, Tree};
+use crate::grammar::{AltId, Language, NtId, Rhs, Template};
+use crate::tree::{const_kind, Node, NodeKind, Tree};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
@@ -82,8 +82,12 @@ fn expand(
 ) {
     let alt = choose(lang, nt, left, method, rng);
     let at = out.len();
+    let kind = match &lang.grammar.alts[alt].rhs {
+        Rhs::Random(r) => const_kind(&[r.at(rng.random::<f64>())]),
+        _ => NodeKind::Alt(alt),
+    };
     out.push(Node {
-        kind: NodeKind::Alt(alt),
+        kind,
         size: 1,
         frozen: false,
     });
@@ -283,4 +287,100 @@ pub fn population(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grammar::{parse_grammar, Selection};
+    use crate::tree::const_values;
+    use std::sync::Arc;
+
+    const SUMS: &str = "grammar sums;\nstart S;\ninputs { in5 ones = [1.0]; }\n\
+        subset 1 {\n  S ::= R;\n  R ::= plusLong R R;\n  R ::= const(2, 3);\n}\n\
+        subset 2 {\n  R ::= in5;\n}\n";
+
+    fn sums(subsets: &[u32]) -> Language {
+        let g = parse_grammar(SUMS, std::path::Path::new("sums.cfg")).unwrap();
+        let sel = Selection {
+            subsets: subsets.to_vec(),
+            inputs: None,
+        };
+        Language::new(Arc::new(g), &sel).unwrap()
+    }
+
+    #[test]
+    fn evolved_constants_are_drawn_in_their_range_from_the_seed() {
+        let lang = sums(&[1]);
+        let draw = |seed| {
+            full(
+                &lang,
+                lang.grammar.start,
+                4,
+                &mut super::super::rng_from_seed(seed),
+            )
+        };
+        let t = draw(7);
+        assert_eq!(t, draw(7));
+        assert_ne!(t, draw(8));
+        t.check(&lang.grammar).unwrap();
+        let leaves: Vec<f64> = t
+            .nodes
+            .iter()
+            .filter_map(|n| match &n.kind {
+                NodeKind::Const(bits) => Some(const_values(bits)),
+                NodeKind::Alt(_) => None,
+            })
+            .map(|v| {
+                assert_eq!(v.len(), 1);
+                v[0]
+            })
+            .collect();
+        // Four derivation steps: S → R, two levels of plusLong, the constants: 4 leaves,
+        // each a different draw in [2, 3).
+        assert_eq!(leaves.len(), 4);
+        assert!(leaves.iter().all(|x| (2.0..3.0).contains(x)), "{leaves:?}");
+        let distinct: std::collections::BTreeSet<u64> =
+            leaves.iter().map(|x| x.to_bits()).collect();
+        assert_eq!(distinct.len(), 4);
+        // The tree computes their sum (plusLong of one-element vectors).
+        let e = crate::expr::Expr::from_tree(&lang.grammar, &t);
+        let mut run = crate::interp::Interpreter::new(crate::expr::lower(&e));
+        let out = run.step(&crate::inputs::new_buffer(), 0.1).to_vec();
+        let sum: f64 = leaves.iter().sum();
+        assert!((out[0] - sum).abs() < 1e-12, "{out:?} vs {sum}");
+    }
+
+    #[test]
+    fn a_literal_outside_every_range_is_not_grammatical() {
+        let lang = sums(&[1, 2]);
+        let g = &lang.grammar;
+        let chain = g.alts.iter().position(|a| a.rhs == Rhs::Chain(1)).unwrap();
+        let ok = Tree::from_preorder(
+            g,
+            vec![(NodeKind::Alt(chain), false), (const_kind(&[2.5]), false)],
+        );
+        ok.check(g).unwrap();
+        for bad in [vec![3.5], vec![2.5, 2.5]] {
+            let t = Tree::from_preorder(
+                g,
+                vec![(NodeKind::Alt(chain), false), (const_kind(&bad), false)],
+            );
+            let e = t.check(g).unwrap_err();
+            assert!(e.contains("no `R ::= const(lo, hi)` admits"), "{e}");
+        }
+        let random = g
+            .alts
+            .iter()
+            .position(|a| matches!(a.rhs, Rhs::Random(_)))
+            .unwrap();
+        let t = Tree::from_preorder(
+            g,
+            vec![
+                (NodeKind::Alt(chain), false),
+                (NodeKind::Alt(random), false),
+            ],
+        );
+        assert!(t.check(g).unwrap_err().contains("stored as its value"));
+    }
 }

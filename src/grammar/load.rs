@@ -3,7 +3,7 @@
 //! types, productivity, templates), collecting every error with its span.
 
 use super::resolve::Resolver;
-use super::{Alt, Grammar, GrammarError, InputDecl, InputKind, Rhs, Rule, Template};
+use super::{Alt, ConstRange, Grammar, GrammarError, InputDecl, InputKind, Rhs, Rule, Template};
 use crate::inputs;
 use crate::ir::Operation;
 use crate::syntax::expr::{check_nesting, parse_vector};
@@ -339,6 +339,22 @@ impl<'s> Loader<'s> {
         let inner: Vec<Pair<PestRule>> = alt.clone().into_inner().collect();
         if inner.len() == 1 && inner[0].as_rule() == PestRule::input_range {
             self.input_range(&inner[0], span, g)
+        } else if inner.len() == 1 && inner[0].as_rule() == PestRule::random_const {
+            let bounds: Vec<f64> = inner[0]
+                .clone()
+                .into_inner()
+                .map(|n| crate::syntax::parse_number(n.as_str()).unwrap_or(f64::NAN))
+                .collect();
+            match ConstRange::new(bounds[0], bounds[1]) {
+                Some(r) => vec![(Rhs::Random(r), span)],
+                None => {
+                    self.diag.error(
+                        span,
+                        "an evolved constant needs finite bounds, the lower first (`const(-1, 1)`)",
+                    );
+                    vec![]
+                }
+            }
         } else if inner.len() == 1 {
             let s = inner[0].as_str();
             if let Some(i) = g.input(s) {

@@ -63,6 +63,41 @@ pub enum Rhs {
     Input(usize),
     /// A single non-terminal (`S → R`).
     Chain(NtId),
+    /// `const(lo, hi)`: an evolved constant (Koza's ephemeral random constant). Each tree node
+    /// it makes is a one-element literal drawn uniformly from `[lo, hi)` when the node is
+    /// created, and kept as it is by crossover and by mutation elsewhere in the tree.
+    Random(ConstRange),
+}
+
+/// The bounds of an evolved constant, as `f64` bit patterns (so alternatives hash).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ConstRange {
+    lo: u64,
+    hi: u64,
+}
+
+impl ConstRange {
+    /// `None` unless both bounds are finite and `lo < hi`.
+    pub fn new(lo: f64, hi: f64) -> Option<ConstRange> {
+        (lo.is_finite() && hi.is_finite() && lo < hi).then(|| ConstRange {
+            lo: lo.to_bits(),
+            hi: hi.to_bits(),
+        })
+    }
+    pub fn lo(&self) -> f64 {
+        f64::from_bits(self.lo)
+    }
+    pub fn hi(&self) -> f64 {
+        f64::from_bits(self.hi)
+    }
+    /// Whether a literal of these values could have been drawn from the range.
+    pub fn admits(&self, values: &[f64]) -> bool {
+        matches!(values, [x] if (self.lo()..=self.hi()).contains(x))
+    }
+    /// `lo + u · (hi − lo)` for `u` in `[0, 1)`.
+    pub fn at(&self, u: f64) -> f64 {
+        self.lo() + u * (self.hi() - self.lo())
+    }
 }
 
 impl Rhs {
@@ -71,7 +106,7 @@ impl Rhs {
         match self {
             Rhs::Op { args, .. } => args,
             Rhs::Chain(nt) => std::slice::from_ref(nt),
-            Rhs::Input(_) => &[],
+            Rhs::Input(_) | Rhs::Random(_) => &[],
         }
     }
 }
@@ -226,8 +261,22 @@ impl Grammar {
             }
             Rhs::Input(i) => self.inputs[*i].id(),
             Rhs::Chain(nt) => self.nonterminals[*nt].clone(),
+            Rhs::Random(r) => format!(
+                "const({}, {})",
+                crate::syntax::fmt_num(r.lo()),
+                crate::syntax::fmt_num(r.hi())
+            ),
         };
         format!("{lhs} → {rhs}")
+    }
+
+    /// Whether an evolved (unfrozen) literal with these bit patterns may stand where a `nt` is
+    /// expected: some `nt ::= const(lo, hi)` of the grammar could have drawn it.
+    pub fn admits_constant(&self, nt: NtId, bits: &[u64]) -> bool {
+        let values: Vec<f64> = bits.iter().map(|&b| f64::from_bits(b)).collect();
+        self.alts
+            .iter()
+            .any(|a| a.lhs == nt && matches!(&a.rhs, Rhs::Random(r) if r.admits(&values)))
     }
 
     /// The minDS/maxDS fixpoint over the alternatives marked in `enabled`.

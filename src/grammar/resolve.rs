@@ -175,6 +175,13 @@ impl<'g> Resolver<'g> {
                     diag.error(e.span, "literal constants are only allowed in templates");
                     return;
                 }
+                // An evolved constant of a type below `nt` is printed without the chain
+                // productions above it (`S → R → const`): find them again.
+                let below = self.find(nt, |rhs| matches!(rhs, Rhs::Random(r) if r.admits(v)));
+                if let Some(mut path) = below {
+                    path.pop();
+                    out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span)));
+                }
                 out.push((TemplateNode::Const(v.clone()), e.span));
             }
             SynKind::Hole(name) => {

@@ -209,8 +209,19 @@ impl Tree {
             if !n.frozen && self.subtree(i).iter().any(|m| m.frozen) {
                 return Err(format!("node {i}: a frozen node below an unfrozen one"));
             }
-            if !n.frozen && matches!(n.kind, NodeKind::Const(_)) {
-                return Err(format!("node {i}: a literal outside a frozen part"));
+            match &n.kind {
+                NodeKind::Alt(a) if matches!(g.alts[*a].rhs, Rhs::Random(_)) => {
+                    return Err(format!(
+                        "node {i}: an evolved constant must be stored as its value"
+                    ));
+                }
+                NodeKind::Const(bits) if !n.frozen && !g.admits_constant(types[i], bits) => {
+                    return Err(format!(
+                        "node {i}: a literal outside a frozen part that no `{} ::= const(lo, hi)` admits",
+                        g.nonterminals[types[i]]
+                    ));
+                }
+                _ => {}
             }
         }
         Ok(())
