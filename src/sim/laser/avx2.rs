@@ -232,22 +232,24 @@ fn live4(b: &Bounds, f: &Frame, s: &Sector) -> i32 {
     !_mm256_movemask_pd(_mm256_or_pd(ge(d2, ld(&b.far2)), outside)) & 0xf
 }
 
-/// The indices of the groups of `groups` (bounds `b`) that may be seen, into `live`; the others
-/// get empty spans, which is all that is read of them.
+/// The indices of the groups of `groups` (bounds `b`) that may be seen, into `live`. Every
+/// group gets empty spans, which is all that is read of the others (the fill overwrites the
+/// spans of the seen ones); branch-free, as whether a group is seen follows the pose.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn cull(groups: &mut [Group], b: &[Bounds], f: &Frame, s: &Sector, on: bool, live: &mut Vec<u32>) {
     live.clear();
+    live.resize(groups.len(), 0);
+    let mut n = 0;
     for (e, gs) in groups.chunks_mut(LANES).enumerate() {
         let m = if on { live4(&b[e], f, s) } else { 0xf };
         for (j, gr) in gs.iter_mut().enumerate() {
-            if m >> j & 1 != 0 {
-                live.push((LANES * e + j) as u32);
-            } else {
-                gr.span = NO_SPANS;
-            }
+            gr.span = NO_SPANS;
+            live[n] = (LANES * e + j) as u32;
+            n += (m >> j & 1) as usize;
         }
     }
+    live.truncate(n);
 }
 
 /// `Prims::fill`: every group of four that passes the bounds test (a last partial group repeats

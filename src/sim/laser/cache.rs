@@ -106,22 +106,17 @@ impl GeomCache {
         &self.segs
     }
 
-    /// Bit-for-bit equality (so a NaN or a −0 never keeps a stale copy); branch-free, so it runs
-    /// at memory speed.
+    /// Bit-for-bit equality (so a NaN or a −0 never keeps a stale copy); branch-free, and
+    /// four primitives a step into independent lanes, so it vectorises (one OR chain over
+    /// every value runs at a value per cycle).
     #[inline]
     fn same(&self, geom: &Geometry) -> bool {
         if self.segs.len() != geom.segments.len() || self.circles.len() != geom.circles.len() {
             return false;
         }
-        let b = |x: f64, y: f64| x.to_bits() ^ y.to_bits();
-        let mut d = 0;
-        for (s, t) in self.segs.iter().zip(&geom.segments) {
-            d |= b(s.a[0], t.a[0]) | b(s.a[1], t.a[1]) | b(s.b[0], t.b[0]) | b(s.b[1], t.b[1]);
-        }
-        for (s, t) in self.circles.iter().zip(&geom.circles) {
-            d |= b(s.c[0], t.c[0]) | b(s.c[1], t.c[1]) | b(s.r, t.r);
-        }
-        d == 0
+        let seg = |s: &Segment| [s.a[0], s.a[1], s.b[0], s.b[1]].map(f64::to_bits);
+        let circ = |c: &Circle| [c.c[0], c.c[1], c.r].map(f64::to_bits);
+        diff(&self.segs, &geom.segments, seg) | diff(&self.circles, &geom.circles, circ) == 0
     }
 
     fn build(&mut self, geom: &Geometry) {
@@ -160,6 +155,30 @@ impl GeomCache {
                 .map(|ch| ch.iter().map(|c| (c.c, c.r)).collect()),
         );
     }
+}
+
+/// OR of `bits(a[i]) ^ bits(b[i])` over every `i` and value (zero when all are equal), four
+/// items a step with a lane per value.
+#[inline(always)]
+fn diff<T, const N: usize>(a: &[T], b: &[T], bits: impl Fn(&T) -> [u64; N]) -> u64 {
+    let (ca, ra) = a.as_chunks::<LANES>();
+    let (cb, rb) = b.as_chunks::<LANES>();
+    let mut acc = [[0u64; N]; LANES];
+    for (x, y) in ca.iter().zip(cb) {
+        for j in 0..LANES {
+            let (p, q) = (bits(&x[j]), bits(&y[j]));
+            for k in 0..N {
+                acc[j][k] |= p[k] ^ q[k];
+            }
+        }
+    }
+    for (x, y) in ra.iter().zip(rb) {
+        let (p, q) = (bits(x), bits(y));
+        for k in 0..N {
+            acc[0][k] |= p[k] ^ q[k];
+        }
+    }
+    acc.iter().flatten().fold(0, |d, &v| d | v)
 }
 
 /// The discs sorted along a Morton curve of their centres (a 2¹⁶ grid over their bounding box;
