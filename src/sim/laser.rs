@@ -731,7 +731,10 @@ impl Laser {
         let (from, to) = match mask {
             None => {
                 out.fill(LASER_RANGE);
-                bm.cmax.fill(LASER_RANGE);
+                // Only the portable sweep keeps chunk maxima.
+                if !avx {
+                    bm.cmax.fill(LASER_RANGE);
+                }
                 (0, SCAN_BEAMS - 1)
             }
             Some(m) => {
