@@ -1,8 +1,18 @@
-//! Scratch: a freeHeading controller with a stall-triggered escape (not shipped).
+//! The hand-written escape behind the README's "by hand" figures: `hand-freeheading.tree`'s
+//! steering plus a stall-triggered goal rotation, with every parameter on the command line,
+//! benched on suites (a prototype for the `escape` and `squeeze` templates, not shipped as a
+//! controller). The stall counter and the rotation are navplus's own `sinceBest` and `rotate`.
+//!
+//!   cargo run --release --example proto_escape -- t=11.2 m=0.2 phi=1 w=0.16 gen:kind=barn,n=120,seed=1
+//!
+//! Keys: t patience (s), m progress margin (m), phi turn (rad), alt period of alternating the
+//! turn's sign (s, 0 = never), lin turn rate growing with the stall time (rad/s, replaces the
+//! fixed turn), look look-ahead (m), w half-width (m), v speed and k gain (rad/s); `list`
+//! prints the failures.
 use gpc::bench::stats::{Outcome, Summary};
 use gpc::bench::suite::Suite;
 use gpc::inputs::{GOAL_DIST, GOAL_XYZ, SCAN, SCAN_BEAMS};
-use gpc::ir::semantics::free_heading;
+use gpc::ir::semantics::{free_heading, rotate, since_best_step};
 use gpc::sim::{Controller, EpisodeConfig, Sim};
 use rayon::prelude::*;
 
@@ -21,37 +31,29 @@ struct P {
 
 struct Esc {
     p: P,
-    best: f64,
-    since: f64,
+    /// sinceBest's three state cells.
+    stall: [f64; 3],
     out: [f64; 2],
 }
 
 impl Controller for Esc {
     fn reset(&mut self) {
-        self.best = f64::INFINITY;
-        self.since = 0.0;
+        self.stall = [0.0; 3];
     }
     fn step(&mut self, inp: &[f64], dt: f64) -> &[f64] {
-        let d = inp[GOAL_DIST];
-        if d < self.best - self.p.margin {
-            self.best = d;
-            self.since = 0.0;
-        } else {
-            self.since += dt;
-        }
-        let (gx, gy) = (inp[GOAL_XYZ], inp[GOAL_XYZ + 1]);
-        let mut g = [gx, gy];
-        if self.p.lin != 0.0 {
-            let (s, c) = (self.p.lin * self.since).sin_cos();
-            g = [c * gx - s * gy, s * gx + c * gy];
-        } else if self.since > self.p.t_stall {
+        let since = since_best_step(&mut self.stall, inp[GOAL_DIST], self.p.margin, dt);
+        let goal = &inp[GOAL_XYZ..GOAL_XYZ + 2];
+        let g = if self.p.lin != 0.0 {
+            rotate(goal, self.p.lin * since)
+        } else if since > self.p.t_stall {
             let mut phi = self.p.phi;
-            if self.p.alt > 0.0 && (((self.since - self.p.t_stall) / self.p.alt) as i64) % 2 == 1 {
+            if self.p.alt > 0.0 && (((since - self.p.t_stall) / self.p.alt) as i64) % 2 == 1 {
                 phi = -phi;
             }
-            let (s, c) = phi.sin_cos();
-            g = [c * gx - s * gy, s * gx + c * gy];
-        }
+            rotate(goal, phi)
+        } else {
+            [goal[0], goal[1]]
+        };
         let fh = free_heading(&inp[SCAN..SCAN + SCAN_BEAMS], self.p.look, self.p.width, &g);
         self.out = [self.p.v + self.p.k * fh, self.p.v - self.p.k * fh];
         &self.out
@@ -119,8 +121,7 @@ fn main() {
             .map(|(m, ot)| {
                 let mut c = Esc {
                     p,
-                    best: f64::INFINITY,
-                    since: 0.0,
+                    stall: [0.0; 3],
                     out: [0.0; 2],
                 };
                 let ep = Sim::new(m, &m.robot).run(&mut c, &cfg);

@@ -75,17 +75,11 @@ impl MapCmd {
                 kind,
                 out,
             } => {
-                if kind == MapKind::Barn {
-                    if let Some(flag) = [
-                        size.as_ref().map(|_| "--size"),
-                        obstacles.map(|_| "--obstacles"),
-                    ]
-                    .into_iter()
-                    .flatten()
-                    .next()
-                    {
-                        bail!("{flag} does not apply to --kind barn (BARN's fixed layout)");
-                    }
+                let given = size.as_ref().map(|_| "--size");
+                if let (MapKind::Barn, Some(flag)) =
+                    (kind, given.or(obstacles.map(|_| "--obstacles")))
+                {
+                    bail!("{flag} does not apply to --kind barn (BARN's fixed layout)");
                 }
                 let size = parse_list::<2>(size.as_deref().unwrap_or("7,7"), "--size")?;
                 let m = generate(seed, size, obstacles.unwrap_or(12), kind)?;
