@@ -230,3 +230,49 @@ fn missing_file_is_exit_2() {
     assert_eq!(code, 2);
     assert!(err.contains("no/such.cfg"), "{err}");
 }
+
+/// A run directory carries one included tree (read for every include, as `--include` does),
+/// so `gpc evolve` on a grammar whose templates include two different trees stops with both
+/// names before it writes anything.
+#[test]
+fn evolve_refuses_templates_that_include_different_trees() {
+    let dir = tempfile::tempdir().unwrap();
+    let tree = |name: &str, expr: &str| {
+        let text = format!("# gpc tree\ngrammar = \"two\"\n---\n{expr}\n");
+        std::fs::write(dir.path().join(name), text).unwrap();
+    };
+    tree("a.tree", "plusLong(wheels, goal)");
+    tree("b.tree", "min(goal)");
+    let grammar = dir.path().join("two.cfg");
+    std::fs::write(
+        &grammar,
+        "grammar two;\nstart S;\ninputs { in1 wheels : 2; in2 goal : 3; }\n\
+         subset 1 {\n  S ::= R;\n  R ::= plusLong R R | min R | in1 | in2;\n}\n\
+         template ta = plusLong(include(\"a.tree\"), ?R);\n\
+         template tb = plusLong(include(\"b.tree\"), ?R);\n",
+    )
+    .unwrap();
+    let (code, _, err) = gpc(&["check", grammar.to_str().unwrap()]);
+    assert_eq!(code, 0, "the grammar itself is fine: {err}");
+    let out = dir.path().join("run");
+    let (code, _, err) = gpc(&[
+        "evolve",
+        grammar.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--population",
+        "4",
+        "--generations",
+        "1",
+        "--quiet",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("its templates include different trees") && err.contains("--include"),
+        "{err}"
+    );
+    for name in ["a.tree", "b.tree"] {
+        assert!(err.contains(name), "{name} named in: {err}");
+    }
+    assert!(!out.join("grammar.cfg").exists(), "nothing written");
+}

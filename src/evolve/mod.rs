@@ -51,6 +51,11 @@ pub enum EvolveError {
     },
     #[error("{path}: {message}")]
     OutDir { path: String, message: String },
+    #[error(
+        "{grammar}: its templates include different trees ({files}); a run directory carries \
+         one included tree, so include the same file in every template (or pass --include)"
+    )]
+    Includes { grammar: String, files: String },
     #[error("{path}: {source}")]
     Io {
         path: String,

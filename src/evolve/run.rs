@@ -647,6 +647,23 @@ fn copy_inputs(
     grammar: &Grammar,
     maps: &[Map],
 ) -> Result<Experiment, EvolveError> {
+    // The copied grammar must load from the run directory, so an included tree travels with
+    // it, whether or not this run evolves the template. The copy reads every include from
+    // that one file (as `--include` does), so templates including different trees could not
+    // load from it: that is refused here, before anything is written.
+    let mut included: Vec<&Path> = Vec::new();
+    for p in grammar.templates.iter().flat_map(|t| &t.includes) {
+        if !included.contains(&p.as_path()) {
+            included.push(p);
+        }
+    }
+    if included.len() > 1 {
+        let files: Vec<String> = included.iter().map(|p| p.display().to_string()).collect();
+        return Err(EvolveError::Includes {
+            grammar: gpath.display().to_string(),
+            files: files.join(", "),
+        });
+    }
     let root = dir.root();
     std::fs::create_dir_all(root).map_err(super::io_err(root))?;
     let gsrc = crate::syntax::read_text(gpath)?;
@@ -655,9 +672,7 @@ fn copy_inputs(
     let mut effective = exp.clone();
     effective.origin = None;
     effective.grammar = Some("grammar.cfg".into());
-    // The copied grammar must load from the run directory, so an included tree travels with
-    // it, whether or not this run evolves the template.
-    if let Some(inc) = grammar.templates.iter().find_map(|t| t.includes.first()) {
+    if let Some(inc) = included.first() {
         let text = crate::syntax::read_text(inc)?;
         let p = dir.include();
         write_atomic(&p, text.as_bytes()).map_err(super::io_err(&p))?;
