@@ -2,9 +2,9 @@
 # The best recipe from scratch, in two stages (as the thesis's §4.4 scheme):
 #   stage 1 is the main job (examples/recipe.toml: the `steer` template from random trees;
 #     with its seed 2 it evolves exactly controllers/recipe.tree),
-#   stage 2 is examples/barn-best.toml (the `squeeze` template: a new half-width and an
-#     escape, trained on BARN-style worlds as well) on stage 1's best.tree.
-# About 35 minutes on two cores (stage 2 took 30 min 21 s with other work running).
+#   stage 2 is examples/barn-best.toml (the `sway` template: a new half-width and an
+#     escape whose turn swings, trained on BARN-style worlds as well) on stage 1's best.tree.
+# About 33 minutes on two cores (stage 2 took 27 min 58 s with other work running).
 # Usage: examples/barn-best.sh [OUT_DIR] [extra gpc evolve flags]
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -537,17 +537,24 @@ seed = 4
     }
 }
 
-/// The navplus `squeeze` template with evolved constants (subset 6), trained on BARN-style
-/// worlds: its trees carry constants drawn in `[-1, 1)`, which the run's files print and read
-/// back, so a stopped run resumes into the same run as one that never stopped.
+/// The navplus `squeeze` and `sway` templates (the previous and the present best recipe's
+/// stage 2) with evolved constants (subset 6), trained on BARN-style worlds: their trees carry
+/// constants drawn in `[-1, 1)`, which the run's files print and read back, so a stopped run
+/// resumes into the same run as one that never stopped.
 #[test]
-fn squeeze_evolves_constants_on_barn_style_worlds() {
+fn stage_two_templates_evolve_constants_on_barn_style_worlds() {
+    for template in ["squeeze", "sway"] {
+        stage_two_template_evolves_constants(template);
+    }
+}
+
+fn stage_two_template_evolves_constants(template: &str) {
     let root = env!("CARGO_MANIFEST_DIR");
     let text = format!(
         r#"
-name = "squeeze-tiny"
+name = "{template}-tiny"
 grammar = "{root}/grammars/navplus.cfg"
-template = "squeeze"
+template = "{template}"
 subsets = [1, 2, 3, 4, 5, 6]
 maps = ["{root}/maps/fig6-a.toml"]
 train_suites = ["gen:kind=barn,n=4,seed=1"]
@@ -561,7 +568,7 @@ seed = 4
 "#
     );
     let tmp = tempfile::tempdir().unwrap();
-    let cfg = tmp.path().join("squeeze.toml");
+    let cfg = tmp.path().join(format!("{template}.toml"));
     std::fs::write(&cfg, text).unwrap();
     let cfg = cfg.to_str().unwrap().to_string();
     let whole = tmp.path().join("whole");
@@ -596,7 +603,7 @@ seed = 4
             rest = &rest[at + len..];
         }
     }
-    assert!(constants.len() >= 3, "{constants:?}");
+    assert!(constants.len() >= 3, "{template}: {constants:?}");
     assert!(
         constants.iter().all(|x| (-1.0..1.0).contains(x)),
         "{constants:?}"

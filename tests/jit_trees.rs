@@ -1,6 +1,7 @@
 //! The JIT against the interpreter on random derivation trees of nav.cfg (every subset), with
-//! adversarial inputs and multi-step ifGrDelay sequences, and whole episodes: identical
-//! trajectories, every pose bit for bit, with either engine.
+//! adversarial inputs and multi-step ifGrDelay sequences, and whole episodes (of random trees
+//! and of every shipped controller): identical trajectories, every pose bit for bit, with
+//! either engine.
 
 mod jit_support;
 
@@ -147,5 +148,47 @@ fn whole_episodes_are_identical_with_either_engine() {
             }
             assert_eq!(ea.final_distance.to_bits(), eb.final_distance.to_bits());
         }
+    }
+}
+
+/// Every shipped controller (`controllers/*.tree`) loads with the grammar its header names
+/// (the grammar hash matches) and drives a whole BARN episode identically with either engine.
+#[test]
+fn shipped_controllers_drive_identically_with_either_engine() {
+    let map = Map::load("maps/barn/barn_3.json").unwrap();
+    let cfg = EpisodeConfig {
+        trace: true,
+        time_limit: 40.0,
+        ..EpisodeConfig::default()
+    };
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir("controllers").unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("tree") {
+            continue;
+        }
+        let (g, tf) = gpc::files::tree_file::load_with_grammar(&path, None)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let prog = expr::lower(&Expr::from_tree(&g, &tf.tree));
+        let mut a = InterpController::new(prog.clone());
+        let mut b = JitController::new(&prog).expect("compiles");
+        let ea = Sim::new(&map, &map.robot).run(&mut a, &cfg);
+        let eb = Sim::new(&map, &map.robot).run(&mut b, &cfg);
+        let (ta, tb) = (ea.trace.as_ref().unwrap(), eb.trace.as_ref().unwrap());
+        assert_eq!(ta.len(), tb.len(), "{}", path.display());
+        for (ra, rb) in ta.iter().zip(tb) {
+            for (x, y) in [(ra.x, rb.x), (ra.y, rb.y), (ra.theta, rb.theta)] {
+                assert_eq!(x.to_bits(), y.to_bits(), "{} at t={}", path.display(), ra.t);
+            }
+        }
+        names.push(path.file_name().unwrap().to_string_lossy().into_owned());
+    }
+    for shipped in [
+        "recipe.tree",
+        "barn-best.tree",
+        "squeeze.tree",
+        "escape.tree",
+    ] {
+        assert!(names.iter().any(|n| n == shipped), "{shipped} in {names:?}");
     }
 }
