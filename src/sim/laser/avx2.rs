@@ -410,9 +410,9 @@ pub(super) fn sweep_all(
     st(acc, m);
 }
 
-/// `Prims::sweep`, but a chunk is passed over when none of its beams holds more than `lb` (then
-/// no range of this primitive can be below them) by testing the beams themselves, which keeps
-/// no per-chunk maximum to update.
+/// `Prims::sweep`, but a segment passes over a chunk when none of its beams holds more than `lb`
+/// (then no range of this primitive can be below them) by testing the beams themselves, which
+/// keeps no per-chunk maximum to update; a disc casts every chunk of its span.
 #[inline]
 #[target_feature(enable = "avx2")]
 // Chunk `c` indexes several parallel arrays (out, ranges, beam directions).
@@ -463,12 +463,12 @@ fn sweep<const MASKED: bool>(
             finish!(c, v);
         }
     } else {
+        // No skip test: a disc's span is a chunk or three, and whether a chunk is already
+        // nearer is close to a coin toss, so the branch costs more than the root it saves
+        // (casting a pair that cannot lower a range leaves it as it is: `min(t, o)` is `o`).
         let cc = g2;
         for c in c0..=c1 {
             let o = ld(&out[c]);
-            if _mm256_movemask_pd(gt(o, lbv)) == 0 {
-                continue;
-            }
             let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
             let bb = add(mul(w0, x), mul(w1, y));
             let disc = sub(mul(bb, bb), cc);
