@@ -2,8 +2,10 @@
 //! angular sweep (each primitive only meets the beams inside its angular interval, nearest
 //! primitives first, beam chunks already nearer skipped; whole groups of primitives out of range
 //! or outside the cast beams' sector skipped before any set-up, by bounds computed once per
-//! geometry in `laser/cache.rs`), the laser minimum alone (`scan_min`), and the brute-force
-//! reference cast both are tested against.
+//! geometry in `laser/cache.rs`; the AVX2 scans cast a disc's few chunks outright, so where no
+//! minimum search follows they sweep discs as soon as they are set up, before any segment),
+//! the laser minimum alone (`scan_min`), and the brute-force reference cast both are tested
+//! against.
 //!
 //! Exactness contract. Every (beam, primitive) pair has one fixed formula (`seg_t`, `circ_t`),
 //! and a beam's range is the minimum of 5.6 and that formula over every primitive it hits. All
@@ -292,7 +294,8 @@ impl Prims {
     /// Fills the groups for the geometry of `c` seen from `f`, spans clipped to `[from, to]`
     /// (the beams of `s`); a group whose bounds fail `s` (when `cull`) gets empty spans and
     /// nothing else. Returns whether the sensor is inside a disc. `avx` is true only in the
-    /// AVX2 builds of the scans.
+    /// AVX2 builds of the scans; there, given `direct`, the discs are swept into it at once
+    /// instead of queued (the portable build queues them all the same).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn fill(
@@ -305,6 +308,7 @@ impl Prims {
         from: f64,
         to: f64,
         avx: bool,
+        direct: Option<Direct>,
     ) -> bool {
         self.ns = c.segments().len();
         self.nc = c.discs.len();
@@ -318,10 +322,11 @@ impl Prims {
         if avx {
             // SAFETY: `avx` is only true in the AVX2 builds of the scans, which run only after
             // AVX2 was detected.
-            return unsafe { avx2::fill(self, q, c, f, s, cull, from, to) };
+            return unsafe { avx2::fill(self, q, c, f, s, cull, from, to, direct) };
         }
         #[cfg(not(target_arch = "x86_64"))]
         let _ = avx;
+        let _ = direct;
         let sg = self.ds / LANES;
         for gi in 0..sg {
             if !group_live(&c.sb, gi, f, s, cull) {
@@ -527,6 +532,18 @@ impl Prims {
             }
         }
     }
+}
+
+/// Where the AVX2 fill sweeps the discs itself, as soon as their spans are known, instead of
+/// queueing them: the ranges (in chunks), the beams, the lane-wise minimum, and whether some
+/// beams are not cast. Only for scans that need no minimum search (which walks the queue), and
+/// only worth it because the AVX2 sweep tests no chunk of a disc: then the order discs are swept
+/// in changes no work, and sweeping them first only lets the segments skip more.
+struct Direct<'a> {
+    out: &'a mut [[f64; LANES]],
+    beams: &'a Beams,
+    acc: &'a mut [f64; LANES],
+    masked: bool,
 }
 
 /// One beam range of one primitive, queued for the sweep.
@@ -771,7 +788,11 @@ impl Laser {
         let mut acc = [LASER_RANGE; LANES];
         let sector = self.sector(from, to);
         let (from, to) = (from as f64, to as f64);
-        if self.fill(geom, &frame, &sector, from, to, avx) {
+        // Only the minimum search needs the discs queued.
+        let search = min_all && mask.is_some();
+        let direct =
+            (avx && !search).then(|| (out.as_chunks_mut::<LANES>().0, &mut acc, mask.is_some()));
+        if self.fill(geom, &frame, &sector, from, to, avx, direct) {
             // Inside a disc every cast beam reads 0, the disc's range in every direction.
             for r in out.iter_mut() {
                 *r = select(*r >= 0.0, 0.0, -1.0);
@@ -808,7 +829,7 @@ impl Laser {
         let m = fmin(fmin(acc[0], acc[1]), fmin(acc[2], acc[3]));
         // A cast beam's range is a true range, so starting the search from the cast beams'
         // minimum only culls more; the disc case (0) is already the minimum.
-        if min_all && mask.is_some() && m > 0.0 {
+        if search && m > 0.0 {
             self.min_search(m)
         } else {
             m
@@ -842,7 +863,7 @@ impl Laser {
         let frame = Frame::new(o, heading);
         let sector = self.sector(0, SCAN_BEAMS - 1);
         let last = (SCAN_BEAMS - 1) as f64;
-        if self.fill(geom, &frame, &sector, 0.0, last, avx) {
+        if self.fill(geom, &frame, &sector, 0.0, last, avx, None) {
             return 0.0;
         }
         self.min_search(LASER_RANGE)
@@ -861,7 +882,8 @@ impl Laser {
         }
     }
 
-    /// [`Prims::fill`] from the cached copy of `geom` (brought up to date first).
+    /// [`Prims::fill`] from the cached copy of `geom` (brought up to date first); `direct`: the
+    /// ranges, the minimum, and whether masked, where discs may be swept at once.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn fill(
@@ -872,6 +894,7 @@ impl Laser {
         from: f64,
         to: f64,
         avx: bool,
+        direct: Option<(&mut [[f64; LANES]], &mut [f64; LANES], bool)>,
     ) -> bool {
         self.cache.sync(geom);
         #[cfg(not(test))]
@@ -879,7 +902,13 @@ impl Laser {
         #[cfg(test)]
         let cull = !self.no_cull;
         let (p, q) = (&mut self.prims, &mut self.queue);
-        p.fill(q, &self.cache, f, s, cull, from, to, avx)
+        let direct = direct.map(|(out, acc, masked)| Direct {
+            out,
+            beams: &self.beams,
+            acc,
+            masked,
+        });
+        p.fill(q, &self.cache, f, s, cull, from, to, avx, direct)
     }
 
     /// `min(m, every beam's range)` over the primitives `fill` set up for all beams.

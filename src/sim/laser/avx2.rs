@@ -6,9 +6,9 @@
 
 use super::cache::{Bounds, GeomCache, Sector};
 use super::{
-    Beams, Frame, Group, Prims, Queue, ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE, BUCKET_SCALE,
-    DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NONE, NO_SPANS, SCAN_BEAMS,
-    WELL_CONDITIONED,
+    Beams, Direct, Frame, Group, Prims, Queue, ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE,
+    BUCKET_SCALE, DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NONE, NO_SPANS,
+    SCAN_BEAMS, WELL_CONDITIONED,
 };
 use std::arch::x86_64::*;
 use std::f64::consts::PI;
@@ -267,6 +267,7 @@ pub(super) fn fill(
     on: bool,
     from: f64,
     to: f64,
+    direct: Option<Direct>,
 ) -> bool {
     let (from, to) = (k(from), k(to));
     let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
@@ -361,6 +362,10 @@ pub(super) fn fill(
         st(&mut gr.tmp[1], div(r, d));
         st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
     }
+    // Inside a disc nothing is swept (every cast beam reads 0), and a disc holding the sensor
+    // would give negative ranges.
+    let mut direct = direct.filter(|_| _mm256_movemask_pd(inside) == 0);
+    let mut m = direct.as_ref().map_or(zero(), |d| ld(d.acc));
     for &gi in dlive.iter() {
         let (gi, gr) = (gi as usize, &mut dgroups[gi as usize]);
         if dead(gr) {
@@ -375,7 +380,28 @@ pub(super) fn fill(
         st(&mut gr.h, h);
         store_spans(gr, l, h, live, ld(&gr.lb), from, to);
         let i = LANES * gi;
-        q.push_group(gr, p.ds + i, (p.nc - i).min(LANES), 1);
+        let lanes = (p.nc - i).min(LANES);
+        let Some(d) = &mut direct else {
+            q.push_group(gr, p.ds + i, lanes, 1);
+            continue;
+        };
+        for j in 0..lanes {
+            let (w0, w1, cc) = (k(gr.g[0][j]), k(gr.g[1][j]), k(gr.g[2][j]));
+            for part in [0, 2] {
+                let (lo, hi) = (gr.span[part][j], gr.span[part + 1][j]);
+                if lo <= hi {
+                    let (c0, c1) = (lo as usize / LANES, hi as usize / LANES);
+                    if d.masked {
+                        sweep_disc::<true>(w0, w1, cc, c0, c1, d.out, d.beams, &mut m);
+                    } else {
+                        sweep_disc::<false>(w0, w1, cc, c0, c1, d.out, d.beams, &mut m);
+                    }
+                }
+            }
+        }
+    }
+    if let Some(d) = direct {
+        st(d.acc, m);
     }
     _mm256_movemask_pd(inside) != 0
 }
@@ -431,17 +457,6 @@ fn sweep<const MASKED: bool>(
     let g = &gr.g;
     let (inf, lbv) = (k(f64::INFINITY), k(lb));
     let (w0, w1, g2) = (k(g[0][j]), k(g[1][j]), k(g[2][j]));
-    // Chunk `c`'s new ranges `v`: stored, and the lane-wise minimum (over cast beams).
-    macro_rules! finish {
-        ($c:ident, $v:ident) => {
-            st(&mut out[$c], $v);
-            *m = if MASKED {
-                min(sel(lt($v, zero()), k(LASER_RANGE), $v), *m)
-            } else {
-                min($v, *m)
-            };
-        };
-    }
     if i < p.ds {
         let (e0, e1, cpe) = (g2, k(g[3][j]), k(g[4][j]));
         for c in c0..=c1 {
@@ -460,23 +475,54 @@ fn sweep<const MASKED: bool>(
             // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into
             // a masked one (slow on some CPUs).
             let v = min(t, o);
-            finish!(c, v);
+            finish::<MASKED>(&mut out[c], v, m);
         }
     } else {
-        // No skip test: a disc's span is a chunk or three, and whether a chunk is already
-        // nearer is close to a coin toss, so the branch costs more than the root it saves
-        // (casting a pair that cannot lower a range leaves it as it is: `min(t, o)` is `o`).
-        let cc = g2;
-        for c in c0..=c1 {
-            let o = ld(&out[c]);
-            let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
-            let bb = add(mul(w0, x), mul(w1, y));
-            let disc = sub(mul(bb, bb), cc);
-            let hit = and(gt(bb, zero()), ge(disc, zero()));
-            let t = sub(bb, _mm256_sqrt_pd(sel(hit, disc, zero())));
-            let t = sel(hit, t, inf);
-            let v = min(t, o);
-            finish!(c, v);
-        }
+        sweep_disc::<MASKED>(w0, w1, g2, c0, c1, out, b, m);
+    }
+}
+
+/// A chunk's new ranges `v`: stored into `o`, and into the lane-wise minimum `m` (over cast
+/// beams).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn finish<const MASKED: bool>(o: &mut [f64; LANES], v: V, m: &mut V) {
+    st(o, v);
+    *m = if MASKED {
+        min(sel(lt(v, zero()), k(LASER_RANGE), v), *m)
+    } else {
+        min(v, *m)
+    };
+}
+
+/// The sweep of disc `(w, cc)` (`circ_t`, lane-wise) over chunks `c0..=c1` of `out`, lowering
+/// the minimum `m` (over cast beams).
+#[inline]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn sweep_disc<const MASKED: bool>(
+    w0: V,
+    w1: V,
+    cc: V,
+    c0: usize,
+    c1: usize,
+    out: &mut [[f64; LANES]],
+    b: &Beams,
+    m: &mut V,
+) {
+    let inf = k(f64::INFINITY);
+    // No skip test: a disc's span is a chunk or three, and whether a chunk is already
+    // nearer is close to a coin toss, so the branch costs more than the root it saves
+    // (casting a pair that cannot lower a range leaves it as it is: `min(t, o)` is `o`).
+    for c in c0..=c1 {
+        let o = ld(&out[c]);
+        let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
+        let bb = add(mul(w0, x), mul(w1, y));
+        let disc = sub(mul(bb, bb), cc);
+        let hit = and(gt(bb, zero()), ge(disc, zero()));
+        let t = sub(bb, _mm256_sqrt_pd(sel(hit, disc, zero())));
+        let t = sel(hit, t, inf);
+        let v = min(t, o);
+        finish::<MASKED>(&mut out[c], v, m);
     }
 }
