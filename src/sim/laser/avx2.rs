@@ -459,12 +459,17 @@ fn sweep<const MASKED: bool>(
     let (w0, w1, g2) = (k(g[0][j]), k(g[1][j]), k(g[2][j]));
     if i < p.ds {
         let (e0, e1, cpe) = (g2, k(g[3][j]), k(g[4][j]));
-        for c in c0..=c1 {
-            let o = ld(&out[c]);
+        let r = c0..c1 + 1;
+        for ((oc, x), y) in out[r.clone()]
+            .iter_mut()
+            .zip(&b.dx[r.clone()])
+            .zip(&b.dy[r])
+        {
+            let o = ld(oc);
             if _mm256_movemask_pd(gt(o, lbv)) == 0 {
                 continue;
             }
-            let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
+            let (x, y) = (ld(x), ld(y));
             let den = sub(mul(x, e1), mul(y, e0));
             let nu = sub(mul(w0, y), mul(w1, x));
             let inv = div(k(1.0), den);
@@ -475,7 +480,7 @@ fn sweep<const MASKED: bool>(
             // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into
             // a masked one (slow on some CPUs).
             let v = min(t, o);
-            finish::<MASKED>(&mut out[c], v, m);
+            finish::<MASKED>(oc, v, m);
         }
     } else {
         sweep_disc::<MASKED>(w0, w1, g2, c0, c1, out, b, m);
@@ -514,15 +519,20 @@ fn sweep_disc<const MASKED: bool>(
     // No skip test: a disc's span is a chunk or three, and whether a chunk is already
     // nearer is close to a coin toss, so the branch costs more than the root it saves
     // (casting a pair that cannot lower a range leaves it as it is: `min(t, o)` is `o`).
-    for c in c0..=c1 {
-        let o = ld(&out[c]);
-        let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
+    let r = c0..c1 + 1;
+    for ((oc, x), y) in out[r.clone()]
+        .iter_mut()
+        .zip(&b.dx[r.clone()])
+        .zip(&b.dy[r])
+    {
+        let o = ld(oc);
+        let (x, y) = (ld(x), ld(y));
         let bb = add(mul(w0, x), mul(w1, y));
         let disc = sub(mul(bb, bb), cc);
         let hit = and(gt(bb, zero()), ge(disc, zero()));
         let t = sub(bb, _mm256_sqrt_pd(sel(hit, disc, zero())));
         let t = sel(hit, t, inf);
         let v = min(t, o);
-        finish::<MASKED>(&mut out[c], v, m);
+        finish::<MASKED>(oc, v, m);
     }
 }
