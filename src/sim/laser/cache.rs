@@ -106,17 +106,11 @@ impl GeomCache {
         &self.segs
     }
 
-    /// Bit-for-bit equality (so a NaN or a −0 never keeps a stale copy); branch-free, and
-    /// four primitives a step into independent lanes, so it vectorises (one OR chain over
-    /// every value runs at a value per cycle).
+    /// Bit-for-bit equality (so a NaN or a −0 never keeps a stale copy), as bytes: `memcmp`
+    /// runs at several values a cycle.
     #[inline]
     fn same(&self, geom: &Geometry) -> bool {
-        if self.segs.len() != geom.segments.len() || self.circles.len() != geom.circles.len() {
-            return false;
-        }
-        let seg = |s: &Segment| [s.a[0], s.a[1], s.b[0], s.b[1]].map(f64::to_bits);
-        let circ = |c: &Circle| [c.c[0], c.c[1], c.r].map(f64::to_bits);
-        diff(&self.segs, &geom.segments, seg) | diff(&self.circles, &geom.circles, circ) == 0
+        bytes(&self.segs) == bytes(&geom.segments) && bytes(&self.circles) == bytes(&geom.circles)
     }
 
     fn build(&mut self, geom: &Geometry) {
@@ -157,28 +151,17 @@ impl GeomCache {
     }
 }
 
-/// OR of `bits(a[i]) ^ bits(b[i])` over every `i` and value (zero when all are equal), four
-/// items a step with a lane per value.
+// Primitives are plain f64s with no padding, so every byte of one belongs to a value.
+const _: () = assert!(size_of::<Segment>() == 4 * size_of::<f64>());
+const _: () = assert!(size_of::<Circle>() == 3 * size_of::<f64>());
+
+/// The bytes of `v` (primitives, whose bytes are their values' bits).
 #[inline(always)]
-fn diff<T, const N: usize>(a: &[T], b: &[T], bits: impl Fn(&T) -> [u64; N]) -> u64 {
-    let (ca, ra) = a.as_chunks::<LANES>();
-    let (cb, rb) = b.as_chunks::<LANES>();
-    let mut acc = [[0u64; N]; LANES];
-    for (x, y) in ca.iter().zip(cb) {
-        for j in 0..LANES {
-            let (p, q) = (bits(&x[j]), bits(&y[j]));
-            for k in 0..N {
-                acc[j][k] |= p[k] ^ q[k];
-            }
-        }
-    }
-    for (x, y) in ra.iter().zip(rb) {
-        let (p, q) = (bits(x), bits(y));
-        for k in 0..N {
-            acc[0][k] |= p[k] ^ q[k];
-        }
-    }
-    acc.iter().flatten().fold(0, |d, &v| d | v)
+fn bytes<T: Copy>(v: &[T]) -> &[u8] {
+    // SAFETY: the memory of `v` is initialised and readable for `size_of_val(v)` bytes, and
+    // holds no padding (checked above for the two types it is used on), so every byte is
+    // initialised; u8 has no alignment or validity requirement.
+    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), size_of_val(v)) }
 }
 
 /// The discs sorted along a Morton curve of their centres (a 2¹⁶ grid over their bounding box;
