@@ -294,8 +294,8 @@ impl Prims {
     /// Fills the groups for the geometry of `c` seen from `f`, spans clipped to `[from, to]`
     /// (the beams of `s`); a group whose bounds fail `s` (when `cull`) gets empty spans and
     /// nothing else. Returns whether the sensor is inside a disc. `avx` is true only in the
-    /// AVX2 builds of the scans; there, given `direct`, the discs are swept into it at once
-    /// instead of queued (the portable build queues them all the same).
+    /// AVX2 builds of the scans; there, given `direct`, the discs are swept into it (along
+    /// `beams`) at once instead of queued (the portable build queues them all the same).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn fill(
@@ -309,6 +309,7 @@ impl Prims {
         to: f64,
         avx: bool,
         direct: Option<Direct>,
+        beams: &Beams,
     ) -> bool {
         self.ns = c.segments().len();
         self.nc = c.discs.len();
@@ -322,11 +323,11 @@ impl Prims {
         if avx {
             // SAFETY: `avx` is only true in the AVX2 builds of the scans, which run only after
             // AVX2 was detected.
-            return unsafe { avx2::fill(self, q, c, f, s, cull, from, to, direct) };
+            return unsafe { avx2::fill(self, q, c, f, s, cull, from, to, direct, beams) };
         }
         #[cfg(not(target_arch = "x86_64"))]
         let _ = avx;
-        let _ = direct;
+        let _ = (direct, beams);
         let sg = self.ds / LANES;
         for gi in 0..sg {
             if !group_live(&c.sb, gi, f, s, cull) {
@@ -535,13 +536,12 @@ impl Prims {
 }
 
 /// Where the AVX2 fill sweeps the discs itself, as soon as their spans are known, instead of
-/// queueing them: the ranges (in chunks), the beams, the lane-wise minimum, and whether some
-/// beams are not cast. Only for scans that need no minimum search (which walks the queue), and
+/// queueing them: the ranges (in chunks), the lane-wise minimum, and whether some beams are not
+/// cast. Only for scans that need no minimum search (which walks the queue), and
 /// only worth it because the AVX2 sweep tests no chunk of a disc: then the order discs are swept
 /// in changes no work, and sweeping them first only lets the segments skip more.
 struct Direct<'a> {
     out: &'a mut [[f64; LANES]],
-    beams: &'a Beams,
     acc: &'a mut [f64; LANES],
     masked: bool,
 }
@@ -790,8 +790,11 @@ impl Laser {
         let (from, to) = (from as f64, to as f64);
         // Only the minimum search needs the discs queued.
         let search = min_all && mask.is_some();
-        let direct =
-            (avx && !search).then(|| (out.as_chunks_mut::<LANES>().0, &mut acc, mask.is_some()));
+        let direct = (avx && !search).then(|| Direct {
+            out: out.as_chunks_mut::<LANES>().0,
+            acc: &mut acc,
+            masked: mask.is_some(),
+        });
         if self.fill(geom, &frame, &sector, from, to, avx, direct) {
             // Inside a disc every cast beam reads 0, the disc's range in every direction.
             for r in out.iter_mut() {
@@ -882,8 +885,7 @@ impl Laser {
         }
     }
 
-    /// [`Prims::fill`] from the cached copy of `geom` (brought up to date first); `direct`: the
-    /// ranges, the minimum, and whether masked, where discs may be swept at once.
+    /// [`Prims::fill`] from the cached copy of `geom` (brought up to date first).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn fill(
@@ -894,7 +896,7 @@ impl Laser {
         from: f64,
         to: f64,
         avx: bool,
-        direct: Option<(&mut [[f64; LANES]], &mut [f64; LANES], bool)>,
+        direct: Option<Direct>,
     ) -> bool {
         self.cache.sync(geom);
         #[cfg(not(test))]
@@ -902,13 +904,18 @@ impl Laser {
         #[cfg(test)]
         let cull = !self.no_cull;
         let (p, q) = (&mut self.prims, &mut self.queue);
-        let direct = direct.map(|(out, acc, masked)| Direct {
-            out,
-            beams: &self.beams,
-            acc,
-            masked,
-        });
-        p.fill(q, &self.cache, f, s, cull, from, to, avx, direct)
+        p.fill(
+            q,
+            &self.cache,
+            f,
+            s,
+            cull,
+            from,
+            to,
+            avx,
+            direct,
+            &self.beams,
+        )
     }
 
     /// `min(m, every beam's range)` over the primitives `fill` set up for all beams.

@@ -268,6 +268,7 @@ pub(super) fn fill(
     from: f64,
     to: f64,
     direct: Option<Direct>,
+    beams: &Beams,
 ) -> bool {
     let (from, to) = (k(from), k(to));
     let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
@@ -392,9 +393,9 @@ pub(super) fn fill(
                 if lo <= hi {
                     let (c0, c1) = (lo as usize / LANES, hi as usize / LANES);
                     if d.masked {
-                        sweep_disc::<true>(w0, w1, cc, c0, c1, d.out, d.beams, &mut m);
+                        sweep_disc::<true>(w0, w1, cc, c0, c1, d.out, beams, &mut m);
                     } else {
-                        sweep_disc::<false>(w0, w1, cc, c0, c1, d.out, d.beams, &mut m);
+                        sweep_disc::<false>(w0, w1, cc, c0, c1, d.out, beams, &mut m);
                     }
                 }
             }
@@ -459,12 +460,7 @@ fn sweep<const MASKED: bool>(
     let (w0, w1, g2) = (k(g[0][j]), k(g[1][j]), k(g[2][j]));
     if i < p.ds {
         let (e0, e1, cpe) = (g2, k(g[3][j]), k(g[4][j]));
-        let r = c0..c1 + 1;
-        for ((oc, x), y) in out[r.clone()]
-            .iter_mut()
-            .zip(&b.dx[r.clone()])
-            .zip(&b.dy[r])
-        {
+        for (oc, x, y) in span(out, b, c0, c1) {
             let o = ld(oc);
             if _mm256_movemask_pd(gt(o, lbv)) == 0 {
                 continue;
@@ -485,6 +481,23 @@ fn sweep<const MASKED: bool>(
     } else {
         sweep_disc::<MASKED>(w0, w1, g2, c0, c1, out, b, m);
     }
+}
+
+/// Chunks `c0..=c1` of `out` with their beams' directions (as slices zipped: one bounds check a
+/// span, none a chunk).
+#[inline(always)]
+fn span<'a>(
+    out: &'a mut [[f64; LANES]],
+    b: &'a Beams,
+    c0: usize,
+    c1: usize,
+) -> impl Iterator<Item = (&'a mut [f64; LANES], &'a [f64; LANES], &'a [f64; LANES])> {
+    let r = c0..c1 + 1;
+    out[r.clone()]
+        .iter_mut()
+        .zip(&b.dx[r.clone()])
+        .zip(&b.dy[r])
+        .map(|((o, x), y)| (o, x, y))
 }
 
 /// A chunk's new ranges `v`: stored into `o`, and into the lane-wise minimum `m` (over cast
@@ -519,12 +532,7 @@ fn sweep_disc<const MASKED: bool>(
     // No skip test: a disc's span is a chunk or three, and whether a chunk is already
     // nearer is close to a coin toss, so the branch costs more than the root it saves
     // (casting a pair that cannot lower a range leaves it as it is: `min(t, o)` is `o`).
-    let r = c0..c1 + 1;
-    for ((oc, x), y) in out[r.clone()]
-        .iter_mut()
-        .zip(&b.dx[r.clone()])
-        .zip(&b.dy[r])
-    {
+    for (oc, x, y) in span(out, b, c0, c1) {
         let o = ld(oc);
         let (x, y) = (ld(x), ld(y));
         let bb = add(mul(w0, x), mul(w1, y));
