@@ -393,9 +393,19 @@ pub(super) fn fill(
                 if lo <= hi {
                     let (c0, c1) = (lo as usize / LANES, hi as usize / LANES);
                     if d.masked {
-                        sweep_disc::<true>(w0, w1, cc, c0, c1, d.out, beams, &mut m);
+                        sweep_disc::<true, false>(w0, w1, cc, zero(), c0, c1, d.out, beams, &mut m);
                     } else {
-                        sweep_disc::<false>(w0, w1, cc, c0, c1, d.out, beams, &mut m);
+                        sweep_disc::<false, false>(
+                            w0,
+                            w1,
+                            cc,
+                            zero(),
+                            c0,
+                            c1,
+                            d.out,
+                            beams,
+                            &mut m,
+                        );
                     }
                 }
             }
@@ -437,9 +447,10 @@ pub(super) fn sweep_all(
     st(acc, m);
 }
 
-/// `Prims::sweep`, but a segment passes over a chunk when none of its beams holds more than `lb`
-/// (then no range of this primitive can be below them) by testing the beams themselves, which
-/// keeps no per-chunk maximum to update; a disc casts every chunk of its span.
+/// `Prims::sweep`, but a chunk is passed over when none of its beams holds more than `lb` (then
+/// no range of this primitive can be below them) by testing the beams themselves, which keeps
+/// no per-chunk maximum to update. (Only the minimum search's scans queue discs: there most
+/// chunks of a span are not cast, and the test passes over them.)
 #[inline]
 #[target_feature(enable = "avx2")]
 // Chunk `c` indexes several parallel arrays (out, ranges, beam directions).
@@ -479,7 +490,7 @@ fn sweep<const MASKED: bool>(
             finish::<MASKED>(oc, v, m);
         }
     } else {
-        sweep_disc::<MASKED>(w0, w1, g2, c0, c1, out, b, m);
+        sweep_disc::<MASKED, true>(w0, w1, g2, lbv, c0, c1, out, b, m);
     }
 }
 
@@ -514,14 +525,19 @@ fn finish<const MASKED: bool>(o: &mut [f64; LANES], v: V, m: &mut V) {
 }
 
 /// The sweep of disc `(w, cc)` (`circ_t`, lane-wise) over chunks `c0..=c1` of `out`, lowering
-/// the minimum `m` (over cast beams).
+/// the minimum `m` (over cast beams); with `SKIP`, passing over chunks no beam of which holds
+/// more than `lbv`. Without it every chunk is cast, which is faster where most are cast: a
+/// disc's span is a chunk or three, and whether a chunk is already nearer is close to a coin
+/// toss, so the branch costs more than the root it saves (casting a pair that cannot lower a
+/// range leaves it as it is: `min(t, o)` is `o`).
 #[inline]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
-fn sweep_disc<const MASKED: bool>(
+fn sweep_disc<const MASKED: bool, const SKIP: bool>(
     w0: V,
     w1: V,
     cc: V,
+    lbv: V,
     c0: usize,
     c1: usize,
     out: &mut [[f64; LANES]],
@@ -529,11 +545,11 @@ fn sweep_disc<const MASKED: bool>(
     m: &mut V,
 ) {
     let inf = k(f64::INFINITY);
-    // No skip test: a disc's span is a chunk or three, and whether a chunk is already
-    // nearer is close to a coin toss, so the branch costs more than the root it saves
-    // (casting a pair that cannot lower a range leaves it as it is: `min(t, o)` is `o`).
     for (oc, x, y) in span(out, b, c0, c1) {
         let o = ld(oc);
+        if SKIP && _mm256_movemask_pd(gt(o, lbv)) == 0 {
+            continue;
+        }
         let (x, y) = (ld(x), ld(y));
         let bb = add(mul(w0, x), mul(w1, y));
         let disc = sub(mul(bb, bb), cc);
