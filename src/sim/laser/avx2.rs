@@ -1,5 +1,6 @@
 //! The laser's hot loops written with AVX2 intrinsics, four lanes of f64: the per-primitive
-//! fill and the per-chunk sweep. Each mirrors its portable twin in `laser.rs` operation for
+//! fill (which, where no minimum search follows, also sweeps the discs) and the per-chunk sweep.
+//! Each mirrors its portable twin in `laser.rs` operation for
 //! operation (the same IEEE operations on the same operands in the same order; min, max, floor
 //! and ceil are exact, so only their semantics must match), so both give the same bits. Only
 //! called after AVX2 was detected at run time.
