@@ -151,16 +151,20 @@ impl GeomCache {
     }
 }
 
-// Primitives are plain f64s with no padding, so every byte of one belongs to a value.
+/// A primitive made of f64s alone, with no padding, so every byte of it belongs to a value
+/// (the sizes are checked below for each type that has it).
+trait PlainF64s: Copy {}
+impl PlainF64s for Segment {}
+impl PlainF64s for Circle {}
 const _: () = assert!(size_of::<Segment>() == 4 * size_of::<f64>());
 const _: () = assert!(size_of::<Circle>() == 3 * size_of::<f64>());
 
 /// The bytes of `v` (primitives, whose bytes are their values' bits).
 #[inline(always)]
-fn bytes<T: Copy>(v: &[T]) -> &[u8] {
+fn bytes<T: PlainF64s>(v: &[T]) -> &[u8] {
     // SAFETY: the memory of `v` is initialised and readable for `size_of_val(v)` bytes, and
-    // holds no padding (checked above for the two types it is used on), so every byte is
-    // initialised; u8 has no alignment or validity requirement.
+    // holds no padding (`PlainF64s` is implemented only for types checked above), so every
+    // byte is initialised; u8 has no alignment or validity requirement.
     unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), size_of_val(v)) }
 }
 
