@@ -1,14 +1,15 @@
 //! The laser's hot loops written with AVX2 intrinsics, four lanes of f64: the per-primitive
-//! fill and the per-chunk sweep. Each mirrors its portable twin in `laser.rs` operation for
+//! fill (which, where no minimum search follows, also sweeps the discs) and the per-chunk sweep.
+//! Each mirrors its portable twin in `laser.rs` operation for
 //! operation (the same IEEE operations on the same operands in the same order; min, max, floor
 //! and ceil are exact, so only their semantics must match), so both give the same bits. Only
 //! called after AVX2 was detected at run time.
 
 use super::cache::{Bounds, GeomCache, Sector};
 use super::{
-    Beams, Frame, Group, Prims, Queue, ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE, BUCKET_SCALE,
-    DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NONE, NO_SPANS, SCAN_BEAMS,
-    WELL_CONDITIONED,
+    Beams, Direct, Frame, Group, Prims, Queue, ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE,
+    BUCKET_SCALE, DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NONE, NO_SPANS,
+    SCAN_BEAMS, WELL_CONDITIONED,
 };
 use std::arch::x86_64::*;
 use std::f64::consts::PI;
@@ -267,6 +268,8 @@ pub(super) fn fill(
     on: bool,
     from: f64,
     to: f64,
+    direct: Option<Direct>,
+    beams: &Beams,
 ) -> bool {
     let (from, to) = (k(from), k(to));
     let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
@@ -361,6 +364,10 @@ pub(super) fn fill(
         st(&mut gr.tmp[1], div(r, d));
         st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
     }
+    // Inside a disc nothing is swept (every cast beam reads 0), and a disc holding the sensor
+    // would give negative ranges.
+    let mut direct = direct.filter(|_| _mm256_movemask_pd(inside) == 0);
+    let mut m = direct.as_ref().map_or(zero(), |d| ld(d.acc));
     for &gi in dlive.iter() {
         let (gi, gr) = (gi as usize, &mut dgroups[gi as usize]);
         if dead(gr) {
@@ -375,7 +382,38 @@ pub(super) fn fill(
         st(&mut gr.h, h);
         store_spans(gr, l, h, live, ld(&gr.lb), from, to);
         let i = LANES * gi;
-        q.push_group(gr, p.ds + i, (p.nc - i).min(LANES), 1);
+        let lanes = (p.nc - i).min(LANES);
+        let Some(d) = &mut direct else {
+            q.push_group(gr, p.ds + i, lanes, 1);
+            continue;
+        };
+        for j in 0..lanes {
+            let (w0, w1, cc) = (k(gr.g[0][j]), k(gr.g[1][j]), k(gr.g[2][j]));
+            for part in [0, 2] {
+                let (lo, hi) = (gr.span[part][j], gr.span[part + 1][j]);
+                if lo <= hi {
+                    let (c0, c1) = (lo as usize / LANES, hi as usize / LANES);
+                    if d.masked {
+                        sweep_disc::<true, false>(w0, w1, cc, zero(), c0, c1, d.out, beams, &mut m);
+                    } else {
+                        sweep_disc::<false, false>(
+                            w0,
+                            w1,
+                            cc,
+                            zero(),
+                            c0,
+                            c1,
+                            d.out,
+                            beams,
+                            &mut m,
+                        );
+                    }
+                }
+            }
+        }
+    }
+    if let Some(d) = direct {
+        st(d.acc, m);
     }
     _mm256_movemask_pd(inside) != 0
 }
@@ -412,7 +450,8 @@ pub(super) fn sweep_all(
 
 /// `Prims::sweep`, but a chunk is passed over when none of its beams holds more than `lb` (then
 /// no range of this primitive can be below them) by testing the beams themselves, which keeps
-/// no per-chunk maximum to update.
+/// no per-chunk maximum to update. (Only the minimum search's scans queue discs: there most
+/// chunks of a span are not cast, and the test passes over them.)
 #[inline]
 #[target_feature(enable = "avx2")]
 // Chunk `c` indexes several parallel arrays (out, ranges, beam directions).
@@ -431,25 +470,14 @@ fn sweep<const MASKED: bool>(
     let g = &gr.g;
     let (inf, lbv) = (k(f64::INFINITY), k(lb));
     let (w0, w1, g2) = (k(g[0][j]), k(g[1][j]), k(g[2][j]));
-    // Chunk `c`'s new ranges `v`: stored, and the lane-wise minimum (over cast beams).
-    macro_rules! finish {
-        ($c:ident, $v:ident) => {
-            st(&mut out[$c], $v);
-            *m = if MASKED {
-                min(sel(lt($v, zero()), k(LASER_RANGE), $v), *m)
-            } else {
-                min($v, *m)
-            };
-        };
-    }
     if i < p.ds {
         let (e0, e1, cpe) = (g2, k(g[3][j]), k(g[4][j]));
-        for c in c0..=c1 {
-            let o = ld(&out[c]);
+        for (oc, x, y) in span(out, b, c0, c1) {
+            let o = ld(oc);
             if _mm256_movemask_pd(gt(o, lbv)) == 0 {
                 continue;
             }
-            let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
+            let (x, y) = (ld(x), ld(y));
             let den = sub(mul(x, e1), mul(y, e0));
             let nu = sub(mul(w0, y), mul(w1, x));
             let inv = div(k(1.0), den);
@@ -460,23 +488,76 @@ fn sweep<const MASKED: bool>(
             // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into
             // a masked one (slow on some CPUs).
             let v = min(t, o);
-            finish!(c, v);
+            finish::<MASKED>(oc, v, m);
         }
     } else {
-        let cc = g2;
-        for c in c0..=c1 {
-            let o = ld(&out[c]);
-            if _mm256_movemask_pd(gt(o, lbv)) == 0 {
-                continue;
-            }
-            let (x, y) = (ld(&b.dx[c]), ld(&b.dy[c]));
-            let bb = add(mul(w0, x), mul(w1, y));
-            let disc = sub(mul(bb, bb), cc);
-            let hit = and(gt(bb, zero()), ge(disc, zero()));
-            let t = sub(bb, _mm256_sqrt_pd(sel(hit, disc, zero())));
-            let t = sel(hit, t, inf);
-            let v = min(t, o);
-            finish!(c, v);
+        sweep_disc::<MASKED, true>(w0, w1, g2, lbv, c0, c1, out, b, m);
+    }
+}
+
+/// Chunks `c0..=c1` of `out` with their beams' directions (as slices zipped: one bounds check a
+/// span, none a chunk).
+#[inline(always)]
+fn span<'a>(
+    out: &'a mut [[f64; LANES]],
+    b: &'a Beams,
+    c0: usize,
+    c1: usize,
+) -> impl Iterator<Item = (&'a mut [f64; LANES], &'a [f64; LANES], &'a [f64; LANES])> {
+    let r = c0..c1 + 1;
+    out[r.clone()]
+        .iter_mut()
+        .zip(&b.dx[r.clone()])
+        .zip(&b.dy[r])
+        .map(|((o, x), y)| (o, x, y))
+}
+
+/// A chunk's new ranges `v`: stored into `o`, and into the lane-wise minimum `m` (over cast
+/// beams).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn finish<const MASKED: bool>(o: &mut [f64; LANES], v: V, m: &mut V) {
+    st(o, v);
+    *m = if MASKED {
+        min(sel(lt(v, zero()), k(LASER_RANGE), v), *m)
+    } else {
+        min(v, *m)
+    };
+}
+
+/// The sweep of disc `(w, cc)` (`circ_t`, lane-wise) over chunks `c0..=c1` of `out`, lowering
+/// the minimum `m` (over cast beams); with `SKIP`, passing over chunks no beam of which holds
+/// more than `lbv`. Without it every chunk is cast, which is faster where most are cast: a
+/// disc's span is a chunk or three, and whether a chunk is already nearer is close to a coin
+/// toss, so the branch costs more than the root it saves (casting a pair that cannot lower a
+/// range leaves it as it is: `min(t, o)` is `o`).
+#[inline]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn sweep_disc<const MASKED: bool, const SKIP: bool>(
+    w0: V,
+    w1: V,
+    cc: V,
+    lbv: V,
+    c0: usize,
+    c1: usize,
+    out: &mut [[f64; LANES]],
+    b: &Beams,
+    m: &mut V,
+) {
+    let inf = k(f64::INFINITY);
+    for (oc, x, y) in span(out, b, c0, c1) {
+        let o = ld(oc);
+        if SKIP && _mm256_movemask_pd(gt(o, lbv)) == 0 {
+            continue;
         }
+        let (x, y) = (ld(x), ld(y));
+        let bb = add(mul(w0, x), mul(w1, y));
+        let disc = sub(mul(bb, bb), cc);
+        let hit = and(gt(bb, zero()), ge(disc, zero()));
+        let t = sub(bb, _mm256_sqrt_pd(sel(hit, disc, zero())));
+        let t = sel(hit, t, inf);
+        let v = min(t, o);
+        finish::<MASKED>(oc, v, m);
     }
 }
