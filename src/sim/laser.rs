@@ -553,29 +553,33 @@ struct Item {
     idx: u32,
     lo: i32,
     hi: i32,
+    /// `2·bucket + kind`: its place in the visiting order.
+    slot: u32,
 }
 
-/// End of a queue list.
-const NONE: u32 = u32::MAX;
+/// Visiting-order slots: a kind (segments, discs) in each distance bucket.
+const NSLOTS: usize = 2 * NBUCKETS;
 
-/// The spans to sweep: `items` linked into one list per kind (segments, discs) and distance
-/// bucket (`head`, `next`). Near buckets are swept first, and within a bucket segments then
-/// discs (so the kind of the next primitive is predictable); the order only affects speed.
+/// The spans to sweep: `items` as pushed, counted by slot (`count`), then put in slot order
+/// by a counting sort (`sorted`, by `Queue::sort`): near buckets first, and within a bucket
+/// segments then discs (so the kind of the next primitive is predictable); the order only
+/// affects speed. The sweeps walk one flat array, with no list to chase and no empty bucket
+/// to test.
 #[derive(Debug, Clone)]
 struct Queue {
     items: Vec<Item>,
-    next: Vec<u32>,
+    sorted: Vec<Item>,
     len: usize,
-    head: [[u32; NBUCKETS]; 2],
+    count: [u32; NSLOTS],
 }
 
 impl Queue {
     fn new() -> Self {
         Queue {
             items: Vec::new(),
-            next: Vec::new(),
+            sorted: Vec::new(),
             len: 0,
-            head: [[NONE; NBUCKETS]; 2],
+            count: [0; NSLOTS],
         }
     }
 
@@ -583,10 +587,10 @@ impl Queue {
     fn reset(&mut self, cap: usize) {
         if self.items.len() < cap {
             self.items.resize(cap, Item::default());
-            self.next.resize(cap, NONE);
+            self.sorted.resize(cap, Item::default());
         }
         self.len = 0;
-        self.head = [[NONE; NBUCKETS]; 2];
+        self.count = [0; NSLOTS];
     }
 
     /// Queues the non-empty spans of the first `lanes` primitives of `gr` (index `base + j`,
@@ -599,21 +603,42 @@ impl Queue {
                 continue;
             }
             // Branch-free within the group: every lane is written, only kept ones advance.
-            let head = &mut self.head[kind];
             for j in 0..lanes {
-                let (k, key) = (self.len, gr.key[j] as usize);
+                let (k, slot) = (self.len, 2 * gr.key[j] as usize + kind);
                 let keep = lo[j] <= hi[j];
                 self.items[k] = Item {
                     lb: gr.lb[j],
                     idx: (base + j) as u32,
                     lo: lo[j],
                     hi: hi[j],
+                    slot: slot as u32,
                 };
-                self.next[k] = head[key];
-                head[key] = if keep { k as u32 } else { head[key] };
+                self.count[slot] += keep as u32;
                 self.len += keep as usize;
             }
         }
+    }
+
+    /// Puts the queued items in slot order (stable).
+    #[inline(always)]
+    fn sort(&mut self) {
+        let mut at = [0u32; NSLOTS];
+        let mut n = 0;
+        for (a, &c) in at.iter_mut().zip(&self.count) {
+            *a = n;
+            n += c;
+        }
+        for it in &self.items[..self.len] {
+            let a = &mut at[it.slot as usize];
+            self.sorted[*a as usize] = *it;
+            *a += 1;
+        }
+    }
+
+    /// The queued items in visiting order (after `sort`).
+    #[inline(always)]
+    fn order(&self) -> &[Item] {
+        &self.sorted[..self.len]
     }
 }
 
@@ -810,16 +835,9 @@ impl Laser {
                 unsafe { avx2::sweep_all(p, q, chunks, b, &mut acc, mask.is_some()) };
             }
             if !avx {
-                for key in 0..NBUCKETS {
-                    for heads in &q.head {
-                        let mut k = heads[key];
-                        while k != NONE {
-                            let it = &q.items[k as usize];
-                            let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
-                            p.sweep(it.idx as usize, it.lb, c0, c1, chunks, b, &mut acc);
-                            k = q.next[k as usize];
-                        }
-                    }
+                for it in q.order() {
+                    let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
+                    p.sweep(it.idx as usize, it.lb, c0, c1, chunks, b, &mut acc);
                 }
             }
         }
@@ -904,7 +922,7 @@ impl Laser {
         #[cfg(test)]
         let cull = !self.no_cull;
         let (p, q) = (&mut self.prims, &mut self.queue);
-        p.fill(
+        let inside = p.fill(
             q,
             &self.cache,
             f,
@@ -915,7 +933,9 @@ impl Laser {
             avx,
             direct,
             &self.beams,
-        )
+        );
+        q.sort();
+        inside
     }
 
     /// `min(m, every beam's range)` over the primitives `fill` set up for all beams.
@@ -923,20 +943,12 @@ impl Laser {
     fn min_search(&self, mut m: f64) -> f64 {
         // Near buckets first; every primitive of a bucket whose lower edge is past the minimum
         // has a lower bound past it too (`bucket` is monotone), so the search stops there.
-        let q = &self.queue;
-        for key in 0..NBUCKETS {
-            if key as f64 > m * BUCKET_SCALE {
+        for it in self.queue.order() {
+            if (it.slot / 2) as f64 > m * BUCKET_SCALE {
                 break;
             }
-            for heads in &q.head {
-                let mut k = heads[key];
-                while k != NONE {
-                    let it = &q.items[k as usize];
-                    if it.lb < m {
-                        m = self.min_over(it.idx as usize, m);
-                    }
-                    k = q.next[k as usize];
-                }
+            if it.lb < m {
+                m = self.min_over(it.idx as usize, m);
             }
         }
         m

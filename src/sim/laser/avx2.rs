@@ -8,7 +8,7 @@
 use super::cache::{Bounds, GeomCache, Sector};
 use super::{
     Beams, Direct, Frame, Group, Prims, Queue, ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE,
-    BUCKET_SCALE, DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NONE, NO_SPANS,
+    BUCKET_SCALE, DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NO_SPANS,
     SCAN_BEAMS, WELL_CONDITIONED,
 };
 use std::arch::x86_64::*;
@@ -430,19 +430,12 @@ pub(super) fn sweep_all(
     masked: bool,
 ) {
     let mut m = ld(acc);
-    for key in 0..NBUCKETS {
-        for heads in &q.head {
-            let mut k = heads[key];
-            while k != NONE {
-                let it = &q.items[k as usize];
-                let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
-                if masked {
-                    sweep::<true>(p, it.idx as usize, it.lb, c0, c1, out, b, &mut m);
-                } else {
-                    sweep::<false>(p, it.idx as usize, it.lb, c0, c1, out, b, &mut m);
-                }
-                k = q.next[k as usize];
-            }
+    for it in q.order() {
+        let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
+        if masked {
+            sweep::<true>(p, it.idx as usize, it.lb, c0, c1, out, b, &mut m);
+        } else {
+            sweep::<false>(p, it.idx as usize, it.lb, c0, c1, out, b, &mut m);
         }
     }
     st(acc, m);
