@@ -311,8 +311,18 @@ pub(super) fn fill(
     }
     for &gi in slive.iter() {
         let gr = &mut sgroups[gi as usize];
-        st(&mut gr.l, atan2(ld(&gr.g[1]), ld(&gr.g[0])));
-        st(&mut gr.h, atan2(ld(&gr.tmp[3]), ld(&gr.tmp[2])));
+        let sgc = &c.sg[gi as usize];
+        let l = atan2(ld(&gr.g[1]), ld(&gr.g[0]));
+        st(&mut gr.l, l);
+        // The same point's angle is the same bits, wherever it was computed.
+        let h = if sgc.closed {
+            // SAFETY: `perm` is a valid, readable [i32; 8] (32 bytes); the load is unaligned.
+            let idx = unsafe { _mm256_loadu_si256(sgc.perm.as_ptr().cast()) };
+            _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(l), idx))
+        } else {
+            atan2(ld(&gr.tmp[3]), ld(&gr.tmp[2]))
+        };
+        st(&mut gr.h, h);
     }
     for &gi in slive.iter() {
         let (gi, gr) = (gi as usize, &mut sgroups[gi as usize]);

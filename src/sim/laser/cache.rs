@@ -1,8 +1,10 @@
 //! The laser's pose-independent copy of a geometry: its primitives by coordinate in groups of
 //! four (the fill's vector width; discs reordered along a Morton curve so each group's four lie
-//! together), and each group's bounding circle, so a scan can pass over a whole group out of
-//! range or outside the cast beams' sector with one cheap test. Rebuilt whenever the geometry
-//! differs from the copy (compared bit for bit at every scan). The order of the primitives never
+//! together; a segment group that is a closed polygon, each end point another's start, is marked
+//! so the AVX2 fill computes each corner's angle once), and each group's bounding circle, so a
+//! scan can pass over a whole group out of range or outside the cast beams' sector with one
+//! cheap test. Rebuilt whenever the geometry differs from the copy (compared bit for bit at
+//! every scan). The order of the primitives never
 //! changes a range (every range is a minimum over primitives), only the work.
 
 use super::{Frame, LANES};
@@ -21,6 +23,13 @@ const BOUND_MARGIN: f64 = 1e-6;
 pub(super) struct SegGroup {
     pub a: [[f64; LANES]; 2],
     pub b: [[f64; LANES]; 2],
+    /// Whether every lane's end point `b` is, bit for bit, the start point `a` of a lane of the
+    /// group (a closed polygon of four, like a box's walls): then its sensor-frame angle is that
+    /// lane's, the same bits, and the AVX2 fill permutes it instead of computing it.
+    pub closed: bool,
+    /// Where so, lane `j`'s `b` is lane `m`'s `a`, and `perm[2j..2j + 2]` is `[2m, 2m + 1]` (the
+    /// 32-bit halves of lane `m`, as `vpermd` takes them).
+    pub perm: [i32; 2 * LANES],
 }
 
 /// Four discs of [`GeomCache::discs`], padded like [`SegGroup`].
@@ -122,9 +131,20 @@ impl GeomCache {
             .chunks(LANES)
             .map(|ch| {
                 let s = |j: usize| ch[j.min(ch.len() - 1)];
+                let bits = |p: P2| p.map(f64::to_bits);
+                let from: [Option<usize>; LANES] =
+                    std::array::from_fn(|j| (0..LANES).find(|&m| bits(s(m).a) == bits(s(j).b)));
+                let mut perm = [0; 2 * LANES];
+                for (j, m) in from.iter().enumerate() {
+                    let m = m.unwrap_or(0) as i32;
+                    perm[2 * j] = 2 * m;
+                    perm[2 * j + 1] = 2 * m + 1;
+                }
                 SegGroup {
                     a: [0, 1].map(|k| std::array::from_fn(|j| s(j).a[k])),
                     b: [0, 1].map(|k| std::array::from_fn(|j| s(j).b[k])),
+                    closed: from.iter().all(Option::is_some),
+                    perm,
                 }
             })
             .collect();
