@@ -5,7 +5,7 @@
 //! and ceil are exact, so only their semantics must match), so both give the same bits. Only
 //! called after AVX2 was detected at run time.
 
-use super::cache::{Bounds, GeomCache, Sector};
+use super::cache::{Bounds, GeomCache, Sector, SegGroup};
 use super::{
     Beams, Direct, Frame, Group, Prims, Queue, ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE,
     BUCKET_SCALE, DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NO_SPANS,
@@ -253,6 +253,24 @@ fn cull(groups: &mut [Group], b: &[Bounds], f: &Frame, s: &Sector, on: bool, liv
     live.truncate(n);
 }
 
+/// The angles of a segment group's start and end points (`gr.g[0..2]` and `gr.tmp[2..4]`),
+/// into `l` and `h`. A point's angle is the same bits wherever it is computed, so a closed
+/// group's end points take their start points' angles, permuted.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn seg_angles(gr: &mut Group, sgc: &SegGroup) {
+    let l = atan2(ld(&gr.g[1]), ld(&gr.g[0]));
+    st(&mut gr.l, l);
+    let h = if sgc.closed {
+        // SAFETY: `perm` is a valid, readable [i32; 8] (32 bytes); the load is unaligned.
+        let idx = unsafe { _mm256_loadu_si256(sgc.perm.as_ptr().cast()) };
+        _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(l), idx))
+    } else {
+        atan2(ld(&gr.tmp[3]), ld(&gr.tmp[2]))
+    };
+    st(&mut gr.h, h);
+}
+
 /// `Prims::fill`: every group of four that passes the bounds test (a last partial group repeats
 /// its last primitive in the spare lanes, which nothing reads). Three passes with short
 /// dependency chains each, so the processor overlaps groups (one pass doing everything is too
@@ -310,19 +328,7 @@ pub(super) fn fill(
         }
     }
     for &gi in slive.iter() {
-        let gr = &mut sgroups[gi as usize];
-        let sgc = &c.sg[gi as usize];
-        let l = atan2(ld(&gr.g[1]), ld(&gr.g[0]));
-        st(&mut gr.l, l);
-        // The same point's angle is the same bits, wherever it was computed.
-        let h = if sgc.closed {
-            // SAFETY: `perm` is a valid, readable [i32; 8] (32 bytes); the load is unaligned.
-            let idx = unsafe { _mm256_loadu_si256(sgc.perm.as_ptr().cast()) };
-            _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(l), idx))
-        } else {
-            atan2(ld(&gr.tmp[3]), ld(&gr.tmp[2]))
-        };
-        st(&mut gr.h, h);
+        seg_angles(&mut sgroups[gi as usize], &c.sg[gi as usize]);
     }
     for &gi in slive.iter() {
         let (gi, gr) = (gi as usize, &mut sgroups[gi as usize]);

@@ -4,8 +4,8 @@
 //! so the AVX2 fill computes each corner's angle once), and each group's bounding circle, so a
 //! scan can pass over a whole group out of range or outside the cast beams' sector with one
 //! cheap test. Rebuilt whenever the geometry differs from the copy (compared bit for bit at
-//! every scan). The order of the primitives never
-//! changes a range (every range is a minimum over primitives), only the work.
+//! every scan). The order of the primitives never changes a range (every range is a minimum
+//! over primitives), only the work.
 
 use super::{Frame, LANES};
 use crate::inputs::LASER_RANGE;
