@@ -193,7 +193,6 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
     let nx = ((x1 - x0) / res).ceil() as usize;
     let ny = ((y1 - y0) / res).ceil() as usize;
     let r = map.robot.body_radius;
-    let centre = |i: usize, j: usize| [x0 + (i as f64 + 0.5) * res, y0 + (j as f64 + 0.5) * res];
     let grid = Grid {
         origin: [x0, y0],
         res,
@@ -204,7 +203,7 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
     let free: Vec<bool> = clear_cells(&g, r, &grid)
         .into_iter()
         .enumerate()
-        .map(|(k, clear)| clear && !g.inside_polygon(centre(k % nx, k / nx)))
+        .map(|(k, clear)| clear && !g.inside_polygon(grid.centre_of(k)))
         .collect();
     let cell = |p: P2| -> Option<usize> {
         let i = ((p[0] - x0) / res).floor();
@@ -219,13 +218,13 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
     q.push_back(s);
     let gr = map.goal_radius;
     while let Some(k) = q.pop_front() {
-        let p = centre(k % nx, k / nx);
+        let p = grid.centre_of(k);
         if (p[0] - map.goal[0]).hypot(p[1] - map.goal[1]) <= gr {
             let mut path = vec![p];
             let mut c = k;
             while c != s {
                 c = prev[c];
-                path.push(centre(c % nx, c / nx));
+                path.push(grid.centre_of(c));
             }
             path.reverse();
             return Some(path);
@@ -302,6 +301,11 @@ impl Grid {
             self.origin[0] + (i as f64 + 0.5) * self.res,
             self.origin[1] + (j as f64 + 0.5) * self.res,
         ]
+    }
+
+    /// The centre of cell `k` in row-major order.
+    fn centre_of(&self, k: usize) -> P2 {
+        self.centre(k % self.n[0], k / self.n[0])
     }
 
     /// Column (or row, `axis` 1) indices whose centres may lie in `[lo, hi]`: one cell more on
@@ -388,7 +392,7 @@ mod tests {
             for r in [0.0, 0.1, 0.3] {
                 let fast = clear_cells(&g, r, &grid);
                 for (k, &c) in fast.iter().enumerate() {
-                    let p = grid.centre(k % grid.n[0], k / grid.n[0]);
+                    let p = grid.centre_of(k);
                     assert_eq!(c, clear_by(&g, p, r), "{} {p:?} {r}", m.name);
                 }
                 assert!(fast.iter().any(|&c| c));
