@@ -276,3 +276,95 @@ fn evolve_refuses_templates_that_include_different_trees() {
     }
     assert!(!out.join("grammar.cfg").exists(), "nothing written");
 }
+
+/// A grammar whose template includes a tree that is not there (a grammar file copied away
+/// from `controllers/`) still loads: runs and trees without that template work, and the
+/// missing file is a located error only where the template is used. A template with any
+/// other mistake still fails the whole grammar.
+#[test]
+fn a_template_whose_included_tree_is_missing_fails_only_where_it_is_used() {
+    let dir = tempfile::tempdir().unwrap();
+    let grammar = dir.path().join("two.cfg");
+    let rules = "grammar two;\nstart S;\ninputs { in1 wheels : 2; in2 goal : 3; }\n\
+                 subset 1 {\n  S ::= R;\n  R ::= plusLong R R | min R | in1 | in2;\n}\n";
+    std::fs::write(
+        &grammar,
+        format!("{rules}template ta = plusLong(include(\"missing.tree\"), ?R);\n"),
+    )
+    .unwrap();
+    let g = grammar.to_str().unwrap();
+    let (code, out, err) = gpc(&["check", g]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("ta (cannot be used: cannot include") && out.contains("missing.tree"),
+        "{out}"
+    );
+
+    let run = dir.path().join("run");
+    let r = run.to_str().unwrap();
+    let (code, _, err) = gpc(&[
+        "evolve",
+        g,
+        "--out",
+        r,
+        "--population",
+        "4",
+        "--generations",
+        "1",
+        "--subsets",
+        "1",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "a run without the template: {err}");
+    let best = run.join("best.tree");
+    let (code, _, err) = gpc(&["show", best.to_str().unwrap()]);
+    assert_eq!(
+        code, 0,
+        "its tree loads with the run's copy of the grammar: {err}"
+    );
+
+    let (code, _, err) = gpc(&[
+        "evolve",
+        g,
+        "--template",
+        "ta",
+        "--subsets",
+        "1",
+        "--dry-run",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("template `ta` cannot be used")
+            && err.contains("cannot include")
+            && err.contains(&format!("--> {g}:8:24")),
+        "{err}"
+    );
+
+    let tree = dir.path().join("t.tree");
+    std::fs::write(
+        &tree,
+        "# gpc tree\ngrammar = \"two\"\ntemplate = \"ta\"\n---\nplusLong(wheels, goal)\n",
+    )
+    .unwrap();
+    let t = tree.to_str().unwrap();
+    let (code, _, err) = gpc(&["show", t, "--grammar", g]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("template `ta` cannot be used: cannot include")
+            && err.contains(&format!("(at {g}:8:24)"))
+            && err.contains(&format!("--> {t}:3:12")),
+        "{err}"
+    );
+
+    std::fs::write(
+        &grammar,
+        format!("{rules}template tb = plusLong(include(\"missing.tree\"), nosuch(?R));\n"),
+    )
+    .unwrap();
+    let (code, _, err) = gpc(&["check", g]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("cannot include") && err.contains("unknown operation `nosuch`"),
+        "{err}"
+    );
+}

@@ -599,7 +599,13 @@ fn template_of(exp: &Experiment, grammar: &Grammar) -> Result<Option<Template>, 
         return Ok(None);
     };
     match grammar.template(name) {
-        Some(t) => Ok(Some(t.clone())),
+        Some(t) => match &t.unavailable {
+            None => Ok(Some(t.clone())),
+            Some(d) => Err(exp.locate(ConfigError::new(
+                "template",
+                format!("template `{name}` cannot be used:\nerror: {d}"),
+            ))),
+        },
         None => {
             let known: Vec<&str> = grammar.templates.iter().map(|t| t.name.as_str()).collect();
             Err(exp.locate(ConfigError::new(

@@ -256,13 +256,23 @@ fn resolve_tree(
 ) -> Option<Tree> {
     let template = meta.template.as_ref().and_then(|name| {
         let t = g.template(name);
-        if t.is_none() {
-            diag.error(
+        match t.map(|t| &t.unavailable) {
+            None => diag.error(
                 template_span,
                 format!("the grammar has no template `{name}`"),
-            );
+            ),
+            Some(Some(d)) => {
+                let why = d.errors.first().map_or(String::new(), |e| {
+                    format!(": {} (at {}:{}:{})", e.message, e.path, e.line, e.col)
+                });
+                diag.error(
+                    template_span,
+                    format!("the grammar's template `{name}` cannot be used{why}"),
+                )
+            }
+            Some(None) => {}
         }
-        t
+        t.filter(|t| t.unavailable.is_none())
     });
     let resolved = Resolver::for_tree(g).resolve_spanned(expr, g.start, diag)?;
     let spans: Vec<Span> = resolved.iter().map(|(_, s)| *s).collect();

@@ -118,6 +118,11 @@ pub fn summary(g: &Grammar) -> String {
     if !g.templates.is_empty() {
         let _ = writeln!(s, "\ntemplates:");
         for t in &g.templates {
+            if let Some(d) = &t.unavailable {
+                let why = d.errors.first().map_or("", |e| e.message.as_str());
+                let _ = writeln!(s, "  {} (cannot be used: {why})", t.name);
+                continue;
+            }
             let holes = t
                 .nodes
                 .iter()

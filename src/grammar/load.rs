@@ -603,13 +603,28 @@ impl<'s> Loader<'s> {
             let syn = SynExpr::from_pair(expr);
             let mut resolver = Resolver::for_template(g, self.path)
                 .with_include_override(self.include.map(Path::to_path_buf));
-            if let Some(nodes) = resolver.resolve(&syn, g.start, &mut self.diag) {
+            let before = self.diag.len();
+            let resolved = resolver.resolve(&syn, g.start, &mut self.diag);
+            let (name, span) = (nm.as_str().to_string(), Span::of(&nm.as_span()));
+            if let Some(nodes) = resolved {
                 out.push(Template {
-                    name: nm.as_str().to_string(),
+                    name,
                     nodes,
-                    span: Span::of(&nm.as_span()),
+                    span,
                     includes: resolver.included().to_vec(),
+                    unavailable: None,
                 });
+            } else if self.diag.len() - before == resolver.unreadable() {
+                // Only its included trees are missing: the grammar itself is sound.
+                if let Some(d) = self.diag.take_since(before) {
+                    out.push(Template {
+                        name,
+                        nodes: Vec::new(),
+                        span,
+                        includes: Vec::new(),
+                        unavailable: Some(d),
+                    });
+                }
             }
         }
         out

@@ -28,6 +28,14 @@ pub struct Resolver<'g> {
     include_override: Option<PathBuf>,
     depth: usize,
     included: Vec<PathBuf>,
+    /// How many of the errors reported were included files that could not be read.
+    unreadable: usize,
+}
+
+/// Why an `include(...)` failed: its file could not be read, or it was read and is wrong.
+enum IncludeError {
+    Unreadable(String),
+    Invalid(String),
 }
 
 /// A resolved node with the span of the text it came from.
@@ -46,6 +54,7 @@ impl<'g> Resolver<'g> {
             include_override: None,
             depth: 0,
             included: Vec::new(),
+            unreadable: 0,
         }
     }
 
@@ -57,6 +66,12 @@ impl<'g> Resolver<'g> {
     /// The files `include(...)` read so far.
     pub fn included(&self) -> &[PathBuf] {
         &self.included
+    }
+
+    /// How many errors reported so far were an included file that could not be read (as
+    /// opposed to a mistake in the text resolved or in the file included).
+    pub fn unreadable(&self) -> usize {
+        self.unreadable
     }
 
     /// For `.tree` files: no holes or includes; literal constants only where a template has
@@ -73,6 +88,7 @@ impl<'g> Resolver<'g> {
             include_override: None,
             depth: 0,
             included: Vec::new(),
+            unreadable: 0,
         }
     }
 
@@ -237,7 +253,11 @@ impl<'g> Resolver<'g> {
                 };
                 match self.include(&path, part, nt) {
                     Ok(nodes) => out.extend(nodes.into_iter().map(|n| (n, e.span))),
-                    Err(msg) => diag.error(e.span, msg),
+                    Err(IncludeError::Unreadable(msg)) => {
+                        self.unreadable += 1;
+                        diag.error(e.span, msg)
+                    }
+                    Err(IncludeError::Invalid(msg)) => diag.error(e.span, msg),
                 }
             }
         }
@@ -250,14 +270,26 @@ impl<'g> Resolver<'g> {
         path: &Path,
         part: Option<usize>,
         nt: NtId,
+    ) -> Result<Vec<TemplateNode>, IncludeError> {
+        let source = crate::syntax::source::read_text(path)
+            .map_err(|e| IncludeError::Unreadable(format!("cannot include {e}")))?;
+        self.include_text(&source, path, part, nt)
+            .map_err(IncludeError::Invalid)
+    }
+
+    /// [`Resolver::include`] of the text read from `path`.
+    fn include_text(
+        &mut self,
+        source: &str,
+        path: &Path,
+        part: Option<usize>,
+        nt: NtId,
     ) -> Result<Vec<TemplateNode>, String> {
-        let source =
-            crate::syntax::source::read_text(path).map_err(|e| format!("cannot include {e}"))?;
-        let mut inner = Diagnostics::collector(&source, path);
-        if let Err(d) = check_nesting(&source, path) {
+        let mut inner = Diagnostics::collector(source, path);
+        if let Err(d) = check_nesting(source, path) {
             return Err(format!("in the included tree:\n{d}"));
         }
-        let expr = match CfgParser::parse(Rule::tree_file, &source) {
+        let expr = match CfgParser::parse(Rule::tree_file, source) {
             Ok(mut p) => tree_file_expr(p.next().expect("tree_file")),
             Err(e) => {
                 inner.syntax(e);
@@ -296,6 +328,7 @@ impl<'g> Resolver<'g> {
             include_override: None,
             depth: self.depth + 1,
             included: Vec::new(),
+            unreadable: 0,
         };
         // An included tree is a whole program: its own start chain (`S → R`) is skipped so
         // that it fits below an `R`.

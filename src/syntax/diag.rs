@@ -308,6 +308,16 @@ impl<'s> Collector<'s> {
         self.index.line_col(at).0
     }
 
+    /// Takes back the errors reported after the first `at` (a count from [`Collector::len`]),
+    /// to report them elsewhere; `None`, taking nothing, when some of them went uncounted
+    /// past the reported ones.
+    pub fn take_since(&mut self, at: usize) -> Option<Diagnostics> {
+        (self.more == 0 && at <= self.errors.len()).then(|| Diagnostics {
+            errors: self.errors.split_off(at),
+            more: 0,
+        })
+    }
+
     /// Errors found so far.
     pub fn len(&self) -> usize {
         self.errors.len() + self.more
