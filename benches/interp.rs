@@ -1,5 +1,7 @@
 //! Interpreter speed: time per evaluation of random nav.cfg trees (depth 3–6, every subset, a
-//! full 680-beam scan as input), reported per tree and per node.
+//! full 680-beam scan as input), reported per tree and per node; and nav-plus's freeHeading
+//! (the costliest operation, which the interpreter, the JIT and compiled controllers all
+//! call) on real laser scans of a BARN world.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use gpc::expr::{self, Expr};
@@ -67,5 +69,42 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// freeHeading on 256 scans from random poses in BARN world 1, with the best recipe's
+/// parameters (look-ahead 1 m, half-width 0.118 m), per call.
+fn bench_free_heading(c: &mut Criterion) {
+    use gpc::sim::{laser::Laser, Map};
+    let map = Map::load(Path::new("maps/barn/barn_1.json")).expect("barn_1");
+    let geom = map.geometry();
+    let [x0, y0, x1, y1] = map.bounds;
+    let mut rng = gp::rng_from_seed(9);
+    let mut laser = Laser::new();
+    let mut scans = Vec::new();
+    while scans.len() < 256 {
+        let p = [rng.random_range(x0..x1), rng.random_range(y0..y1)];
+        if geom.distance(p) < 0.2 {
+            continue;
+        }
+        let mut s = vec![0.0; gpc::inputs::SCAN_BEAMS];
+        laser.scan(&geom, p, rng.random_range(-3.1..3.1), None, &mut s);
+        let goal = [rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)];
+        scans.push((s, goal));
+    }
+    let mut group = c.benchmark_group("free_heading");
+    group.throughput(Throughput::Elements(scans.len() as u64));
+    group.bench_function("barn_1 scans", |b| {
+        b.iter(|| {
+            for (s, goal) in &scans {
+                black_box(gpc::ir::semantics::free_heading(
+                    black_box(s),
+                    1.0,
+                    0.118,
+                    goal,
+                ));
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_free_heading);
 criterion_main!(benches);
