@@ -267,7 +267,7 @@ pub fn free_heading(s: &[f64], look: f64, width: f64, g: &[f64]) -> f64 {
             for (j, &r) in s.iter().enumerate() {
                 let count = |x| blocked_beams(x, step, inv_step, n, sines);
                 if let Some(m) = blocked_by(r, look, width, n, count) {
-                    mark_blocked(diff, j, m);
+                    mark_blocked(diff, j, m, n);
                 }
             }
         });
@@ -379,10 +379,9 @@ fn blocked_by(
     }
 }
 
-/// Marks beams `j − m ..= j + m` (clipped to the scan) blocked in the difference array.
+/// Marks beams `j − m ..= j + m` (clipped to the `n` beams) blocked in the difference array.
 #[inline]
-fn mark_blocked(diff: &mut [i32], j: usize, m: usize) {
-    let n = diff.len() - 1;
+fn mark_blocked(diff: &mut [i32], j: usize, m: usize, n: usize) {
     diff[j.saturating_sub(m)] += 1;
     diff[(j + m).min(n - 1) + 1] -= 1;
 }
@@ -436,7 +435,7 @@ mod free_heading_tests {
         if width > 0.0 {
             for (j, &r) in s.iter().enumerate() {
                 if let Some(m) = blocked_by(r, look, width, n, |x| exact_blocked(x, step, n)) {
-                    mark_blocked(&mut diff, j, m);
+                    mark_blocked(&mut diff, j, m, n);
                 }
             }
         }
