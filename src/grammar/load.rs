@@ -614,7 +614,7 @@ impl<'s> Loader<'s> {
                     includes: resolver.included().to_vec(),
                     unavailable: None,
                 });
-            } else if self.diag.len() - before == resolver.unreadable() {
+            } else if self.diag.len() - before == resolver.missing() {
                 // Only its included trees are missing: the grammar itself is sound.
                 if let Some(d) = self.diag.take_since(before) {
                     out.push(Template {

@@ -139,7 +139,7 @@ pub struct Template {
     pub span: Span,
     /// The `.tree` files the template included, as resolved.
     pub includes: Vec<PathBuf>,
-    /// Why the template cannot be used, when a file it includes could not be read (then
+    /// Why the template cannot be used, when a file it includes does not exist (then
     /// `nodes` and `includes` are empty): the located errors, reported where the template is
     /// used (a run or a tree naming it) rather than when the grammar loads, so a grammar
     /// copied away from its included trees still serves every run that needs no template.

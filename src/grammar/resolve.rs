@@ -28,13 +28,14 @@ pub struct Resolver<'g> {
     include_override: Option<PathBuf>,
     depth: usize,
     included: Vec<PathBuf>,
-    /// How many of the errors reported were included files that could not be read.
-    unreadable: usize,
+    /// How many of the errors reported were included files that do not exist.
+    missing: usize,
 }
 
-/// Why an `include(...)` failed: its file could not be read, or it was read and is wrong.
+/// Why an `include(...)` failed: its file does not exist, or it is wrong (not a readable
+/// regular text file, or a tree that does not fit).
 enum IncludeError {
-    Unreadable(String),
+    Missing(String),
     Invalid(String),
 }
 
@@ -54,7 +55,7 @@ impl<'g> Resolver<'g> {
             include_override: None,
             depth: 0,
             included: Vec::new(),
-            unreadable: 0,
+            missing: 0,
         }
     }
 
@@ -68,10 +69,10 @@ impl<'g> Resolver<'g> {
         &self.included
     }
 
-    /// How many errors reported so far were an included file that could not be read (as
-    /// opposed to a mistake in the text resolved or in the file included).
-    pub fn unreadable(&self) -> usize {
-        self.unreadable
+    /// How many errors reported so far were an included file that does not exist (as opposed
+    /// to a mistake in the text resolved or in the file included).
+    pub fn missing(&self) -> usize {
+        self.missing
     }
 
     /// For `.tree` files: no holes or includes; literal constants only where a template has
@@ -88,7 +89,7 @@ impl<'g> Resolver<'g> {
             include_override: None,
             depth: 0,
             included: Vec::new(),
-            unreadable: 0,
+            missing: 0,
         }
     }
 
@@ -253,8 +254,8 @@ impl<'g> Resolver<'g> {
                 };
                 match self.include(&path, part, nt) {
                     Ok(nodes) => out.extend(nodes.into_iter().map(|n| (n, e.span))),
-                    Err(IncludeError::Unreadable(msg)) => {
-                        self.unreadable += 1;
+                    Err(IncludeError::Missing(msg)) => {
+                        self.missing += 1;
                         diag.error(e.span, msg)
                     }
                     Err(IncludeError::Invalid(msg)) => diag.error(e.span, msg),
@@ -271,8 +272,16 @@ impl<'g> Resolver<'g> {
         part: Option<usize>,
         nt: NtId,
     ) -> Result<Vec<TemplateNode>, IncludeError> {
-        let source = crate::syntax::source::read_text(path)
-            .map_err(|e| IncludeError::Unreadable(format!("cannot include {e}")))?;
+        use crate::syntax::SourceError;
+        let source = crate::syntax::source::read_text(path).map_err(|e| {
+            let msg = format!("cannot include {e}");
+            match &e {
+                SourceError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+                    IncludeError::Missing(msg)
+                }
+                _ => IncludeError::Invalid(msg),
+            }
+        })?;
         self.include_text(&source, path, part, nt)
             .map_err(IncludeError::Invalid)
     }
@@ -328,7 +337,7 @@ impl<'g> Resolver<'g> {
             include_override: None,
             depth: self.depth + 1,
             included: Vec::new(),
-            unreadable: 0,
+            missing: 0,
         };
         // An included tree is a whole program: its own start chain (`S → R`) is skipped so
         // that it fits below an `R`.
