@@ -259,11 +259,8 @@ pub fn free_heading(s: &[f64], look: f64, width: f64, g: &[f64]) -> f64 {
     };
     if width > 0.0 {
         let inv_step = 1.0 / step;
-        SINES.with_borrow_mut(|(len, sines)| {
-            if *len != n && n > 1 {
-                sines_for(n, step, sines);
-                *len = n;
-            }
+        SINES.with_borrow_mut(|tables| {
+            let sines = sines_for(tables, n, step);
             for (j, &r) in s.iter().enumerate() {
                 let count = |x| blocked_beams(x, step, inv_step, n, sines);
                 if let Some(m) = blocked_by(r, look, width, n, count) {
@@ -398,23 +395,40 @@ fn nearer(best: &mut Option<(usize, f64)>, k: usize, target: f64) {
 
 /// `sin(k·step)` for the counts `k` [`blocked_beams`] can confirm, for scans of `n` beams:
 /// NaN (which confirms nothing) from within 1e-6 rad of 90° on, where `sin` stops increasing.
-fn sines_for(n: usize, step: f64, out: &mut Vec<f64>) {
-    out.clear();
-    let last = (std::f64::consts::FRAC_PI_2 / step) as usize + 2;
-    out.extend((0..=last.min(n)).map(|k| {
-        let a = k as f64 * step;
-        if a < std::f64::consts::FRAC_PI_2 - 1e-6 {
-            a.sin()
-        } else {
-            f64::NAN
+/// Kept per scan length in `tables` (a tree may read the scan, its thirds and its fifths), the
+/// oldest dropped beyond [`SINE_TABLES`] lengths.
+fn sines_for(tables: &mut Vec<(usize, Vec<f64>)>, n: usize, step: f64) -> &[f64] {
+    let at = match tables.iter().position(|(len, _)| *len == n) {
+        Some(at) => at,
+        None => {
+            if tables.len() == SINE_TABLES {
+                tables.remove(0);
+            }
+            let last = (std::f64::consts::FRAC_PI_2 / step) as usize + 2;
+            let sines = (0..=last.min(n))
+                .map(|k| {
+                    let a = k as f64 * step;
+                    if a < std::f64::consts::FRAC_PI_2 - 1e-6 {
+                        a.sin()
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect();
+            tables.push((n, sines));
+            tables.len() - 1
         }
-    }));
+    };
+    &tables[at].1
 }
 
+/// Scan lengths whose sine tables a thread keeps.
+const SINE_TABLES: usize = 8;
+
 thread_local! {
-    /// [`sines_for`] of the scan length last seen on this thread (scans keep their length).
-    static SINES: std::cell::RefCell<(usize, Vec<f64>)> =
-        const { std::cell::RefCell::new((0, Vec::new())) };
+    /// [`sines_for`]'s tables on this thread.
+    static SINES: std::cell::RefCell<Vec<(usize, Vec<f64>)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
 }
 
 #[cfg(test)]
@@ -454,7 +468,7 @@ mod free_heading_tests {
     /// The shortcuts change no bit: random scans of every length class (the laser's 680, its
     /// fifths, short ones and longer than the stack buffer), with NaNs, negative and
     /// near-width readings, and readings placed where `asin(w/r)/step` is within a few ulp of
-    /// a whole number of beams, where the product and the quotient round apart.
+    /// a whole number of beams, where the table cannot confirm a count and `asin` decides.
     #[test]
     fn equals_the_reference_bit_for_bit() {
         use rand::{RngExt, SeedableRng};
@@ -462,12 +476,13 @@ mod free_heading_tests {
         let specials = [f64::NAN, f64::INFINITY, -1.0, 0.0, -0.0];
         let mut near_integer = 0;
         for case in 0..20_000 {
-            let n = [0, 1, 2, 3, 17, 136, 680, 1024, 1025, 1500][case % 10];
+            // Nine lengths above 1: more than a thread keeps sine tables for.
+            let n = [0, 1, 2, 3, 17, 40, 136, 680, 1024, 1025, 1500][case % 11];
             let width = match case % 7 {
                 0 => specials[rng.random_range(0..specials.len())],
                 _ => rng.random_range(0.01..0.6),
             };
-            let look = match case % 11 {
+            let look = match case % 13 {
                 0 => specials[rng.random_range(0..specials.len())],
                 _ => rng.random_range(0.2..3.0),
             };
@@ -496,7 +511,7 @@ mod free_heading_tests {
                     _ => rng.random_range(0.0..5.6),
                 })
                 .collect();
-            let g: Vec<f64> = match case % 13 {
+            let g: Vec<f64> = match case % 17 {
                 0 => vec![],
                 1 => vec![f64::NAN, 1.0],
                 _ => vec![rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)],
