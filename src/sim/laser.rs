@@ -4,16 +4,26 @@
 //! or outside the cast beams' sector skipped before any set-up, by bounds computed once per
 //! geometry in `laser/cache.rs`; the AVX2 scans cast a disc's few chunks outright, so where no
 //! minimum search follows they sweep discs as soon as they are set up, before any segment),
-//! the laser minimum alone (`scan_min`), and the brute-force reference cast both are tested
-//! against.
+//! a box's faces turned away from the sensor dropped, the laser minimum alone (`scan_min`), and
+//! the brute-force reference cast both are tested against.
 //!
 //! Exactness contract. Every (beam, primitive) pair has one fixed formula (`seg_t`, `circ_t`),
-//! and a beam's range is the minimum of 5.6 and that formula over every primitive it hits. All
+//! and a beam's range is the minimum of 5.6 and that formula over every primitive it hits (less
+//! a box's back faces, below). All
 //! culling is conservative: a pair is skipped only when its computed value provably cannot be
 //! below what the beam already holds. So the result does not depend on the order primitives are
 //! visited in, and `scan_min` (which visits far fewer pairs) returns bit for bit the minimum of
 //! `scan`. On x86-64 CPUs with AVX2 the hot loops run as AVX2 code (`laser/avx2.rs`) doing the
 //! same IEEE operations, so every CPU gets the same bits.
+//!
+//! Back faces. A group of four segments that is a convex quadrilateral (a box; see
+//! `laser/cache.rs`) loses the faces with the sensor on their inner side whenever another of its
+//! faces has the sensor on its outer side, both well conditioned (so both signs are exact): the
+//! sensor is then outside the box, and a beam reaching one of those faces crosses a near face
+//! first, at the same range or nearer, in exact arithmetic. Every scan drops them alike (full,
+//! masked, minimum, either build), so all still agree bit for bit. Only `scan_reference` casts
+//! them; the two agree to 1e-9 m except on a beam that grazes a box's corner within rounding,
+//! where hit or miss was always the rounding's choice (and now is the near faces' alone).
 
 use super::geom::{Circle, Geometry, Segment, P2};
 use crate::inputs::{LASER_RANGE, SCAN_BEAMS};
@@ -337,6 +347,7 @@ impl Prims {
             for (i, seg) in c.segments().iter().enumerate().skip(LANES * gi).take(LANES) {
                 self.fill_segment(i, f, seg, from, to);
             }
+            self.drop_back_faces(gi, &c.sg[gi].side);
         }
         let mut inside = false;
         for gi in 0..ng - sg {
@@ -405,6 +416,22 @@ impl Prims {
             a[j] = v;
         }
         gr.key[j] = bucket(lb);
+    }
+
+    /// Empties the spans of group `gi`'s back faces, where `side` says it is a convex
+    /// quadrilateral (see `back_faces`).
+    #[inline(always)]
+    fn drop_back_faces(&mut self, gi: usize, side: &[f64; LANES]) {
+        let gr = &mut self.groups[gi];
+        let sc: [f64; LANES] = std::array::from_fn(|j| gr.g[4][j] * side[j]);
+        let well: [bool; LANES] = std::array::from_fn(|j| gr.well[j] > 0.0);
+        let outside = (0..LANES).any(|j| well[j] & (sc[j] < 0.0));
+        for j in 0..LANES {
+            if outside & well[j] & (sc[j] > 0.0) {
+                gr.span[1][j] = -1;
+                gr.span[3][j] = -1;
+            }
+        }
     }
 
     /// Returns whether the sensor is inside the disc.
@@ -1132,8 +1159,21 @@ mod tests {
     /// Scans of every kind with the group culling and without it, on `g` from `p`: the same
     /// bits, in the AVX2 build and in the portable one.
     fn assert_culling_changes_nothing(g: &Geometry, p: P2, th: f64, masks: &[Vec<bool>]) {
-        let (mut a, mut b) = (Laser::new(), Laser::new());
+        let mut b = Laser::new();
         b.no_cull = true;
+        assert_scans_agree(g, p, th, masks, &mut Laser::new(), &mut b);
+    }
+
+    /// Scans of every kind by `a` and by `b` (lasers set up differently), on `g` from `p`: the
+    /// same bits, in the AVX2 build and in the portable one.
+    fn assert_scans_agree(
+        g: &Geometry,
+        p: P2,
+        th: f64,
+        masks: &[Vec<bool>],
+        a: &mut Laser,
+        b: &mut Laser,
+    ) {
         let (mut oa, mut ob) = (vec![0.0; SCAN_BEAMS], vec![0.0; SCAN_BEAMS]);
         for avx in [true, false] {
             let mut modes: Vec<Mode> = vec![(None, false)];
@@ -1202,6 +1242,7 @@ mod tests {
             "../shared/benchmarks/barn/barn_20.json",
             "../shared/benchmarks/barn/barn_250.json",
             "../shared/benchmarks/peers/circles.toml",
+            "../shared/benchmarks/peers/rects.toml",
         ] {
             let path = root.join(f);
             if !path.exists() {
@@ -1276,6 +1317,63 @@ mod tests {
             let n = l.prims.live[1].len();
             assert!(0 < n && n < g.circles.len().div_ceil(LANES), "{n}");
         }
+    }
+
+    /// Dropping a box's back faces changes no bit of any scan, from random poses around, beside
+    /// and inside boxes of both orientations, rotated and thin, and from poses a hair off a
+    /// face or on a face's line; and faces were dropped (the queue is shorter) from most poses
+    /// outside the boxes.
+    #[test]
+    fn back_faces_change_no_bit() {
+        use rand::{RngExt, SeedableRng};
+        let mut g = Geometry::default();
+        let boxes = [
+            ([2.0, 2.0], [1.0, 0.6], 0.0),
+            ([5.0, 2.5], [0.05, 2.0], 0.3),
+            ([2.5, 5.5], [1.5, 0.1], -1.1),
+            ([6.0, 6.0], [0.8, 0.8], 2.0),
+        ];
+        for (k, &(c, size, angle)) in boxes.iter().enumerate() {
+            let mut corners = super::super::geom::box_corners(c, size, angle);
+            if k % 2 == 1 {
+                corners.reverse();
+            }
+            g.add_polygon(&corners);
+        }
+        g.add_polyline(&[[0.0, 0.0], [8.0, 0.0], [8.0, 8.0], [0.0, 8.0], [0.0, 0.0]]);
+        let masks = sector_masks();
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(21);
+        let (mut shorter, mut outside) = (0, 0);
+        for n in 0..400 {
+            let p = if n % 4 == 3 {
+                // A hair off a face, or on its line beyond an end.
+                let s = g.segments[rng.random_range(0..16)];
+                let t = [0.5, 1.5, -0.5, 0.0, 1.0][rng.random_range(0..5)];
+                let off = [0.0, 1e-7, -1e-7, 1e-3, -1e-3][rng.random_range(0..5)];
+                let e = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
+                let l = e[0].hypot(e[1]);
+                [
+                    s.a[0] + t * e[0] - off * e[1] / l,
+                    s.a[1] + t * e[1] + off * e[0] / l,
+                ]
+            } else {
+                [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)]
+            };
+            let th = rng.random_range(-4.0..4.0);
+            let mut b = Laser::new();
+            b.cache.keep_back_faces = true;
+            let mut a = Laser::new();
+            assert_scans_agree(&g, p, th, &masks, &mut a, &mut b);
+            let mut out = vec![0.0; SCAN_BEAMS];
+            a.scan_impl(&g, p, th, None, &mut out, false, false);
+            b.scan_impl(&g, p, th, None, &mut out, false, false);
+            assert!(a.queue.len <= b.queue.len);
+            if g.distance(p) > 1e-3 && !g.inside_polygon(p) {
+                outside += 1;
+                shorter += usize::from(a.queue.len < b.queue.len);
+            }
+        }
+        assert!(shorter * 2 > outside, "{shorter} of {outside}");
     }
 
     #[test]

@@ -271,6 +271,18 @@ fn seg_angles(gr: &mut Group, sgc: &SegGroup) {
     st(&mut gr.h, h);
 }
 
+/// `Prims::drop_back_faces`' lanes, as a mask: well-conditioned faces with the sensor on their
+/// inner side, of a convex quadrilateral with a well-conditioned face that has it outside.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn back_faces(gr: &Group, sgc: &SegGroup) -> V {
+    let sc = mul(ld(&gr.g[4]), ld(&sgc.side));
+    let well = gt(ld(&gr.well), zero());
+    let outside = _mm256_movemask_pd(and(well, lt(sc, zero()))) != 0;
+    let all = _mm256_castsi256_pd(_mm256_set1_epi64x(-i64::from(outside)));
+    and(and(well, gt(sc, zero())), all)
+}
+
 /// `Prims::fill`: every group of four that passes the bounds test (a last partial group repeats
 /// its last primitive in the spare lanes, which nothing reads). Three passes with short
 /// dependency chains each, so the processor overlaps groups (one pass doing everything is too
@@ -332,6 +344,7 @@ pub(super) fn fill(
     }
     for &gi in slive.iter() {
         let (gi, gr) = (gi as usize, &mut sgroups[gi as usize]);
+        let back = back_faces(gr, &c.sg[gi]);
         let (a0, a1) = (ld(&gr.l), ld(&gr.h));
         let (lbr, near) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]));
         let d = sub(a1, a0);
@@ -342,7 +355,8 @@ pub(super) fn fill(
         let h = sel(near, k(PI), add(add(lo, abs(d)), k(ANGLE_MARGIN)));
         st(&mut gr.l, l);
         st(&mut gr.h, h);
-        store_spans(gr, l, h, lt(lbr, k(LASER_RANGE)), ld(&gr.lb), from, to);
+        let live = _mm256_andnot_pd(back, lt(lbr, k(LASER_RANGE)));
+        store_spans(gr, l, h, live, ld(&gr.lb), from, to);
         q.push_group(gr, LANES * gi, (p.ns - LANES * gi).min(LANES), 0);
     }
     let mut inside = zero();

@@ -1,7 +1,8 @@
 //! The laser's pose-independent copy of a geometry: its primitives by coordinate in groups of
 //! four (the fill's vector width; discs reordered along a Morton curve so each group's four lie
 //! together; a segment group that is a closed polygon, each end point another's start, is marked
-//! so the AVX2 fill computes each corner's angle once), and each group's bounding circle, so a
+//! so the AVX2 fill computes each corner's angle once, and one that is a convex quadrilateral
+//! with its orientation, so a scan can drop its back faces), and each group's bounding circle, so a
 //! scan can pass over a whole group out of range or outside the cast beams' sector with one
 //! cheap test. Rebuilt whenever the geometry differs from the copy (compared bit for bit at
 //! every scan). The order of the primitives never changes a range (every range is a minimum
@@ -30,6 +31,10 @@ pub(super) struct SegGroup {
     /// Where so, lane `j`'s `b` is lane `m`'s `a`, and `perm[2j..2j + 2]` is `[2m, 2m + 1]` (the
     /// 32-bit halves of lane `m`, as `vpermd` takes them).
     pub perm: [i32; 2 * LANES],
+    /// In every lane, +1 where the group is one convex quadrilateral whose corners run
+    /// counter-clockwise (as a box's do), −1 where they run clockwise, else 0: the sign `σ`
+    /// for which `σ·(p × e) > 0` puts the sensor on a face's inner side (see `back_faces`).
+    pub side: [f64; LANES],
 }
 
 /// Four discs of [`GeomCache::discs`], padded like [`SegGroup`].
@@ -98,6 +103,10 @@ pub(super) struct GeomCache {
     /// Bounds of the segment groups and of the disc groups, four groups an entry.
     pub sb: Vec<Bounds>,
     pub db: Vec<Bounds>,
+    /// Mark no group a convex quadrilateral, so no back face is dropped (the tests' scans
+    /// that keep them; set before the first sync).
+    #[cfg(test)]
+    pub keep_back_faces: bool,
 }
 
 impl GeomCache {
@@ -134,6 +143,9 @@ impl GeomCache {
                 let bits = |p: P2| p.map(f64::to_bits);
                 let from: [Option<usize>; LANES] =
                     std::array::from_fn(|j| (0..LANES).find(|&m| bits(s(m).a) == bits(s(j).b)));
+                let side = convex_side(ch, &from);
+                #[cfg(test)]
+                let side = if self.keep_back_faces { 0.0 } else { side };
                 let mut perm = [0; 2 * LANES];
                 for (j, m) in from.iter().enumerate() {
                     let m = m.unwrap_or(0) as i32;
@@ -145,6 +157,7 @@ impl GeomCache {
                     b: [0, 1].map(|k| std::array::from_fn(|j| s(j).b[k])),
                     closed: from.iter().all(Option::is_some),
                     perm,
+                    side: [side; LANES],
                 }
             })
             .collect();
@@ -168,6 +181,39 @@ impl GeomCache {
                 .chunks(LANES)
                 .map(|ch| ch.iter().map(|c| (c.c, c.r)).collect()),
         );
+    }
+}
+
+/// `σ` of four segments (in group order, with `next[j]` the segment starting where segment `j`
+/// ends): ±1 when they are one cycle through all four that turns the same way, by a margin, at
+/// every corner (a convex quadrilateral; `σ` = +1 counter-clockwise), else 0.
+fn convex_side(ch: &[Segment], next: &[Option<usize>; LANES]) -> f64 {
+    if ch.len() != LANES {
+        return 0.0;
+    }
+    let (mut j, mut seen, mut turns) = (0, 0u32, [0.0; LANES]);
+    for t in &mut turns {
+        let Some(n) = next[j] else { return 0.0 };
+        let e = |s: &Segment| [s.b[0] - s.a[0], s.b[1] - s.a[1]];
+        let (u, v) = (e(&ch[j]), e(&ch[n]));
+        // Far above the rounding of the cross product, so its sign is the exact one.
+        let margin = 1e-9 * u[0].hypot(u[1]) * v[0].hypot(v[1]);
+        let c = u[0] * v[1] - u[1] * v[0];
+        *t = if c > margin {
+            1.0
+        } else if c < -margin {
+            -1.0
+        } else {
+            0.0
+        };
+        seen |= 1 << n;
+        j = n;
+    }
+    let one_cycle = j == 0 && seen == 0b1111;
+    if one_cycle && turns.iter().all(|&t| t == turns[0]) {
+        turns[0]
+    } else {
+        0.0
     }
 }
 
@@ -265,4 +311,78 @@ fn bounds(groups: impl Iterator<Item = Vec<(P2, f64)>>) -> Vec<Bounds> {
             b
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The groups `GeomCache` builds from `segs`, by their `side`.
+    fn sides(segs: Vec<Segment>) -> Vec<f64> {
+        let geom = Geometry {
+            segments: segs,
+            ..Geometry::default()
+        };
+        let mut c = GeomCache::default();
+        c.sync(&geom);
+        c.sg.iter().map(|g| g.side[0]).collect()
+    }
+
+    fn polygon(pts: &[P2]) -> Vec<Segment> {
+        let n = pts.len();
+        (0..n)
+            .map(|i| Segment {
+                a: pts[i],
+                b: pts[(i + 1) % n],
+            })
+            .collect()
+    }
+
+    /// A convex quadrilateral gets its orientation in any segment order; anything else, none.
+    #[test]
+    fn only_convex_quadrilaterals_get_a_side() {
+        let sq = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]];
+        let ccw = polygon(&sq);
+        assert_eq!(sides(ccw.clone()), [1.0]);
+        let mut cw = sq;
+        cw.reverse();
+        assert_eq!(sides(polygon(&cw)), [-1.0]);
+        // The cycle is followed, whatever order the segments come in.
+        let mut shuffled = ccw.clone();
+        shuffled.swap(0, 2);
+        assert_eq!(sides(shuffled), [1.0]);
+        let rotated = super::super::super::geom::box_corners([3.0, -1.0], [0.05, 2.0], 0.7);
+        assert_eq!(sides(polygon(&rotated)), [1.0]);
+        // A dart (one reflex corner), a bow tie, a flat quadrilateral.
+        let dart = [[0.0, 0.0], [2.0, 1.0], [0.0, 2.0], [0.5, 1.0]];
+        assert_eq!(sides(polygon(&dart)), [0.0]);
+        let bow = [[0.0, 0.0], [2.0, 1.0], [2.0, 0.0], [0.0, 1.0]];
+        assert_eq!(sides(polygon(&bow)), [0.0]);
+        let flat = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 1e-12]];
+        assert_eq!(sides(polygon(&flat)), [0.0]);
+        // Two segments there and back, twice: closed, but not one cycle.
+        let s = |a: P2, b: P2| Segment { a, b };
+        let pairs = vec![
+            s([0.0, 0.0], [1.0, 0.0]),
+            s([1.0, 0.0], [0.0, 0.0]),
+            s([0.0, 1.0], [1.0, 1.0]),
+            s([1.0, 1.0], [0.0, 1.0]),
+        ];
+        assert_eq!(sides(pairs), [0.0]);
+        // A triangle (its group is padded with its last edge), an open polyline, a NaN corner.
+        let tri = polygon(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert_eq!(sides(tri), [0.0]);
+        let mut open = ccw.clone();
+        open[3].b = [0.0, 0.5];
+        assert_eq!(sides(open), [0.0]);
+        let nan = polygon(&[[0.0, 0.0], [2.0, 0.0], [f64::NAN, 1.0], [0.0, 1.0]]);
+        assert_eq!(sides(nan), [0.0]);
+        // Groups follow the segment order: a box after a triangle straddles two groups.
+        let mut mixed = polygon(&[[5.0, 5.0], [6.0, 5.0], [5.0, 6.0]]);
+        mixed.extend(ccw.clone());
+        assert_eq!(sides(mixed), [0.0, 0.0]);
+        let mut two = ccw;
+        two.extend(polygon(&cw));
+        assert_eq!(sides(two), [1.0, -1.0]);
+    }
 }
