@@ -217,15 +217,20 @@ fn seg_t(p: P2, e: P2, cpe: f64, dx: f64, dy: f64) -> f64 {
 }
 
 /// Range along unit direction `d` to disc `(w, cc)` (sensor outside), or +∞ on a miss: the
-/// smaller root `b − √disc`. Its cancellation costs at most a few ulp of `b` (about 1e-15 m), far
-/// below the tolerance, and no division (the slowest operation here); a well-conditioned disc
-/// (see `fill_disc`) is at least 5e-6·|w| away, so the distance bound still holds after it.
+/// smaller root `t = b − √disc`. Its cancellation costs at most a few ulp of `b` (about 1e-15 m),
+/// far below the tolerance, and no division (the slowest operation here); a well-conditioned
+/// disc (see `fill_disc`) is at least 5e-6·|w| away, so the distance bound still holds after it.
+/// A hit is `t ≥ 0`, the same as `b > 0 and disc ≥ 0`: with the sensor outside (`cc > 0`),
+/// `disc < b²` gives `√disc ≤ |b|` after rounding too (short of underflow, which takes a sensor
+/// within 1e-150 m of the disc), so `t ≥ 0` exactly when `b > 0`, while
+/// `disc < 0` (and `b = 0`, whose `disc` is `−cc`) gives a NaN `t`. (The AVX2 sweep tests the
+/// sign bit, which the NaN of a negative root has set; a NaN from a NaN input may pass there,
+/// and then loses the `min` to the range already held, as +∞ does.)
 #[inline(always)]
 fn circ_t(w: P2, cc: f64, dx: f64, dy: f64) -> f64 {
     let b = w[0] * dx + w[1] * dy;
-    let disc = b * b - cc;
-    let hit = (b > 0.0) & (disc >= 0.0);
-    select(hit, b - select(hit, disc, 0.0).sqrt(), f64::INFINITY)
+    let t = b - (b * b - cc).sqrt();
+    select(t >= 0.0, t, f64::INFINITY)
 }
 
 /// The world → sensor frame transform.
@@ -517,12 +522,12 @@ impl Prims {
     }
 
     /// Lowers `out[k]` to primitive `i`'s range on beam `k` for every beam of chunks `c0..=c1`
-    /// whose largest range is above `lb`, updates those chunks' largest ranges, and lowers the
-    /// lane-wise minimum `acc` over cast beams. Beams of a chunk outside the primitive's span
-    /// are cast too: any (beam, primitive) pair is a true range, so extra pairs change nothing.
+    /// whose largest range is above `lb`, and updates those chunks' largest ranges. Beams of a
+    /// chunk outside the primitive's span are cast too: any (beam, primitive) pair is a true
+    /// range, so extra pairs change nothing.
     #[inline(always)]
     // Chunk `c` indexes several parallel arrays (out, ranges, beam directions).
-    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+    #[allow(clippy::needless_range_loop)]
     fn sweep(
         &self,
         i: usize,
@@ -531,7 +536,6 @@ impl Prims {
         c1: usize,
         out: &mut [[f64; LANES]],
         b: &mut Beams,
-        acc: &mut [f64; LANES],
     ) {
         let (gr, j) = self.at(i);
         let g = &gr.g;
@@ -555,22 +559,17 @@ impl Prims {
             }
             *o = v;
             b.cmax[c] = fmax(fmax(v[0], v[1]), fmax(v[2], v[3]));
-            for k in 0..LANES {
-                acc[k] = fmin(select(v[k] < 0.0, LASER_RANGE, v[k]), acc[k]);
-            }
         }
     }
 }
 
 /// Where the AVX2 fill sweeps the discs itself, as soon as their spans are known, instead of
-/// queueing them: the ranges (in chunks), the lane-wise minimum, and whether some beams are not
-/// cast. Only for scans that need no minimum search (which walks the queue), and
-/// only worth it because the AVX2 sweep tests no chunk of a disc: then the order discs are swept
-/// in changes no work, and sweeping them first only lets the segments skip more.
+/// queueing them: the ranges, in chunks. Only for scans that need no minimum search (which
+/// walks the queue), and only worth it because the AVX2 sweep tests no chunk of a disc: then
+/// the order discs are swept in changes no work, and sweeping them first only lets the
+/// segments skip more.
 struct Direct<'a> {
     out: &'a mut [[f64; LANES]],
-    acc: &'a mut [f64; LANES],
-    masked: bool,
 }
 
 /// One beam range of one primitive, queued for the sweep.
@@ -678,6 +677,23 @@ struct Beams {
     /// Largest range of each chunk (−1 marks a beam not cast: no range is below it, so it is
     /// never written and never keeps a chunk open).
     cmax: [f64; NCHUNKS],
+}
+
+/// The minimum of a scan's ranges (5.6 if it has none), sixteen lanes at a time, so no compare
+/// waits on the one before (and, ranges holding no NaN and no −0, in any order the same bits).
+#[inline(always)]
+fn min_of(out: &[f64]) -> f64 {
+    let mut acc = [LASER_RANGE; 4 * LANES];
+    let (blocks, rest) = out.as_chunks::<{ 4 * LANES }>();
+    for b in blocks {
+        for (a, &r) in acc.iter_mut().zip(b) {
+            *a = fmin(r, *a);
+        }
+    }
+    for (a, &r) in acc.iter_mut().zip(rest) {
+        *a = fmin(r, *a);
+    }
+    acc.iter().fold(LASER_RANGE, |m, &a| fmin(a, m))
 }
 
 /// Whether this CPU runs the AVX2 builds of the scans (`std` caches the answer).
@@ -837,34 +853,30 @@ impl Laser {
             }
         };
         let frame = Frame::new(o, heading);
-        let mut acc = [LASER_RANGE; LANES];
         let sector = self.sector(from, to);
         let (from, to) = (from as f64, to as f64);
         // Only the minimum search needs the discs queued.
         let search = min_all && mask.is_some();
-        let direct = (avx && !search).then(|| Direct {
+        let direct = (avx && !search).then_some(Direct {
             out: out.as_chunks_mut::<LANES>().0,
-            acc: &mut acc,
-            masked: mask.is_some(),
         });
         if self.fill(geom, &frame, &sector, from, to, avx, direct) {
             // Inside a disc every cast beam reads 0, the disc's range in every direction.
             for r in out.iter_mut() {
                 *r = select(*r >= 0.0, 0.0, -1.0);
             }
-            acc[0] = 0.0;
         } else {
             let (chunks, _) = out.as_chunks_mut::<LANES>();
             let (p, q, b) = (&self.prims, &self.queue, &mut *self.beams);
             #[cfg(target_arch = "x86_64")]
             if avx {
                 // SAFETY: as in `Prims::fill`.
-                unsafe { avx2::sweep_all(p, q, chunks, b, &mut acc, mask.is_some()) };
+                unsafe { avx2::sweep_all(p, q, chunks, b) };
             }
             if !avx {
                 for it in q.order() {
                     let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
-                    p.sweep(it.idx as usize, it.lb, c0, c1, chunks, b, &mut acc);
+                    p.sweep(it.idx as usize, it.lb, c0, c1, chunks, b);
                 }
             }
         }
@@ -874,7 +886,8 @@ impl Laser {
                 *r = select(*r < 0.0, LASER_RANGE, *r) + 0.0;
             }
         }
-        let m = fmin(fmin(acc[0], acc[1]), fmin(acc[2], acc[3]));
+        // Beams not cast now read 5.6, which is never below a cast beam's minimum.
+        let m = min_of(out);
         // A cast beam's range is a true range, so starting the search from the cast beams'
         // minimum only culls more; the disc case (0) is already the minimum.
         if search && m > 0.0 {
@@ -1083,6 +1096,62 @@ mod tests {
             }
         }
         assert!(worst < 1e-5, "worst {worst}");
+    }
+
+    /// `circ_t`'s hit test (`t ≥ 0`) is the plain one (`b > 0` and `disc ≥ 0`, the root taken
+    /// only then), bit for bit on random discs and directions and on directions grazing a disc
+    /// or square to its centre; on NaN and infinite inputs (which no sweep reaches: such a disc
+    /// is never in range) both miss, or give a NaN that a range keeps as it keeps a miss.
+    #[test]
+    fn disc_hit_test_is_the_plain_one() {
+        use rand::{RngExt, SeedableRng};
+        let plain = |w: P2, cc: f64, dx: f64, dy: f64| {
+            let b = w[0] * dx + w[1] * dy;
+            let disc = b * b - cc;
+            let hit = (b > 0.0) & (disc >= 0.0);
+            select(hit, b - select(hit, disc, 0.0).sqrt(), f64::INFINITY)
+        };
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(17);
+        let (mut hits, mut n) = (0, 0);
+        while n < 200_000 {
+            let w = [rng.random_range(-6.0..6.0), rng.random_range(-6.0..6.0)];
+            let r: f64 = rng.random_range(1e-4..1.0);
+            let dd = w[0] * w[0] + w[1] * w[1];
+            let cc = dd - r * r;
+            if cc <= 0.0 {
+                continue;
+            }
+            let centre = w[1].atan2(w[0]);
+            let off = (r / dd.sqrt()).asin();
+            let tiny = [0.0, 1e-15, -1e-15, 1e-9, -1e-9][rng.random_range(0..5)];
+            let a = match rng.random_range(0..4) {
+                0 => rng.random_range(-PI..PI),
+                1 => centre + off + tiny,
+                2 => centre - off + tiny,
+                _ => centre + PI / 2.0 + tiny,
+            };
+            let (dy, dx) = a.sin_cos();
+            let t = circ_t(w, cc, dx, dy);
+            assert_eq!(
+                t.to_bits(),
+                plain(w, cc, dx, dy).to_bits(),
+                "{w:?} {cc} {a}"
+            );
+            hits += usize::from(t.is_finite());
+            n += 1;
+        }
+        assert!(hits > 40_000, "{hits}");
+        for w in [
+            [f64::NAN, 1.0],
+            [f64::INFINITY, 0.0],
+            [1.0, f64::NEG_INFINITY],
+        ] {
+            for cc in [1.0, f64::NAN, f64::INFINITY] {
+                let keep = |t: f64| select(t < 5.6, t, 5.6);
+                let (t, p) = (circ_t(w, cc, 0.6, 0.8), plain(w, cc, 0.6, 0.8));
+                assert_eq!(keep(t).to_bits(), keep(p).to_bits(), "{w:?} {cc}");
+            }
+        }
     }
 
     #[test]

@@ -397,7 +397,6 @@ pub(super) fn fill(
     // Inside a disc nothing is swept (every cast beam reads 0), and a disc holding the sensor
     // would give negative ranges.
     let mut direct = direct.filter(|_| _mm256_movemask_pd(inside) == 0);
-    let mut m = direct.as_ref().map_or(zero(), |d| ld(d.acc));
     for &gi in dlive.iter() {
         let (gi, gr) = (gi as usize, &mut dgroups[gi as usize]);
         if dead(gr) {
@@ -423,52 +422,21 @@ pub(super) fn fill(
                 let (lo, hi) = (gr.span[part][j], gr.span[part + 1][j]);
                 if lo <= hi {
                     let (c0, c1) = (lo as usize / LANES, hi as usize / LANES);
-                    if d.masked {
-                        sweep_disc::<true, false>(w0, w1, cc, zero(), c0, c1, d.out, beams, &mut m);
-                    } else {
-                        sweep_disc::<false, false>(
-                            w0,
-                            w1,
-                            cc,
-                            zero(),
-                            c0,
-                            c1,
-                            d.out,
-                            beams,
-                            &mut m,
-                        );
-                    }
+                    sweep_disc::<false>(w0, w1, cc, zero(), c0, c1, d.out, beams);
                 }
             }
         }
     }
-    if let Some(d) = direct {
-        st(d.acc, m);
-    }
     _mm256_movemask_pd(inside) != 0
 }
 
-/// The sweep of every queued span (`Laser::scan_impl`'s loop). `masked`: some beams are not
-/// cast (they hold −1 and must stay out of the minimum).
+/// The sweep of every queued span (`Laser::scan_impl`'s loop).
 #[target_feature(enable = "avx2")]
-pub(super) fn sweep_all(
-    p: &Prims,
-    q: &Queue,
-    out: &mut [[f64; LANES]],
-    b: &Beams,
-    acc: &mut [f64; LANES],
-    masked: bool,
-) {
-    let mut m = ld(acc);
+pub(super) fn sweep_all(p: &Prims, q: &Queue, out: &mut [[f64; LANES]], b: &Beams) {
     for it in q.order() {
         let (c0, c1) = (it.lo as usize / LANES, it.hi as usize / LANES);
-        if masked {
-            sweep::<true>(p, it.idx as usize, it.lb, c0, c1, out, b, &mut m);
-        } else {
-            sweep::<false>(p, it.idx as usize, it.lb, c0, c1, out, b, &mut m);
-        }
+        sweep(p, it.idx as usize, it.lb, c0, c1, out, b);
     }
-    st(acc, m);
 }
 
 /// `Prims::sweep`, but a chunk is passed over when none of its beams holds more than `lb` (then
@@ -479,16 +447,7 @@ pub(super) fn sweep_all(
 #[target_feature(enable = "avx2")]
 // Chunk `c` indexes several parallel arrays (out, ranges, beam directions).
 #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
-fn sweep<const MASKED: bool>(
-    p: &Prims,
-    i: usize,
-    lb: f64,
-    c0: usize,
-    c1: usize,
-    out: &mut [[f64; LANES]],
-    b: &Beams,
-    m: &mut V,
-) {
+fn sweep(p: &Prims, i: usize, lb: f64, c0: usize, c1: usize, out: &mut [[f64; LANES]], b: &Beams) {
     let (gr, j) = p.at(i);
     let g = &gr.g;
     let (inf, lbv) = (k(f64::INFINITY), k(lb));
@@ -510,11 +469,10 @@ fn sweep<const MASKED: bool>(
             let t = sel(hit, t, inf);
             // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into
             // a masked one (slow on some CPUs).
-            let v = min(t, o);
-            finish::<MASKED>(oc, v, m);
+            st(oc, min(t, o));
         }
     } else {
-        sweep_disc::<MASKED, true>(w0, w1, g2, lbv, c0, c1, out, b, m);
+        sweep_disc::<true>(w0, w1, g2, lbv, c0, c1, out, b);
     }
 }
 
@@ -535,29 +493,15 @@ fn span<'a>(
         .map(|((o, x), y)| (o, x, y))
 }
 
-/// A chunk's new ranges `v`: stored into `o`, and into the lane-wise minimum `m` (over cast
-/// beams).
-#[inline]
-#[target_feature(enable = "avx2")]
-fn finish<const MASKED: bool>(o: &mut [f64; LANES], v: V, m: &mut V) {
-    st(o, v);
-    *m = if MASKED {
-        min(sel(lt(v, zero()), k(LASER_RANGE), v), *m)
-    } else {
-        min(v, *m)
-    };
-}
-
-/// The sweep of disc `(w, cc)` (`circ_t`, lane-wise) over chunks `c0..=c1` of `out`, lowering
-/// the minimum `m` (over cast beams); with `SKIP`, passing over chunks no beam of which holds
-/// more than `lbv`. Without it every chunk is cast, which is faster where most are cast: a
+/// The sweep of disc `(w, cc)` (`circ_t`, lane-wise) over chunks `c0..=c1` of `out`; with
+/// `SKIP`, passing over chunks no beam of which holds more than `lbv`. Without it every chunk is cast, which is faster where most are cast: a
 /// disc's span is a chunk or three, and whether a chunk is already nearer is close to a coin
 /// toss, so the branch costs more than the root it saves (casting a pair that cannot lower a
 /// range leaves it as it is: `min(t, o)` is `o`).
 #[inline]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
-fn sweep_disc<const MASKED: bool, const SKIP: bool>(
+fn sweep_disc<const SKIP: bool>(
     w0: V,
     w1: V,
     cc: V,
@@ -566,7 +510,6 @@ fn sweep_disc<const MASKED: bool, const SKIP: bool>(
     c1: usize,
     out: &mut [[f64; LANES]],
     b: &Beams,
-    m: &mut V,
 ) {
     let inf = k(f64::INFINITY);
     for (oc, x, y) in span(out, b, c0, c1) {
@@ -577,10 +520,9 @@ fn sweep_disc<const MASKED: bool, const SKIP: bool>(
         let (x, y) = (ld(x), ld(y));
         let bb = add(mul(w0, x), mul(w1, y));
         let disc = sub(mul(bb, bb), cc);
-        let hit = and(gt(bb, zero()), ge(disc, zero()));
-        let t = sub(bb, _mm256_sqrt_pd(sel(hit, disc, zero())));
-        let t = sel(hit, t, inf);
-        let v = min(t, o);
-        finish::<MASKED>(oc, v, m);
+        // `circ_t`: a negative `t` or a negative root's NaN has its sign bit set.
+        let t = sub(bb, _mm256_sqrt_pd(disc));
+        let t = _mm256_blendv_pd(t, inf, t);
+        st(oc, min(t, o));
     }
 }
