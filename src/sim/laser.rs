@@ -1278,6 +1278,56 @@ mod tests {
         }
     }
 
+    /// Segments that start or end exactly on a beam (`u` = 0 or 1), lie along one (`den` =
+    /// 0), or pass through the sensor: the AVX2 sweep's sign-bit test keeps the portable
+    /// build's ranges bit for bit.
+    #[test]
+    fn segment_ends_on_beams_agree_in_both_builds() {
+        let l = Laser::new();
+        let dir = |k: usize| {
+            [
+                l.beams.dx[k / LANES][k % LANES],
+                l.beams.dy[k / LANES][k % LANES],
+            ]
+        };
+        let at = |s: f64, d: P2| [s * d[0], s * d[1]];
+        let (mut ends, mut through) = (Geometry::default(), Geometry::default());
+        let mut on_ends = Vec::new();
+        for (n, k) in (3..SCAN_BEAMS).step_by(23).enumerate() {
+            let (d, e) = (dir(k), dir(k - 3));
+            let r = 1.0 + 0.1 * n as f64;
+            match n % 3 {
+                0 => ends.add_polyline(&[at(r, d), at(r, e)]),
+                1 => ends.add_polyline(&[at(r, e), at(r, d)]),
+                _ => ends.add_polyline(&[at(r, d), at(r + 0.5, d)]),
+            }
+            if n % 3 < 2 {
+                on_ends.push((k, r));
+            }
+            through.add_polyline(&[at(-r, d), at(r, d)]);
+        }
+        through.add_polyline(&[[-0.0, 2.0], [-0.0, -2.0]]);
+        let masks = sector_masks();
+        for g in [&ends, &through] {
+            for p in [[0.0, 0.0], [-0.0, 0.0], [1e-300, 0.0]] {
+                let (mut a, mut b) = (Laser::new(), Laser::new());
+                b.no_cull = true;
+                assert_scans_agree(g, p, 0.0, &masks, &mut a, &mut b);
+                let mut out = vec![0.0; SCAN_BEAMS];
+                let mut portable = vec![0.0; SCAN_BEAMS];
+                a.scan_dispatch(g, p, 0.0, (None, false), &mut out);
+                b.scan_impl(g, p, 0.0, None, &mut portable, false, false);
+                for (i, (x, y)) in out.iter().zip(&portable).enumerate() {
+                    assert_eq!(x.to_bits(), y.to_bits(), "{p:?} beam {i}: {x} vs {y}");
+                }
+                if std::ptr::eq(g, &ends) {
+                    // Rounding decides each end beam, hit or miss; some hit.
+                    assert!(on_ends.iter().any(|&(k, r)| (out[k] - r).abs() < 1e-12));
+                }
+            }
+        }
+    }
+
     /// Masks whose sectors are narrow, a half turn or so, and wide.
     fn sector_masks() -> Vec<Vec<bool>> {
         [

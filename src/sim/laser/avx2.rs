@@ -465,8 +465,11 @@ fn sweep(p: &Prims, i: usize, lb: f64, c0: usize, c1: usize, out: &mut [[f64; LA
             let inv = div(k(1.0), den);
             let t = add(mul(cpe, inv), zero());
             let u = mul(nu, inv);
-            let hit = and(ge(t, zero()), and(ge(u, zero()), le(u, k(1.0))));
-            let t = sel(hit, t, inf);
+            // `seg_t`'s test by sign bits: `t ≥ 0`, `u ≥ 0` and `u ≤ 1` are `t`, `u + 0` and
+            // `1 − u` having theirs clear (`+ 0` turns a −0 into +0, `1 − u` is never −0). A NaN
+            // may pass, and then loses the `min` to the range held, as +∞ does.
+            let miss = _mm256_or_pd(t, _mm256_or_pd(add(u, zero()), sub(k(1.0), u)));
+            let t = _mm256_blendv_pd(t, inf, miss);
             // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into
             // a masked one (slow on some CPUs).
             st(oc, min(t, o));
