@@ -445,8 +445,6 @@ pub(super) fn sweep_all(p: &Prims, q: &Queue, out: &mut [[f64; LANES]], b: &Beam
 /// chunks of a span are not cast, and the test passes over them.)
 #[inline]
 #[target_feature(enable = "avx2")]
-// Chunk `c` indexes several parallel arrays (out, ranges, beam directions).
-#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
 fn sweep(p: &Prims, i: usize, lb: f64, c0: usize, c1: usize, out: &mut [[f64; LANES]], b: &Beams) {
     let (gr, j) = p.at(i);
     let g = &gr.g;
