@@ -4,7 +4,7 @@
 //! BARN worlds and the peer-comparison worlds, and on poses chosen to be awkward.
 
 use gpc::inputs::{LASER_RANGE, SCAN_BEAMS};
-use gpc::sim::geom::{point_segment_distance, Circle, Geometry};
+use gpc::sim::geom::{point_segment_distance, Circle, Geometry, Segment};
 use gpc::sim::{beam_angle, Laser, Map};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -35,10 +35,82 @@ fn wall_at_known_distance_and_angle() {
     }
 }
 
+/// A laser keeps its own copy of the geometry it last scanned, current while the geometry's
+/// revision is the same. Every change made between two scans (in place through `circles_mut`
+/// and `segments_mut`, or by adding a polygon) is seen by the next scan of the same laser: bit
+/// for bit what a new laser sees, and what the reference cast sees. A clone keeps its
+/// original's revision and scans the same; equality ignores revisions.
+#[test]
+fn scans_follow_geometry_changed_in_place() {
+    let mut g = Geometry::default();
+    g.circles_mut().push(Circle {
+        c: [2.0, 0.3],
+        r: 0.5,
+    });
+    let mut laser = Laser::new();
+    let (o, th) = ([0.0, 0.0], 0.1);
+    let mut check = |g: &Geometry, what: &str| -> Vec<f64> {
+        let mut out = vec![0.0; SCAN_BEAMS];
+        let m = laser.scan(g, o, th, None, &mut out);
+        let fresh = scan(g, o, th);
+        assert!(
+            out.iter()
+                .zip(&fresh)
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{what}: the reused laser differs from a new one"
+        );
+        let mut reference = vec![0.0; SCAN_BEAMS];
+        Laser::scan_reference(g, o, th, &mut reference);
+        for (i, (a, b)) in out.iter().zip(&reference).enumerate() {
+            assert!((a - b).abs() < 1e-9, "{what}: beam {i}: {a} vs {b}");
+        }
+        assert_eq!(m, out.iter().cloned().fold(LASER_RANGE, f64::min), "{what}");
+        out
+    };
+    let first = check(&g, "one disc");
+    let r0 = g.revision();
+    g.circles_mut()[0].c = [3.0, 0.3];
+    assert_ne!(g.revision(), r0);
+    let moved = check(&g, "the disc moved");
+    assert!(moved.iter().zip(&first).any(|(a, b)| a != b));
+    g.circles_mut()[0].r = 0.25;
+    check(&g, "the disc shrunk");
+    g.segments_mut().push(Segment {
+        a: [1.0, -1.0],
+        b: [1.0, 1.0],
+    });
+    check(&g, "a wall added in front");
+    g.segments_mut()[0].b = [1.0, 0.0];
+    check(&g, "the wall shortened");
+    g.add_polygon(&[[-1.0, 1.0], [-0.5, 1.0], [-0.5, 1.5], [-1.0, 1.5]]);
+    check(&g, "a box added");
+    let copy = g.clone();
+    assert_eq!(copy.revision(), g.revision());
+    assert_eq!(copy, g);
+    let same = check(&copy, "a clone");
+    g.circles_mut().clear();
+    g.segments_mut().clear();
+    assert_eq!(copy, copy.clone());
+    assert_ne!(copy, g);
+    let empty = check(&g, "everything removed");
+    assert!(empty.iter().all(|&r| r == LASER_RANGE));
+    assert!(same.iter().any(|&r| r < LASER_RANGE));
+    // The same content built twice: equal, with two revisions, each scanned afresh.
+    let square = [[0.5, -0.5], [1.5, -0.5], [1.5, 0.5], [0.5, 0.5]];
+    let (mut a, mut b) = (Geometry::default(), Geometry::default());
+    a.add_polygon(&square);
+    b.add_polygon(&square);
+    assert_eq!(a, b);
+    assert_ne!(a.revision(), b.revision());
+    let ra = check(&a, "a square");
+    assert_eq!(ra, check(&b, "the same square again"));
+    assert!(ra.iter().any(|&r| r < LASER_RANGE));
+}
+
 #[test]
 fn circle_ahead() {
     let mut g = Geometry::default();
-    g.circles.push(Circle {
+    g.circles_mut().push(Circle {
         c: [2.0, 0.0],
         r: 0.5,
     });
@@ -350,7 +422,7 @@ fn awkward_poses_agree() {
     let mut g = Geometry::default();
     g.add_polygon(&[[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]]);
     g.add_polyline(&[[-3.0, -1.0], [3.0, -1.0]]);
-    g.circles.push(Circle {
+    g.circles_mut().push(Circle {
         c: [-1.5, 1.0],
         r: 0.5,
     });
@@ -391,7 +463,7 @@ fn awkward_poses_agree() {
         // With the sensor exactly on a segment, whether a beam "hits" it at 0 depends on the sign
         // of a rounding error in either cast (the reference's world frame or the fast cast's
         // sensor frame), so only the fast cast's self-consistency is checked there.
-        if g.segments
+        if g.segments()
             .iter()
             .any(|s| point_segment_distance(p, s) == 0.0)
         {

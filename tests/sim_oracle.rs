@@ -38,12 +38,12 @@ fn parry_ray(g: &Geometry, o: [f64; 2], d: [f64; 2], max: f64) -> f64 {
     let ray = Ray::new(v(o), v(d));
     let id = PPose::identity();
     let mut best = max;
-    for s in &g.segments {
+    for s in g.segments() {
         if let Some(t) = Segment::new(v(s.a), v(s.b)).cast_ray(&id, &ray, best, true) {
             best = best.min(t);
         }
     }
-    for c in &g.circles {
+    for c in g.circles() {
         let at = PPose::translation(c.c[0], c.c[1]);
         if let Some(t) = Ball::new(c.r).cast_ray(&at, &ray, best, true) {
             best = best.min(t);
@@ -102,12 +102,12 @@ fn parry_sweep(g: &Geometry, o: [f64; 2], d: [f64; 2], r: f64, max: f64) -> f64 
     let ray = Ray::new(v(o), v(d));
     let id = PPose::identity();
     let mut best = max;
-    for s in &g.segments {
+    for s in g.segments() {
         if let Some(t) = Capsule::new(v(s.a), v(s.b), r).cast_ray(&id, &ray, best, true) {
             best = best.min(t);
         }
     }
-    for c in &g.circles {
+    for c in g.circles() {
         let at = PPose::translation(c.c[0], c.c[1]);
         if let Some(t) = Ball::new(c.r + r).cast_ray(&at, &ray, best, true) {
             best = best.min(t);
@@ -159,11 +159,11 @@ fn straight_time_of_impact_equals_parry_shape_cast() {
 fn parry_gap(g: &Geometry, p: [f64; 2], r: f64) -> f64 {
     let id = PPose::identity();
     let mut best = f64::INFINITY;
-    for s in &g.segments {
+    for s in g.segments() {
         let seg = Segment::new(v(s.a), v(s.b));
         best = best.min(seg.distance_to_point(&id, v(p), true) - r);
     }
-    for c in &g.circles {
+    for c in g.circles() {
         let at = PPose::translation(c.c[0], c.c[1]);
         // Not solid: inside a disc the distance to its boundary counts as negative.
         let d = Ball::new(c.r).distance_to_point(&at, v(p), false);

@@ -237,8 +237,8 @@ impl Obstacles {
             ((hgt / size).ceil() as usize).max(1),
         ];
         let mut o = Obstacles {
-            segments: geom.segments.clone(),
-            circles: geom.circles.clone(),
+            segments: geom.segments().to_vec(),
+            circles: geom.circles().to_vec(),
             origin: [grid.x0, grid.y0],
             size,
             n,
@@ -246,7 +246,7 @@ impl Obstacles {
             r,
         };
         let boxes: Vec<[f64; 4]> = geom
-            .segments
+            .segments()
             .iter()
             .map(|s| {
                 [
@@ -257,7 +257,7 @@ impl Obstacles {
                 ]
             })
             .chain(
-                geom.circles
+                geom.circles()
                     .iter()
                     .map(|c| [c.c[0] - c.r, c.c[1] - c.r, c.c[0] + c.r, c.c[1] + c.r]),
             )
@@ -360,7 +360,7 @@ impl Grid {
             free: vec![true; nx * ny],
         };
         let r = map.robot.body_radius;
-        for s in &geom.segments {
+        for s in geom.segments() {
             let bb = [
                 s.a[0].min(s.b[0]),
                 s.a[1].min(s.b[1]),
@@ -369,7 +369,7 @@ impl Grid {
             ];
             g.paint(bb, r, |c| point_segment_distance(c, s) < r);
         }
-        for c in &geom.circles {
+        for c in geom.circles() {
             let bb = [c.c[0] - c.r, c.c[1] - c.r, c.c[0] + c.r, c.c[1] + c.r];
             g.paint(bb, r, |p| dist(p, c.c) - c.r < r);
         }

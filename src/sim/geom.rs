@@ -24,14 +24,49 @@ pub struct Circle {
 }
 
 /// All obstacles of a map as primitives; the solid polygons are kept for inside tests.
-#[derive(Debug, Clone, Default, PartialEq)]
+///
+/// The fields are private so that every change goes through `&mut self`, which gives the
+/// geometry a fresh [`Geometry::revision`]: a laser keeps a copy of the geometry it last
+/// scanned and tells whether it is still current by that number alone, instead of comparing
+/// kilobytes of primitives at every scan.
+#[derive(Debug, Clone)]
 pub struct Geometry {
     /// Every straight edge (box and polygon edges, walls, border walls).
-    pub segments: Vec<Segment>,
+    segments: Vec<Segment>,
     /// Every disc.
-    pub circles: Vec<Circle>,
+    circles: Vec<Circle>,
     /// Closed solid polygons (boxes and polygons), for "is this point inside an obstacle".
-    pub solids: Vec<Vec<P2>>,
+    solids: Vec<Vec<P2>>,
+    /// See [`Geometry::revision`].
+    revision: u64,
+}
+
+/// A revision no geometry has had (process-wide, so no two geometries share one unless one
+/// is a clone of the other and neither changed since).
+fn fresh_revision() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Geometry {
+            segments: Vec::new(),
+            circles: Vec::new(),
+            solids: Vec::new(),
+            revision: fresh_revision(),
+        }
+    }
+}
+
+/// Equal primitives and solids (whatever the revisions).
+impl PartialEq for Geometry {
+    fn eq(&self, other: &Self) -> bool {
+        self.segments == other.segments
+            && self.circles == other.circles
+            && self.solids == other.solids
+    }
 }
 
 #[inline]
@@ -187,8 +222,47 @@ pub fn box_corners(center: P2, size: P2, angle: f64) -> [P2; 4] {
 }
 
 impl Geometry {
+    /// The straight edges.
+    #[inline]
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// The discs.
+    #[inline]
+    pub fn circles(&self) -> &[Circle] {
+        &self.circles
+    }
+
+    /// The solid polygons.
+    #[inline]
+    pub fn solids(&self) -> &[Vec<P2>] {
+        &self.solids
+    }
+
+    /// The straight edges, to change (which gives the geometry a fresh revision).
+    pub fn segments_mut(&mut self) -> &mut Vec<Segment> {
+        self.revision = fresh_revision();
+        &mut self.segments
+    }
+
+    /// The discs, to change (which gives the geometry a fresh revision).
+    pub fn circles_mut(&mut self) -> &mut Vec<Circle> {
+        self.revision = fresh_revision();
+        &mut self.circles
+    }
+
+    /// A number that changes whenever the geometry does: two geometries with the same revision
+    /// hold the same primitives and solids (one is a clone of the other, and neither changed
+    /// since). Every `&mut self` method takes a fresh one.
+    #[inline]
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
     /// Adds a closed solid polygon: its edges and its solid shape.
     pub fn add_polygon(&mut self, pts: &[P2]) {
+        self.revision = fresh_revision();
         let n = pts.len();
         for i in 0..n {
             self.segments.push(Segment {
@@ -201,6 +275,7 @@ impl Geometry {
 
     /// Adds an open polyline (a thin wall).
     pub fn add_polyline(&mut self, pts: &[P2]) {
+        self.revision = fresh_revision();
         for w in pts.windows(2) {
             self.segments.push(Segment { a: w[0], b: w[1] });
         }

@@ -14,7 +14,10 @@
 //! below what the beam already holds. So the result does not depend on the order primitives are
 //! visited in, and `scan_min` (which visits far fewer pairs) returns bit for bit the minimum of
 //! `scan`. On x86-64 CPUs with AVX2 the hot loops run as AVX2 code (`laser/avx2.rs`) doing the
-//! same IEEE operations, so every CPU gets the same bits.
+//! same IEEE operations, so every CPU gets the same bits. Where a test provably passes for every
+//! beam of a chunk, the AVX2 code may leave it out (a disc ahead of the sensor, whose ranges are
+//! never negative; a well-conditioned segment's chunks inside its span, which every beam hits),
+//! as the result is then the same bits.
 //!
 //! Back faces. A group of four segments that is a convex quadrilateral (a box; see
 //! `laser/cache.rs`) loses the faces with the sensor on their inner side whenever another of its
@@ -1328,6 +1331,91 @@ mod tests {
         }
     }
 
+    /// Long walls seen from near and far, head-on, obliquely and almost along their lines, and
+    /// with the sensor a hair off them (well and ill conditioned): the AVX2 sweep casts the
+    /// chunks inside a well-conditioned wall's span without hit tests, and both builds still
+    /// give the same bits in every kind of scan.
+    #[test]
+    fn wall_interiors_agree_in_both_builds() {
+        let masks = sector_masks();
+        let mut walls = Geometry::default();
+        walls.add_polyline(&[[-8.0, 1.0], [8.0, 1.0]]);
+        walls.add_polyline(&[[2.0, -8.0], [2.0, 8.0]]);
+        walls.add_polyline(&[[-3.0, -3.0], [0.5, -1.0]]);
+        walls.add_polyline(&[[-1.0, -0.2], [-6.0, -0.2]]);
+        let mut poses = vec![[0.0, 0.0], [1.0, 0.0], [-7.0, 0.9], [1.999, 0.999]];
+        for off in [1e-3, 1e-6, 1e-8, 2e-9, 1e-12] {
+            // Beside the first wall, beside its line past its end, and beside a corner.
+            poses.extend([[0.3, 1.0 - off], [8.5, 1.0 - off], [2.0 - off, 1.0 - off]]);
+        }
+        let mut checked = 0;
+        for p in poses {
+            let (mut a, mut b) = (Laser::new(), Laser::new());
+            b.no_cull = true;
+            let mut out = vec![0.0; SCAN_BEAMS];
+            let mut portable = vec![0.0; SCAN_BEAMS];
+            for h in 0..64 {
+                let th = -PI + h as f64 * (2.0 * PI / 64.0) + 1e-3;
+                assert_scans_agree(&walls, p, th, &masks, &mut a, &mut b);
+                a.scan_dispatch(&walls, p, th, (None, false), &mut out);
+                b.scan_impl(&walls, p, th, None, &mut portable, false, false);
+                for (i, (y, z)) in out.iter().zip(&portable).enumerate() {
+                    assert_eq!(y.to_bits(), z.to_bits(), "{p:?} {th} beam {i}: {y} vs {z}");
+                }
+                checked += out.iter().filter(|&&r| r < LASER_RANGE).count();
+            }
+        }
+        assert!(checked > 100_000, "{checked}");
+    }
+
+    /// Discs beside the sensor, from well clear of the `in_front` bound (`r/d ≤ 0.5`, where the
+    /// AVX2 sweep casts without a sign test) to a hair from touching (where a beam at the edge
+    /// of a cast chunk crosses the disc's line behind the sensor, `t < 0`): both builds give the
+    /// same bits in every kind of scan, at many headings.
+    #[test]
+    fn discs_beside_the_sensor_agree_in_both_builds() {
+        let ratios = [
+            0.1,
+            0.49,
+            0.4999999,
+            0.5,
+            0.5000001,
+            0.7,
+            0.99,
+            0.999999,
+            1.0 - 1e-9,
+            1.0 - 1e-13,
+        ];
+        let masks = sector_masks();
+        for (n, &x) in ratios.iter().enumerate() {
+            let mut g = Geometry::default();
+            for k in 0..6 {
+                let r = 0.05 * (1 + (n + k) % 3) as f64;
+                let d = r / x;
+                let a = 1.047 * k as f64 + 0.01 * n as f64;
+                g.circles_mut().push(Circle {
+                    c: [d * a.cos(), d * a.sin()],
+                    r,
+                });
+            }
+            let (mut a, mut b) = (Laser::new(), Laser::new());
+            b.no_cull = true;
+            let p = [0.0, 0.0];
+            let mut out = vec![0.0; SCAN_BEAMS];
+            let mut portable = vec![0.0; SCAN_BEAMS];
+            for h in 0..96 {
+                let th = -PI + h as f64 * (2.0 * PI / 96.0) + 1e-3 * n as f64;
+                assert_scans_agree(&g, p, th, &masks, &mut a, &mut b);
+                a.scan_dispatch(&g, p, th, (None, false), &mut out);
+                b.scan_impl(&g, p, th, None, &mut portable, false, false);
+                for (i, (y, z)) in out.iter().zip(&portable).enumerate() {
+                    assert_eq!(y.to_bits(), z.to_bits(), "{x} {th} beam {i}: {y} vs {z}");
+                    assert!(*y > 0.0, "{x} {th} beam {i}: {y}");
+                }
+            }
+        }
+    }
+
     /// Masks whose sectors are narrow, a half turn or so, and wide.
     fn sector_masks() -> Vec<Vec<bool>> {
         [
@@ -1376,10 +1464,10 @@ mod tests {
             }
             // A primitive's point at the range limit or at an edge of a sector, give or take.
             let points: Vec<(P2, f64)> = g
-                .circles
+                .circles()
                 .iter()
                 .map(|c| (c.c, c.r))
-                .chain(g.segments.iter().map(|s| (s.a, 0.0)))
+                .chain(g.segments().iter().map(|s| (s.a, 0.0)))
                 .collect();
             for _ in 0..30 {
                 let (c, r) = points[rng.random_range(0..points.len())];
@@ -1411,12 +1499,12 @@ mod tests {
             let a = -PI + 2.0 * PI * k as f64 / 64.0;
             let d = LASER_RANGE + [-2e-6, -1e-9, 0.0, 1e-9, 2e-6, 1e-3][k % 6];
             let c = [d * a.cos(), d * a.sin()];
-            g.circles.push(Circle { c, r: 1e-3 });
-            g.circles.push(Circle {
+            g.circles_mut().push(Circle { c, r: 1e-3 });
+            g.circles_mut().push(Circle {
                 c: [c[0] * 1.01, c[1] * 1.01],
                 r: 0.05,
             });
-            g.segments.push(Segment {
+            g.segments_mut().push(Segment {
                 a: [c[0] * 0.9, c[1] * 0.9],
                 b: [c[0] * 0.9 + 0.01, c[1] * 0.9 - 0.01],
             });
@@ -1434,7 +1522,7 @@ mod tests {
             let mut l = Laser::new();
             l.scan(&g, [0.0, 0.0], 0.0, None, &mut vec![0.0; SCAN_BEAMS]);
             let n = l.prims.live[1].len();
-            assert!(0 < n && n < g.circles.len().div_ceil(LANES), "{n}");
+            assert!(0 < n && n < g.circles().len().div_ceil(LANES), "{n}");
         }
     }
 
@@ -1466,7 +1554,7 @@ mod tests {
         for n in 0..400 {
             let p = if n % 4 == 3 {
                 // A hair off a face, or on its line beyond an end.
-                let s = g.segments[rng.random_range(0..16)];
+                let s = g.segments()[rng.random_range(0..16)];
                 let t = [0.5, 1.5, -0.5, 0.0, 1.0][rng.random_range(0..5)];
                 let off = [0.0, 1e-7, -1e-7, 1e-3, -1e-3][rng.random_range(0..5)];
                 let e = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
@@ -1498,11 +1586,11 @@ mod tests {
     #[test]
     fn wall_ahead_and_mask() {
         let mut g = Geometry::default();
-        g.segments.push(Segment {
+        g.segments_mut().push(Segment {
             a: [2.0, -10.0],
             b: [2.0, 10.0],
         });
-        g.circles.push(Circle {
+        g.circles_mut().push(Circle {
             c: [-1.0, 0.0],
             r: 0.2,
         });

@@ -630,7 +630,7 @@ impl Map {
             g.add_polyline(&[[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]]);
         }
         for c in &self.circles {
-            g.circles.push(Circle {
+            g.circles_mut().push(Circle {
                 c: c.center,
                 r: c.radius,
             });
@@ -868,7 +868,7 @@ points = [[3.0, 4.0], [3.0, 5.0]]
     fn parse_and_roundtrip() {
         let m = Map::from_toml_str(OK, "t.toml").unwrap();
         assert_eq!(m.boxes.len(), 1);
-        assert_eq!(m.geometry().segments.len(), 4 + 3 + 1 + 4);
+        assert_eq!(m.geometry().segments().len(), 4 + 3 + 1 + 4);
         let back = Map::from_toml_str(&m.to_toml(), "t2.toml").unwrap();
         assert_eq!(back, m);
         assert!((m.d_max() - (5.5f64.hypot(5.5))).abs() < 1e-12);

@@ -259,8 +259,8 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
 /// by obstacle; this is their reference.)
 #[cfg(test)]
 fn clear_by(g: &Geometry, p: P2, r: f64) -> bool {
-    !g.segments.iter().any(|s| segment_near(p, s, r))
-        && !g.circles.iter().any(|c| circle_near(p, c, r))
+    !g.segments().iter().any(|s| segment_near(p, s, r))
+        && !g.circles().iter().any(|c| circle_near(p, c, r))
 }
 
 /// The bounding box of a segment and of a disc.
@@ -338,10 +338,10 @@ fn clear_cells(g: &Geometry, r: f64, grid: &Grid) -> Vec<bool> {
             }
         }
     };
-    for s in &g.segments {
+    for s in g.segments() {
         block(segment_box(s), &|p| segment_near(p, s, r));
     }
-    for c in &g.circles {
+    for c in g.circles() {
         block(circle_box(c), &|p| circle_near(p, c, r));
     }
     clear

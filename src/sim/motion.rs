@@ -229,13 +229,13 @@ pub fn centre_distance(geom: &Geometry, p: P2) -> f64 {
     // `hypot` is slow; an obstacle whose cheap lower bound is already no nearer than the
     // nearest so far cannot lower the minimum, so only the others get the exact distance.
     let mut d = f64::INFINITY;
-    for s in &geom.segments {
+    for s in geom.segments() {
         let v = segment_offset(p, s);
         if norm_lower_bound(v) < d {
             d = d.min(norm(v));
         }
     }
-    for c in &geom.circles {
+    for c in geom.circles() {
         let v = sub(p, c.c);
         if norm_lower_bound(v) - c.r < d {
             d = d.min(norm(v) - c.r);
@@ -293,7 +293,7 @@ pub fn step(
     scratch.near_seg.clear();
     scratch.near_circ.clear();
     // Exact distances only where the cheap lower bound is within reach (the same obstacles).
-    for (k, s) in geom.segments.iter().enumerate() {
+    for (k, s) in geom.segments().iter().enumerate() {
         let v = segment_offset(p0, s);
         if norm_lower_bound(v) > reach {
             continue;
@@ -305,7 +305,7 @@ pub fn step(
                 .push((k as u32, (big_r + dev).min(d - 1e-10)));
         }
     }
-    for (k, c) in geom.circles.iter().enumerate() {
+    for (k, c) in geom.circles().iter().enumerate() {
         let v = sub(p0, c.c);
         if norm_lower_bound(v) - c.r > reach {
             continue;
@@ -319,7 +319,7 @@ pub fn step(
     }
     let mut t_hit = f64::INFINITY;
     for &(k, r) in &scratch.near_seg {
-        let s = &geom.segments[k as usize];
+        let s = &geom.segments()[k as usize];
         for q in [s.a, s.b] {
             if let Some(t) = path.disc_entry(q, r, dt) {
                 t_hit = t_hit.min(t);
@@ -340,7 +340,7 @@ pub fn step(
         }
     }
     for &(k, r) in &scratch.near_circ {
-        let c = &geom.circles[k as usize];
+        let c = &geom.circles()[k as usize];
         if let Some(t) = path.disc_entry(c.c, r, dt) {
             t_hit = t_hit.min(t);
         }
@@ -362,9 +362,9 @@ pub fn step(
         scratch
             .near_seg
             .iter()
-            .all(|&(k, r)| point_segment_distance(x, &geom.segments[k as usize]) >= r - dev)
+            .all(|&(k, r)| point_segment_distance(x, &geom.segments()[k as usize]) >= r - dev)
             && scratch.near_circ.iter().all(|&(k, r)| {
-                let c = &geom.circles[k as usize];
+                let c = &geom.circles()[k as usize];
                 norm(sub(x, c.c)) >= r - dev
             })
     };
@@ -410,12 +410,12 @@ mod tests {
         for f in ["maps/barn/barn_250.json", "maps/fig5-rooms.toml"] {
             let g = crate::sim::Map::load(root.join(f)).unwrap().geometry();
             let plain = |p: P2| {
-                let s = g.segments.iter().map(|s| point_segment_distance(p, s));
-                let c = g.circles.iter().map(|c| norm(sub(p, c.c)) - c.r);
+                let s = g.segments().iter().map(|s| point_segment_distance(p, s));
+                let c = g.circles().iter().map(|c| norm(sub(p, c.c)) - c.r);
                 s.chain(c).fold(f64::INFINITY, f64::min)
             };
-            let mut pts: Vec<P2> = g.circles.iter().map(|c| [c.c[0] + c.r, c.c[1]]).collect();
-            pts.extend(g.segments.iter().map(|s| s.a));
+            let mut pts: Vec<P2> = g.circles().iter().map(|c| [c.c[0] + c.r, c.c[1]]).collect();
+            pts.extend(g.segments().iter().map(|s| s.a));
             for _ in 0..3000 {
                 pts.push([rng.random_range(-1.0..8.0), rng.random_range(-1.0..8.0)]);
             }
@@ -493,11 +493,11 @@ mod tests {
     #[test]
     fn arc_into_circle() {
         let mut g = Geometry::default();
-        g.circles.push(Circle {
+        g.circles_mut().push(Circle {
             c: [0.3, 0.3],
             r: 0.05,
         });
-        g.segments.push(Segment {
+        g.segments_mut().push(Segment {
             a: [5.0, 5.0],
             b: [5.0, 6.0],
         });

@@ -4,8 +4,8 @@
 //! so the AVX2 fill computes each corner's angle once, and one that is a convex quadrilateral
 //! with its orientation, so a scan can drop its back faces), and each group's bounding circle, so a
 //! scan can pass over a whole group out of range or outside the cast beams' sector with one
-//! cheap test. Rebuilt whenever the geometry differs from the copy (compared bit for bit at
-//! every scan). The order of the primitives never changes a range (every range is a minimum
+//! cheap test. Rebuilt whenever the geometry's revision differs from the copy's (a number
+//! compared at every scan). The order of the primitives never changes a range (every range is a minimum
 //! over primitives), only the work.
 
 use super::{Frame, LANES};
@@ -93,9 +93,10 @@ impl Sector {
 /// See the module documentation.
 #[derive(Debug, Clone, Default)]
 pub(super) struct GeomCache {
-    /// The geometry copied, to tell when it changes.
+    /// The revision of the geometry copied (`None` before the first).
+    revision: Option<u64>,
+    /// Its segments.
     segs: Vec<Segment>,
-    circles: Vec<Circle>,
     /// The discs in group order.
     pub discs: Vec<Circle>,
     pub sg: Vec<SegGroup>,
@@ -110,11 +111,13 @@ pub(super) struct GeomCache {
 }
 
 impl GeomCache {
-    /// Makes the copy match `geom`.
+    /// Makes the copy match `geom`: rebuilt unless it was built from this very revision (see
+    /// [`Geometry::revision`]: equal revisions mean equal primitives).
     #[inline]
     pub fn sync(&mut self, geom: &Geometry) {
-        if !self.same(geom) {
+        if self.revision != Some(geom.revision()) {
             self.build(geom);
+            self.revision = Some(geom.revision());
         }
     }
 
@@ -124,17 +127,9 @@ impl GeomCache {
         &self.segs
     }
 
-    /// Bit-for-bit equality (so a NaN or a −0 never keeps a stale copy), as bytes: `memcmp`
-    /// runs at several values a cycle.
-    #[inline]
-    fn same(&self, geom: &Geometry) -> bool {
-        bytes(&self.segs) == bytes(&geom.segments) && bytes(&self.circles) == bytes(&geom.circles)
-    }
-
     fn build(&mut self, geom: &Geometry) {
-        self.segs = geom.segments.clone();
-        self.circles = geom.circles.clone();
-        self.discs = morton_order(&self.circles);
+        self.segs = geom.segments().to_vec();
+        self.discs = morton_order(geom.circles());
         self.sg = self
             .segs
             .chunks(LANES)
@@ -215,23 +210,6 @@ fn convex_side(ch: &[Segment], next: &[Option<usize>; LANES]) -> f64 {
     } else {
         0.0
     }
-}
-
-/// A primitive made of f64s alone, with no padding, so every byte of it belongs to a value
-/// (the sizes are checked below for each type that has it).
-trait PlainF64s: Copy {}
-impl PlainF64s for Segment {}
-impl PlainF64s for Circle {}
-const _: () = assert!(size_of::<Segment>() == 4 * size_of::<f64>());
-const _: () = assert!(size_of::<Circle>() == 3 * size_of::<f64>());
-
-/// The bytes of `v` (primitives, whose bytes are their values' bits).
-#[inline(always)]
-fn bytes<T: PlainF64s>(v: &[T]) -> &[u8] {
-    // SAFETY: the memory of `v` is initialised and readable for `size_of_val(v)` bytes, and
-    // holds no padding (`PlainF64s` is implemented only for types checked above), so every
-    // byte is initialised; u8 has no alignment or validity requirement.
-    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), size_of_val(v)) }
 }
 
 /// The discs sorted along a Morton curve of their centres (a 2¹⁶ grid over their bounding box;
@@ -319,10 +297,8 @@ mod tests {
 
     /// The groups `GeomCache` builds from `segs`, by their `side`.
     fn sides(segs: Vec<Segment>) -> Vec<f64> {
-        let geom = Geometry {
-            segments: segs,
-            ..Geometry::default()
-        };
+        let mut geom = Geometry::default();
+        *geom.segments_mut() = segs;
         let mut c = GeomCache::default();
         c.sync(&geom);
         c.sg.iter().map(|g| g.side[0]).collect()
