@@ -1316,13 +1316,7 @@ mod tests {
                 let (mut a, mut b) = (Laser::new(), Laser::new());
                 b.no_cull = true;
                 assert_scans_agree(g, p, 0.0, &masks, &mut a, &mut b);
-                let mut out = vec![0.0; SCAN_BEAMS];
-                let mut portable = vec![0.0; SCAN_BEAMS];
-                a.scan_dispatch(g, p, 0.0, (None, false), &mut out);
-                b.scan_impl(g, p, 0.0, None, &mut portable, false, false);
-                for (i, (x, y)) in out.iter().zip(&portable).enumerate() {
-                    assert_eq!(x.to_bits(), y.to_bits(), "{p:?} beam {i}: {x} vs {y}");
-                }
+                let out = assert_builds_agree(g, p, 0.0, &mut a, &mut b);
                 if std::ptr::eq(g, &ends) {
                     // Rounding decides each end beam, hit or miss; some hit.
                     assert!(on_ends.iter().any(|&(k, r)| (out[k] - r).abs() < 1e-12));
@@ -1352,16 +1346,10 @@ mod tests {
         for p in poses {
             let (mut a, mut b) = (Laser::new(), Laser::new());
             b.no_cull = true;
-            let mut out = vec![0.0; SCAN_BEAMS];
-            let mut portable = vec![0.0; SCAN_BEAMS];
             for h in 0..64 {
                 let th = -PI + h as f64 * (2.0 * PI / 64.0) + 1e-3;
                 assert_scans_agree(&walls, p, th, &masks, &mut a, &mut b);
-                a.scan_dispatch(&walls, p, th, (None, false), &mut out);
-                b.scan_impl(&walls, p, th, None, &mut portable, false, false);
-                for (i, (y, z)) in out.iter().zip(&portable).enumerate() {
-                    assert_eq!(y.to_bits(), z.to_bits(), "{p:?} {th} beam {i}: {y} vs {z}");
-                }
+                let out = assert_builds_agree(&walls, p, th, &mut a, &mut b);
                 checked += out.iter().filter(|&&r| r < LASER_RANGE).count();
             }
         }
@@ -1401,19 +1389,28 @@ mod tests {
             let (mut a, mut b) = (Laser::new(), Laser::new());
             b.no_cull = true;
             let p = [0.0, 0.0];
-            let mut out = vec![0.0; SCAN_BEAMS];
-            let mut portable = vec![0.0; SCAN_BEAMS];
             for h in 0..96 {
                 let th = -PI + h as f64 * (2.0 * PI / 96.0) + 1e-3 * n as f64;
                 assert_scans_agree(&g, p, th, &masks, &mut a, &mut b);
-                a.scan_dispatch(&g, p, th, (None, false), &mut out);
-                b.scan_impl(&g, p, th, None, &mut portable, false, false);
-                for (i, (y, z)) in out.iter().zip(&portable).enumerate() {
-                    assert_eq!(y.to_bits(), z.to_bits(), "{x} {th} beam {i}: {y} vs {z}");
+                let out = assert_builds_agree(&g, p, th, &mut a, &mut b);
+                for (i, y) in out.iter().enumerate() {
                     assert!(*y > 0.0, "{x} {th} beam {i}: {y}");
                 }
             }
         }
+    }
+
+    /// The full scan of `g` from `p` by `a` in the AVX2 build (where the CPU has it) and by `b`
+    /// in the portable build: the same bits on every beam. Returns `a`'s ranges.
+    fn assert_builds_agree(g: &Geometry, p: P2, th: f64, a: &mut Laser, b: &mut Laser) -> Vec<f64> {
+        let mut out = vec![0.0; SCAN_BEAMS];
+        let mut portable = vec![0.0; SCAN_BEAMS];
+        a.scan_dispatch(g, p, th, (None, false), &mut out);
+        b.scan_impl(g, p, th, None, &mut portable, false, false);
+        for (i, (x, y)) in out.iter().zip(&portable).enumerate() {
+            assert_eq!(x.to_bits(), y.to_bits(), "{p:?} {th} beam {i}: {x} vs {y}");
+        }
+        out
     }
 
     /// Masks whose sectors are narrow, a half turn or so, and wide.

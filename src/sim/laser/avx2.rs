@@ -548,7 +548,7 @@ fn seg_chunk<const TESTS: bool>(
 }
 
 /// Chunks `r` of `out` with their beams' directions (as slices zipped: one bounds check a
-/// span, none a chunk).
+/// range, none a chunk).
 #[inline(always)]
 fn chunks<'a>(
     out: &'a mut [[f64; LANES]],
@@ -560,17 +560,6 @@ fn chunks<'a>(
         .zip(&b.dx[r.clone()])
         .zip(&b.dy[r])
         .map(|((o, x), y)| (o, x, y))
-}
-
-/// Chunks `c0..=c1` of `out` with their beams' directions.
-#[inline(always)]
-fn span<'a>(
-    out: &'a mut [[f64; LANES]],
-    b: &'a Beams,
-    c0: usize,
-    c1: usize,
-) -> impl Iterator<Item = (&'a mut [f64; LANES], &'a [f64; LANES], &'a [f64; LANES])> {
-    chunks(out, b, c0..c1 + 1)
 }
 
 /// Bit `j` set where every beam disc `j`'s sweep casts (whole chunks) meets it ahead of the
@@ -612,7 +601,7 @@ fn sweep_disc<const SKIP: bool, const SIGN: bool>(
     b: &Beams,
 ) {
     let inf = k(f64::INFINITY);
-    for (oc, x, y) in span(out, b, c0, c1) {
+    for (oc, x, y) in chunks(out, b, c0..c1 + 1) {
         let o = ld(oc);
         if SKIP && _mm256_movemask_pd(gt(o, lbv)) == 0 {
             continue;

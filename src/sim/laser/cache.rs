@@ -5,8 +5,8 @@
 //! with its orientation, so a scan can drop its back faces), and each group's bounding circle, so a
 //! scan can pass over a whole group out of range or outside the cast beams' sector with one
 //! cheap test. Rebuilt whenever the geometry's revision differs from the copy's (a number
-//! compared at every scan). The order of the primitives never changes a range (every range is a minimum
-//! over primitives), only the work.
+//! compared at every scan). The order of the primitives never changes a range (every range is
+//! a minimum over primitives), only the work.
 
 use super::{Frame, LANES};
 use crate::inputs::LASER_RANGE;
