@@ -124,6 +124,18 @@ impl FitnessFn {
         }
     }
 
+    /// The score of one episode alone, larger is better (negated for a minimised function;
+    /// NaN is −∞): the case that lexicase selection compares.
+    pub fn case_goodness(self, episode: &EpisodeSummary, generation: u64) -> f64 {
+        let s = self.score(std::slice::from_ref(episode), generation);
+        let good = if self.maximise() { s } else { -s };
+        if good.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            good
+        }
+    }
+
     /// True when score `a` is better than `b` in this function's direction. NaN is worst.
     pub fn better(self, a: f64, b: f64) -> bool {
         match (a.is_nan(), b.is_nan()) {

@@ -26,6 +26,17 @@
 //! assert_eq!(interp.step(&inputs, 0.1), &[4.0, 5.0]);
 //! ```
 
+/// `eprintln!` that cannot panic: with stderr closed or full the line is lost and nothing
+/// else (the exit status still tells); `eprintln!` would abort with "failed printing to
+/// stderr".
+#[macro_export]
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 // Text: parsing, source files, positioned errors.
 pub mod syntax;
 

@@ -10,7 +10,7 @@ fn main() -> ExitCode {
         // A reader that went away (`gpc scan ... | head -1`) is not an error, as for ripgrep.
         Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {}", message(&err));
+            gpc::note!("error: {}", message(&err));
             ExitCode::from(2)
         }
     }

@@ -1,6 +1,7 @@
 //! The layering ARCHITECTURE.md promises, checked on the source: lib.rs lists the modules in
 //! pipeline order and no module imports one listed after it (so there are no cycles either);
-//! no function is longer than 160 lines.
+//! no function is longer than 160 lines; the README stays a short user's guide and the docs'
+//! relative links lead to files.
 
 use std::path::{Path, PathBuf};
 
@@ -113,5 +114,111 @@ fn no_function_is_longer_than_160_lines() {
         long.is_empty(),
         "functions over 160 lines:\n{}",
         long.join("\n")
+    );
+}
+
+/// Words of 7 to 40 hex digits with a digit and a letter among them: how commit hashes look.
+fn hash_like_words(text: &str) -> Vec<&str> {
+    text.split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| (7..=40).contains(&w.len()))
+        .filter(|w| {
+            w.chars()
+                .all(|c| c.is_ascii_hexdigit() && !c.is_ascii_uppercase())
+        })
+        .filter(|w| w.chars().any(|c| c.is_ascii_digit()))
+        .filter(|w| w.chars().any(|c| c.is_ascii_alphabetic()))
+        .collect()
+}
+
+/// "issue 13", "issue-13", "issues 12, 13": the tracker's numbers belong in CHANGELOG.md.
+fn issue_numbers(text: &str) -> Vec<String> {
+    let lower = text.to_lowercase();
+    let mut found = Vec::new();
+    for (i, _) in lower.match_indices("issue") {
+        let rest = lower[i + 5..].trim_start_matches('s');
+        let rest = rest.trim_start_matches([' ', '-', '#']);
+        if rest.starts_with(|c: char| c.is_ascii_digit()) {
+            found.push(lower[i..(i + 20).min(lower.len())].to_string());
+        }
+    }
+    found
+}
+
+/// Relative links `](path)` of a Markdown file, without their `#fragment`.
+fn relative_links(text: &str) -> Vec<&str> {
+    text.match_indices("](")
+        .filter_map(|(i, _)| {
+            let rest = &text[i + 2..];
+            let link = &rest[..rest.find(')')?];
+            let link = link.split('#').next().unwrap_or("");
+            (!link.is_empty() && !link.contains("://")).then_some(link)
+        })
+        .collect()
+}
+
+#[test]
+fn the_readme_is_a_short_users_guide() {
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    assert!(
+        readme.len() <= 12 * 1024,
+        "README.md is {} bytes; results go to docs/results.md, figures to docs/performance.md, \
+         history to CHANGELOG.md",
+        readme.len()
+    );
+    assert_eq!(
+        hash_like_words(&readme),
+        Vec::<&str>::new(),
+        "commit hashes in README.md"
+    );
+    assert_eq!(
+        issue_numbers(&readme),
+        Vec::<String>::new(),
+        "issue numbers in README.md"
+    );
+    for doc in ["docs/results.md", "docs/performance.md", "CHANGELOG.md"] {
+        assert!(readme.contains(doc), "README.md does not point to {doc}");
+    }
+}
+
+#[test]
+fn relative_links_in_the_docs_lead_to_files() {
+    let mut docs = vec![PathBuf::from("README.md"), PathBuf::from("CHANGELOG.md")];
+    docs.push(PathBuf::from("ARCHITECTURE.md"));
+    docs.push(PathBuf::from("controllers/README.md"));
+    for e in std::fs::read_dir("docs").unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "md") {
+            docs.push(p);
+        }
+    }
+    let mut broken = Vec::new();
+    for doc in &docs {
+        let text = std::fs::read_to_string(doc).unwrap();
+        let dir = doc.parent().unwrap();
+        for link in relative_links(&text) {
+            if !dir.join(link).exists() {
+                broken.push(format!("{}: {link}", doc.display()));
+            }
+        }
+    }
+    assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
+}
+
+#[test]
+fn the_doc_checks_catch_what_they_look_for() {
+    assert_eq!(
+        hash_like_words("landed in 51759f3, 2.68 x 10"),
+        vec!["51759f3"]
+    );
+    assert_eq!(
+        hash_like_words("deadbeef 1234567 barn_250"),
+        Vec::<&str>::new()
+    );
+    assert_eq!(issue_numbers("as issue 13 asked; issues 12, 13").len(), 2);
+    assert_eq!(issue_numbers("the issue-13 baseline").len(), 1);
+    assert!(issue_numbers("an issue of speed").is_empty());
+    assert_eq!(
+        relative_links("[a](docs/x.md#y) [b](https://e.org) [c](z)"),
+        vec!["docs/x.md", "z"]
     );
 }

@@ -274,3 +274,59 @@ fn barn_style_worlds_from_map_gen_and_as_a_suite() {
         assert!(err.contains(msg), "{err}");
     }
 }
+
+#[test]
+fn deceptive_worlds_from_map_gen_and_as_suites_with_their_episode_length() {
+    let tmp = tempfile::tempdir().unwrap();
+    for kind in ["maze", "trap", "office"] {
+        let file = tmp.path().join(format!("{kind}.toml"));
+        let f = file.to_str().unwrap();
+        let args = [
+            "map", "gen", "--kind", kind, "--seed", "3", "--size", "8,8", "-o", f,
+        ];
+        let (code, out, err) = gpc(&args);
+        assert_eq!(code, 0, "{err}");
+        assert!(out.contains("walls)"), "{out}");
+        // The file is the suite's first map: the same episode, bit for bit, and both run for
+        // the deceptive kinds' 300 s unless --time says otherwise.
+        let spec = format!("gen:kind={kind},n=2,seed=3,size=8x8");
+        let both = bench_json(&["reactive", "--suite", f, &spec]);
+        let [solo, suite] = [&both["suites"][0], &both["suites"][1]];
+        assert_eq!(solo["time_limit"], 100.0, "a map file gets BARN's length");
+        assert_eq!(suite["time_limit"], 300.0);
+        assert_eq!(suite["suite"], spec.as_str());
+        let timed = bench_json(&["reactive", "--suite", f, "--time", "300"]);
+        let (a, b) = (
+            &timed["suites"][0]["controllers"][0]["maps"][0],
+            &suite["controllers"][0]["maps"][0],
+        );
+        assert_eq!(b["map"], format!("gen-{kind}-3"));
+        for key in ["outcome", "time", "path_length", "min_clearance"] {
+            assert_eq!(a[key], b[key], "{kind} {key}");
+        }
+        let (code, _, err) = gpc(&["bench", "dwa", "--suite", &format!("{spec},obstacles=4")]);
+        assert_eq!(code, 2);
+        assert!(
+            err.contains(&format!("`obstacles` does not apply to kind={kind}")),
+            "{err}"
+        );
+    }
+    let (code, _, err) = gpc(&[
+        "map",
+        "gen",
+        "--kind",
+        "maze",
+        "--seed",
+        "1",
+        "--obstacles",
+        "3",
+        "-o",
+        "x.toml",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--obstacles does not apply to --kind maze"),
+        "{err}"
+    );
+    assert!(!Path::new("x.toml").exists());
+}

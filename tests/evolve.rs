@@ -84,6 +84,97 @@ fn resumed_equals_uninterrupted() {
     resume_matches("f2");
 }
 
+/// The tiny experiment with `[selection]` set to `table`.
+fn with_selection(dir: &Path, table: &str) -> String {
+    tiny_edited(dir, &[], &format!("[selection]\n{table}"))
+}
+
+/// The tiny experiment in `dir` with the `(from, to)` replacements made and `extra` appended.
+fn tiny_edited(dir: &Path, replace: &[(&str, &str)], extra: &str) -> String {
+    std::fs::create_dir_all(dir).unwrap();
+    let cfg = tiny_config(dir);
+    let mut text = std::fs::read_to_string(&cfg).unwrap();
+    for (from, to) in replace {
+        text = text.replace(from, to);
+    }
+    std::fs::write(&cfg, format!("{text}\n{extra}\n")).unwrap();
+    cfg
+}
+
+/// Runs `cfg` on one and two threads (`tmp/a`, `tmp/b`) and stopped after generation 2 then
+/// resumed (`tmp/split`), checks the three are the same run, and returns `tmp/a`.
+fn same_on_any_threads_and_resumed(cfg: &str, tmp: &Path) -> std::path::PathBuf {
+    let (a, b) = (tmp.join("a"), tmp.join("b"));
+    on_one_and_two_threads(cfg, &a, &b);
+    assert_same_run(&a, &b);
+    let split = tmp.join("split");
+    evolve_into(cfg, &split, &["--generations", "2"]);
+    resume_to(&split, "6");
+    assert_eq!(read(&a.join("best.tree")), read(&split.join("best.tree")));
+    assert_eq!(stats_without_wall(&a), stats_without_wall(&split));
+    assert_eq!(
+        read(&a.join("history.jsonl")),
+        read(&split.join("history.jsonl"))
+    );
+    a
+}
+
+#[test]
+fn lexicase_is_deterministic_resumes_exactly_and_selects_differently() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = with_selection(tmp.path(), "kind = \"lexicase\"");
+    let a = same_on_any_threads_and_resumed(&cfg, tmp.path());
+    assert!(read(&a.join("config.toml")).contains("kind = \"lexicase\""));
+    // The per-episode scores travel in the checkpoint, two maps: 32 hex digits each.
+    let checkpoint = read(&a.join("checkpoint.json"));
+    let cases = checkpoint
+        .split("\"case_bits\":\"")
+        .nth(1)
+        .expect("case_bits");
+    assert_eq!(
+        cases.find('"'),
+        Some(32),
+        "{}",
+        &cases[..40.min(cases.len())]
+    );
+    // The key is honoured: the same seed under tournaments breeds other generations, and its
+    // checkpoint carries no case scores.
+    let t = tmp.path().join("t");
+    let tcfg = with_selection(&tmp.path().join("t-cfg"), "kind = \"tournament\"\nsize = 3");
+    evolve_into(&tcfg, &t, &[]);
+    assert_ne!(stats_without_wall(&a), stats_without_wall(&t));
+    assert!(!read(&t.join("checkpoint.json")).contains("case_bits"));
+}
+
+/// The tiny experiment on navplus with evolved constants (subsets 1 and 6), plus `extra`.
+fn with_constants(dir: &Path, extra: &str) -> String {
+    let replace = [
+        ("grammars/nav.cfg", "grammars/navplus.cfg"),
+        ("subsets = [1, 2]", "subsets = [1, 6]"),
+        ("p_mut = 0.1", "p_mut = 0.6"),
+    ];
+    tiny_edited(dir, &replace, extra)
+}
+
+#[test]
+fn gaussian_constant_mutation_is_deterministic_resumes_exactly_and_is_honoured() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = with_constants(tmp.path(), "[constant_mutation]\nsigma = 0.05\nshare = 0.8");
+    let a = same_on_any_threads_and_resumed(&cfg, tmp.path());
+    assert!(read(&a.join("config.toml")).contains("[constant_mutation]"));
+    // Without the table the same seed breeds other generations.
+    let plain = tmp.path().join("plain");
+    evolve_into(&with_constants(&tmp.path().join("p"), ""), &plain, &[]);
+    assert_ne!(stats_without_wall(&a), stats_without_wall(&plain));
+    assert!(!read(&plain.join("config.toml")).contains("constant_mutation"));
+    // The flag sets sigma and keeps the file's share: the same run as the table's.
+    let flagged = tmp.path().join("flagged");
+    let other = "[constant_mutation]\nsigma = 0.3\nshare = 0.8";
+    let fcfg = with_constants(&tmp.path().join("f"), other);
+    evolve_into(&fcfg, &flagged, &["--constant-mutation", "0.05"]);
+    assert_same_run(&a, &flagged);
+}
+
 #[test]
 fn f2_gamma_grows_with_elite_rescored_every_generation() {
     let tmp = tempfile::tempdir().unwrap();
@@ -169,6 +260,32 @@ fn config_errors_name_the_key() {
     bad(
         "[islands]\ncount = 2\ntopology = \"star\"\n",
         &["bad.toml:3:12", "unknown variant `star`"],
+    );
+    bad(
+        "[selection]\nkind = \"lexicase\"\nepsilon = -0.5\n",
+        &[
+            "bad.toml:3:1",
+            "`selection.epsilon`: must be a finite number, 0 or more",
+        ],
+    );
+    bad(
+        "[selection]\nkind = \"lexicase\"\nsize = 3\n",
+        &["bad.toml:1:1", "unknown field `size`"],
+    );
+    bad(
+        "[constant_mutation]\nsigma = 0\n",
+        &["bad.toml:2:1", "`constant_mutation.sigma`: must be above 0"],
+    );
+    bad(
+        "[constant_mutation]\nsigma = 0.1\nshare = 1.5\n",
+        &[
+            "bad.toml:3:1",
+            "`constant_mutation.share`: must be between 0 and 1",
+        ],
+    );
+    bad(
+        "[constant_mutation]\nshare = 0.5\n",
+        &["bad.toml", "missing field `sigma`"],
     );
     let (code, _, err) = gpc(&["evolve", "grammars/nav.cfg", "--fitness", "f7", "-q"]);
     assert_eq!(code, 2);

@@ -81,7 +81,7 @@ proptest! {
     fn operators_keep_trees_grammatical_and_shallow(seed in any::<u64>()) {
         let lang = lang("grammars/nav.cfg", &[1, 2]);
         let mut rng = gp::rng_from_seed(seed);
-        let cfg = OperatorConfig { max_depth: 8, mutation_depth: 5, retries: 8 };
+        let cfg = OperatorConfig { max_depth: 8, mutation_depth: 5, retries: 8, constants: None };
         let pop = gp::ramped_half_and_half(&lang, None, 6, 3, 6, 1000, &mut rng).unwrap();
         let (a, b) = gp::crossover(&lang, &pop[0], &pop[1], &cfg, &mut rng);
         for t in [&a, &b] {
@@ -97,7 +97,7 @@ proptest! {
     fn operators_keep_evolved_constants_in_range(seed in any::<u64>()) {
         let lang = lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6]);
         let mut rng = gp::rng_from_seed(seed);
-        let cfg = OperatorConfig { max_depth: 8, mutation_depth: 4, retries: 8 };
+        let cfg = OperatorConfig { max_depth: 8, mutation_depth: 4, retries: 8, constants: None };
         let pop = gp::ramped_half_and_half(&lang, None, 6, 2, 5, 1000, &mut rng).unwrap();
         for t in &pop {
             assert_grammatical(&lang, t);
@@ -163,7 +163,7 @@ proptest! {
         let g = &lang.grammar;
         let tpl = g.template("restricted").expect("template");
         let mut rng = gp::rng_from_seed(seed);
-        let cfg = OperatorConfig { max_depth: 8, mutation_depth: 5, retries: 8 };
+        let cfg = OperatorConfig { max_depth: 8, mutation_depth: 5, retries: 8, constants: None };
         let mut pop = gp::ramped_half_and_half(&lang, Some(tpl), 4, 3, 6, 1000, &mut rng).unwrap();
         let reference = frozen_part(&pop[0]);
         for _ in 0..10 {

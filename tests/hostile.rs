@@ -20,6 +20,14 @@ fn write(dir: &Path, name: &str, text: impl AsRef<[u8]>) -> String {
     p.display().to_string()
 }
 
+/// A FIFO named `pipe` in `dir`.
+fn mkfifo(dir: &Path) -> std::path::PathBuf {
+    let fifo = dir.join("pipe");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    fifo
+}
+
 /// Runs gpc and expects exit status 2 with every `wanted` fragment in stderr.
 #[track_caller]
 fn fails_with(args: &[&str], wanted: &[&str]) -> String {
@@ -63,12 +71,7 @@ fn outputs_never_replace_devices_fifos_or_links() {
         .unwrap()
         .starts_with("<svg"));
     // A FIFO is written through, with a reader at the other end.
-    let fifo = d.path().join("pipe");
-    assert!(Command::new("mkfifo")
-        .arg(&fifo)
-        .status()
-        .unwrap()
-        .success());
+    let fifo = mkfifo(d.path());
     let reader = {
         let fifo = fifo.clone();
         std::thread::spawn(move || std::fs::read(&fifo).unwrap())
@@ -82,6 +85,71 @@ fn outputs_never_replace_devices_fifos_or_links() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(reader.join().unwrap().starts_with(b"<svg"));
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+}
+
+#[test]
+fn forms_that_write_several_files_refuse_a_stream() {
+    let d = tmp();
+    let fifo = mkfifo(d.path());
+    let f = fifo.to_str().unwrap();
+    let tree = write(
+        d.path(),
+        "t.tree",
+        "# gpc tree\ngrammar = \"nav\"\n---\nones\n",
+    );
+    let two_maps = [
+        "sim",
+        &tree,
+        "-g",
+        "grammars/nav.cfg",
+        "--map",
+        "maps/fig6-a.toml",
+        "maps/fig5-rooms.toml",
+        "--time",
+        "1",
+        "--trace",
+        f,
+    ];
+    fails_with(
+        &two_maps,
+        &["--trace", "a device or FIFO takes one stream", "2 maps"],
+    );
+    for flag in ["--png", "--svg"] {
+        let two_suites = [
+            "bench",
+            "reactive",
+            "--suite",
+            "gen:n=1",
+            "gen:n=1,seed=5",
+            "--time",
+            "1",
+            flag,
+            f,
+        ];
+        fails_with(&two_suites, &[flag, "2 suites make 2 contact sheets"]);
+    }
+    for dev in [f, "/dev/null"] {
+        let obj = [
+            "compile",
+            &tree,
+            "-g",
+            "grammars/nav.cfg",
+            "--emit",
+            "obj",
+            "-o",
+            dev,
+        ];
+        fails_with(&obj, &["device or FIFO", "its header"]);
+    }
+    assert!(!Path::new("/dev/null.h").exists());
+    // Nothing was made beside the FIFO; it is still a FIFO.
+    let mut names: Vec<String> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["pipe", "t.tree"]);
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
 }
 
@@ -182,6 +250,105 @@ fn closed_or_full_stdout_ends_cleanly() {
 }
 
 #[test]
+fn a_stderr_that_cannot_be_written_loses_the_message_not_the_exit_status() {
+    let tmp = tmp();
+    let run = tmp.path().join("run");
+    let cases: [(Vec<&str>, i32); 4] = [
+        (vec!["check", "/nonexistent.cfg"], 2),
+        (vec!["evolve", "--config", "no-such.toml"], 2),
+        (vec!["bench", "reactive", "--suite", "gen:n=1", "--json"], 0),
+        (
+            vec![
+                "evolve",
+                "grammars/nav.cfg",
+                "--population",
+                "10",
+                "--generations",
+                "1",
+                "--out",
+                run.to_str().unwrap(),
+            ],
+            0,
+        ),
+    ];
+    for (args, code) in cases {
+        // A full device, then a pipe whose reader is gone.
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let sinks: [std::process::Stdio; 2] = [
+            std::fs::File::create("/dev/full").unwrap().into(),
+            writer.into(),
+        ];
+        for sink in sinks {
+            let _ = std::fs::remove_dir_all(&run);
+            let out = Command::new(env!("CARGO_BIN_EXE_gpc"))
+                .args(&args)
+                .current_dir(env!("CARGO_MANIFEST_DIR"))
+                .stdout(std::process::Stdio::null())
+                .stderr(sink)
+                .output()
+                .unwrap();
+            assert_eq!(out.status.code(), Some(code), "gpc {args:?}");
+        }
+    }
+}
+
+#[test]
+fn external_controllers_that_hang_or_babble_stop_the_bench_with_their_name() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = tmp();
+    let script = |name: &str, body: &str| {
+        let p = write(d.path(), name, format!("#!/bin/sh\n{body}\n"));
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+        p
+    };
+    // A script whose command never answers: the step's limit stops it, and what it started.
+    let hang = script("hang.sh", "sleep 987");
+    let t0 = Instant::now();
+    let args = [
+        "bench",
+        &hang,
+        "--suite",
+        "gen:n=1",
+        "--time",
+        "5",
+        "--answer-timeout",
+        "0.5",
+    ];
+    fails_with(
+        &args,
+        &[
+            "on gen-boxes-1000",
+            "hang.sh: no answer within 0.5 s",
+            "--answer-timeout",
+        ],
+    );
+    assert!(t0.elapsed() < Duration::from_secs(8), "{:?}", t0.elapsed());
+    std::thread::sleep(Duration::from_millis(200));
+    let left = Command::new("pgrep")
+        .args(["-f", "sleep 987"])
+        .output()
+        .unwrap();
+    assert!(left.stdout.is_empty(), "the controller's child outlived it");
+    let babble = script("babble.sh", "while read l; do echo garbage; done");
+    fails_with(
+        &["bench", &babble, "--suite", "gen:n=1", "--time", "5"],
+        &["babble.sh: unreadable answer `garbage`"],
+    );
+    fails_with(
+        &[
+            "bench",
+            &hang,
+            "--suite",
+            "gen:n=1",
+            "--answer-timeout",
+            "0",
+        ],
+        &["--answer-timeout must be a positive number of seconds"],
+    );
+}
+
+#[test]
 fn sizes_that_would_exhaust_memory_are_refused() {
     fails_with(
         &[
@@ -194,7 +361,7 @@ fn sizes_that_would_exhaust_memory_are_refused() {
             "-o",
             "/dev/null",
         ],
-        &["between 2 and 100 m"],
+        &["between 2x2 and 100 m"],
     );
     fails_with(
         &[
@@ -207,7 +374,7 @@ fn sizes_that_would_exhaust_memory_are_refused() {
             "-o",
             "/dev/null",
         ],
-        &["between 2 and 100 m"],
+        &["between 2x2 and 100 m"],
     );
     fails_with(
         &[
@@ -301,6 +468,64 @@ fn endless_episodes_and_huge_tournaments_are_refused() {
             "1e308",
         ],
         &["t_sim", "--time"],
+    );
+}
+
+#[test]
+fn a_missing_grammar_and_a_bad_robot_override_point_at_their_key() {
+    let d = tmp();
+    let t = write(
+        d.path(),
+        "t.tree",
+        "# gpc tree\ngrammar = \"nosuch\"\n---\nones\n",
+    );
+    for cmd in ["show", "sim"] {
+        fails_with(
+            &[cmd, &t, "--map", "maps/fig6-a.toml"][..if cmd == "show" { 2 } else { 4 }],
+            &[&format!("{t}:2:1"), "names grammar `nosuch`", "--grammar"],
+        );
+    }
+    let root = env!("CARGO_MANIFEST_DIR");
+    let e = write(
+        d.path(),
+        "e.toml",
+        format!(
+            "grammar = \"{root}/grammars/nav.cfg\"\nmaps = [\"{root}/maps/fig6-a.toml\"]\n\
+             [robot]\nwheel_radius = -1.0\n"
+        ),
+    );
+    let out = d.path().join("o");
+    fails_with(
+        &["evolve", "--config", &e, "--out", out.to_str().unwrap()],
+        &[
+            &format!("{e}:4:1"),
+            "`robot.wheel_radius`",
+            "must be finite and > 0",
+        ],
+    );
+    assert!(!out.exists(), "a refused experiment leaves no run folder");
+    // A map past the limits of its world: at the [world] table.
+    let head = "name = \"m\"\n[world]\nsize = [SIZE, 5.0]\nwalls = true\n[robot]\n\
+                start = [0.5, 1.0, 0.0]\n[goal]\nat = [3.5, 1.0]\n";
+    let big = write(d.path(), "big.toml", head.replace("SIZE", "1e9"));
+    fails_with(
+        &["map", "show", &big, "--svg", "/dev/null"],
+        &[&format!("{big}:2:1"), "sides in (0, 1000] m"],
+    );
+    let mut many = head.replace("SIZE", "5.0");
+    for i in 0..100_001 {
+        many.push_str(&format!(
+            "[[circle]]\ncenter = [{}, 4.0]\nradius = 0.01\n",
+            i as f64 * 1e-4
+        ));
+    }
+    let many = write(d.path(), "many.toml", many);
+    fails_with(
+        &["map", "show", &many, "--svg", "/dev/null"],
+        &[
+            &format!("{many}:2:1"),
+            "100001 obstacles is more than the 100000",
+        ],
     );
 }
 
@@ -413,7 +638,7 @@ fn semantic_errors_point_at_the_line_that_caused_them() {
     );
     fails_with(
         &["evolve", "--config", &e, "--dry-run"],
-        &[&format!("{e}:2:"), "robot"],
+        &[&format!("{e}:3:1"), "`robot.body_radius`"],
     );
     let e = write(
         d.path(),

@@ -43,19 +43,6 @@ fn mpi_ok(ranks: usize, args: &[&str]) {
     assert_eq!(code, 0, "mpirun -n {ranks} gpc {args:?}: {err}");
 }
 
-/// The files that must not depend on how many processes computed them.
-fn assert_same_run(a: &Path, b: &Path) {
-    assert_eq!(read(&a.join("best.tree")), read(&b.join("best.tree")));
-    assert_eq!(
-        stats_without(a, &["wall_seconds"]),
-        stats_without(b, &["wall_seconds"])
-    );
-    assert_eq!(
-        read(&a.join("history.jsonl")),
-        read(&b.join("history.jsonl"))
-    );
-}
-
 #[test]
 fn any_number_of_ranks_gives_the_one_process_run() {
     let tmp = tempfile::tempdir().unwrap();

@@ -6,6 +6,7 @@
 
 pub mod barn;
 pub mod contender;
+pub mod pipe;
 pub mod planner;
 pub mod report;
 pub mod run;

@@ -695,27 +695,14 @@ fn finish_at_target(search: &Search, pts: &mut Vec<P2>) {
 mod tests {
     use super::*;
     use crate::sim::map::CircleObs;
-    use crate::sim::motion::Pose;
 
     fn open_map(start: P2, goal: P2, goal_radius: f64) -> Map {
-        Map {
-            name: "t".into(),
-            bounds: [-1.0, -2.0, 6.0, 2.0],
-            walls: false,
-            start: Pose {
-                x: start[0],
-                y: start[1],
-                theta: 0.0,
-            },
-            goal,
-            goal_radius,
-            robot: RobotParams::default(),
-            boxes: Vec::new(),
-            circles: Vec::new(),
-            polygons: Vec::new(),
-            wall_lines: Vec::new(),
-            source: None,
-        }
+        let mut m = crate::sim::mapgen::deceptive::walled("t".into(), [1.0, 1.0], start, goal);
+        m.bounds = [-1.0, -2.0, 6.0, 2.0];
+        m.walls = false;
+        m.start.theta = 0.0;
+        m.goal_radius = goal_radius;
+        m
     }
 
     #[test]

@@ -16,7 +16,16 @@ pub struct Suite {
     /// The canonical name (every parameter of a generated suite spelled out).
     pub name: String,
     pub maps: Vec<Map>,
+    /// The episode length (s) the suite is benched with unless one is asked for:
+    /// [`EPISODE_TIME`], or [`DETOUR_EPISODE_TIME`] for the deceptive generated kinds.
+    pub episode_time: f64,
 }
+
+/// BARN's episode length (s), every suite's unless it says otherwise.
+pub const EPISODE_TIME: f64 = 100.0;
+/// The episode length (s) of the generated mazes, traps and offices: their way to the goal is
+/// a detour, a perfect maze's often three times the straight line.
+pub const DETOUR_EPISODE_TIME: f64 = 300.0;
 
 /// How many BARN worlds gpc ships; the split is defined over exactly these.
 pub const BARN_WORLDS: usize = 250;
@@ -34,8 +43,10 @@ pub fn barn_dir() -> PathBuf {
 /// A generated suite: `n` maps from `gpc map gen` with seeds `seed`, `seed + 1`, …
 #[derive(Clone, Debug, PartialEq)]
 pub struct GenSpec {
-    /// `boxes`, `circles`, `rooms`, `mixed` (the three in turn), or `barn` (BARN's layout, so
-    /// `size` and `obstacles` do not apply and may not be given).
+    /// `boxes`, `circles`, `rooms`, `mixed` (the three in turn), `barn` (BARN's layout, so
+    /// `size` and `obstacles` do not apply and may not be given), or one of the deceptive
+    /// `maze`, `trap` and `office` (whose layouts place their own walls: `obstacles` does not
+    /// apply).
     pub kind: String,
     pub n: usize,
     pub seed: u64,
@@ -60,6 +71,7 @@ impl GenSpec {
     pub fn parse(params: &str) -> Result<GenSpec, String> {
         let mut g = GenSpec::default();
         let mut shaped = None;
+        let mut given_obstacles = false;
         for kv in params.split(',').filter(|s| !s.trim().is_empty()) {
             let (k, v) = kv
                 .split_once('=')
@@ -68,6 +80,7 @@ impl GenSpec {
             if k == "size" || k == "obstacles" {
                 shaped = Some(k.to_string());
             }
+            given_obstacles |= k == "obstacles";
             let num = |what: &str| format!("`{k}` must be {what}, got `{v}`");
             match k {
                 "kind" => {
@@ -96,18 +109,44 @@ impl GenSpec {
         if g.n == 0 || g.n > 100_000 {
             return Err("`n` must be between 1 and 100000".into());
         }
-        if let (true, Some(k)) = (g.kind == "barn", shaped) {
+        if let (true, Some(k)) = (g.kind == "barn", &shaped) {
             return Err(format!(
                 "`{k}` does not apply to kind=barn (BARN's fixed layout; the fill and smoothing come from BARN's parameter grid by the seed)"
             ));
         }
+        if !g.counts_obstacles() && given_obstacles {
+            return Err(format!(
+                "`obstacles` does not apply to kind={} (its layout places its own walls)",
+                g.kind
+            ));
+        }
         Ok(g)
+    }
+
+    /// Whether the obstacle count applies (not to barn, maze, trap or office, whose layouts
+    /// place their own obstacles).
+    fn counts_obstacles(&self) -> bool {
+        self.kind == "mixed" || self.kind_of(0).counts_obstacles()
+    }
+
+    /// [`DETOUR_EPISODE_TIME`] for the deceptive kinds, else [`EPISODE_TIME`].
+    fn episode_time(&self) -> f64 {
+        match self.kind != "mixed" && self.kind_of(0).is_deceptive() {
+            true => DETOUR_EPISODE_TIME,
+            false => EPISODE_TIME,
+        }
     }
 
     /// The name that reproduces this suite.
     pub fn name(&self) -> String {
         if self.kind == "barn" {
             return format!("gen:kind=barn,n={},seed={}", self.n, self.seed);
+        }
+        if !self.counts_obstacles() {
+            return format!(
+                "gen:kind={},n={},seed={},size={}x{}",
+                self.kind, self.n, self.seed, self.size[0], self.size[1]
+            );
         }
         format!(
             "gen:kind={},n={},seed={},size={}x{},obstacles={}",
@@ -160,12 +199,14 @@ impl Suite {
             return Ok(Suite {
                 name: g.name(),
                 maps: g.maps()?,
+                episode_time: g.episode_time(),
             });
         }
         if let Some(part) = barn_part(spec) {
             return Ok(Suite {
                 name: spec.to_string(),
                 maps: barn(part)?,
+                episode_time: EPISODE_TIME,
             });
         }
         let path = Path::new(spec);
@@ -198,6 +239,7 @@ impl Suite {
         Ok(Suite {
             name: spec.to_string(),
             maps,
+            episode_time: EPISODE_TIME,
         })
     }
 }
@@ -280,6 +322,13 @@ mod tests {
                 e.contains(&format!("`{key}` does not apply to kind=barn")),
                 "{e}"
             );
+        }
+        for kind in ["maze", "trap", "office"] {
+            let d = GenSpec::parse(&format!("kind={kind},n=2,seed=1000,size=7x6")).unwrap();
+            assert_eq!(d.name(), format!("gen:kind={kind},n=2,seed=1000,size=7x6"));
+            assert_eq!(GenSpec::parse(&d.name()[4..]).unwrap(), d);
+            let e = GenSpec::parse(&format!("kind={kind},obstacles=3")).unwrap_err();
+            assert!(e.contains(&format!("does not apply to kind={kind}")), "{e}");
         }
         assert!(GenSpec::parse("n=0").is_err());
         assert!(GenSpec::parse("colour=red")

@@ -12,7 +12,9 @@ use std::path::PathBuf;
                   barn-test (their fixed split, see maps/barn/README.md), \
                   gen:kind=boxes,n=100,seed=1000,size=8x8,obstacles=20 (generated maps; any \
                   key may be left out, kind may be mixed), gen:kind=barn,n=100,seed=1000 (BARN-style \
-                  worlds: BARN's layout, fields grown by BARN's cellular automaton), a folder \
+                  worlds: BARN's layout, fields grown by BARN's cellular automaton), \
+                  gen:kind=maze,n=100,seed=1000,size=8x8 (deceptive worlds: kind maze, trap \
+                  or office, 300 s episodes unless --time says otherwise), a folder \
                   of maps, a map, or a .txt \
                   file listing maps. Success is reaching the goal without a collision; an \
                   episode ends at its first contact."
@@ -25,9 +27,10 @@ pub struct BenchArgs {
     /// Suites of maps (repeatable).
     #[arg(long, required = true, num_args = 1..)]
     pub suite: Vec<String>,
-    /// Episode length in seconds.
-    #[arg(long, default_value_t = 100.0)]
-    pub time: f64,
+    /// Episode length in seconds [default: 100, BARN's; 300 on the generated maze, trap and
+    /// office suites].
+    #[arg(long)]
+    pub time: Option<f64>,
     /// One row per map and controller as well.
     #[arg(long)]
     pub per_map: bool,
@@ -48,6 +51,10 @@ pub struct BenchArgs {
     /// Threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Seconds an external controller may take to answer one step before the bench stops
+    /// with an error naming it and the map (a compiled controller answers in microseconds).
+    #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
+    pub answer_timeout: f64,
     /// interp, jit or auto, for trees.
     #[arg(long, default_value = "jit")]
     pub engine: Engine,
@@ -68,21 +75,43 @@ fn numbered(p: &std::path::Path, i: usize, n: usize) -> PathBuf {
 }
 
 pub fn bench(a: BenchArgs) -> Result<()> {
-    if !(a.time > 0.0 && a.time.is_finite() && a.time / 0.1 <= 1e7) {
-        bail!("--time must be a positive number of seconds, at most 10^6");
+    if let Some(t) = a
+        .time
+        .filter(|&t| !(t > 0.0 && t.is_finite() && t / 0.1 <= 1e7))
+    {
+        bail!("--time must be a positive number of seconds, at most 10^6, got {t}");
     }
     if let Some(n) = a.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build_global()?;
     }
+    if !(a.answer_timeout > 0.0 && a.answer_timeout <= 86_400.0) {
+        bail!(
+            "--answer-timeout must be a positive number of seconds, at most a day, got {}",
+            a.answer_timeout
+        );
+    }
+    let limit = std::time::Duration::from_secs_f64(a.answer_timeout);
+    let n = a.suite.len();
+    for (flag, p) in [("--png", &a.png), ("--svg", &a.svg)] {
+        if let Some(p) = p
+            .as_deref()
+            .filter(|p| n > 1 && gpc::files::atomic::is_stream(p))
+        {
+            bail!(
+                "{flag} {}: a device or FIFO takes one stream, but {n} suites make {n} contact \
+                 sheets (numbered beside it); give a file name, or one suite",
+                p.display()
+            );
+        }
+    }
     let contenders = a
         .controllers
         .iter()
-        .map(|c| Contender::parse(c, a.engine))
+        .map(|c| Contender::parse(c, a.engine).map(|c| c.with_answer_timeout(limit)))
         .collect::<Result<Vec<_>, _>>()?;
-    let cfg = BenchConfig {
-        time_limit: a.time,
+    let base = BenchConfig {
         traces: a.png.is_some() || a.svg.is_some() || a.html.is_some(),
         ..BenchConfig::default()
     };
@@ -90,9 +119,12 @@ pub fn bench(a: BenchArgs) -> Result<()> {
     let mut suites = Vec::new();
     for (i, spec) in a.suite.iter().enumerate() {
         let suite = Suite::parse(spec)?;
+        let cfg = BenchConfig {
+            time_limit: a.time.unwrap_or(suite.episode_time),
+            ..base
+        };
         let r = run_suite(&contenders, &suite, &cfg)?;
         if a.png.is_some() || a.svg.is_some() {
-            let n = a.suite.len();
             let svg = a.svg.as_deref().map(|p| numbered(p, i, n));
             let png = a.png.as_deref().map(|p| numbered(p, i, n));
             report::contact_sheet(&r, &suite.maps, svg.as_deref(), png.as_deref())?;
@@ -114,10 +146,10 @@ pub fn bench(a: BenchArgs) -> Result<()> {
         }
     }
     if let Some(p) = &a.html {
-        let page = gpc::view::bench_page(&results, &suites, &contenders, &cfg)?;
+        let page = gpc::view::bench_page(&results, &suites, &contenders, &base)?;
         gpc::view::write(p, &page)?;
         let size = std::fs::metadata(p).map_or(0, |m| m.len());
-        eprintln!("wrote {} ({:.0} KB)", p.display(), size as f64 / 1024.0);
+        gpc::note!("wrote {} ({:.0} KB)", p.display(), size as f64 / 1024.0);
     }
     if a.json {
         outln!(

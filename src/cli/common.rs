@@ -20,7 +20,7 @@ pub struct GrammarArg {
 pub fn load_tree(path: &Path, grammar: &GrammarArg) -> Result<(Arc<Grammar>, TreeFile)> {
     let (g, tf) = tree_file::load_with_grammar(path, grammar.grammar.as_deref())?;
     for w in &tf.warnings {
-        eprintln!("warning: {w}");
+        gpc::note!("warning: {w}");
     }
     Ok((g, tf))
 }

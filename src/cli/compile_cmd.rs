@@ -120,7 +120,7 @@ impl CompileArgs {
         let done = compile::compile(&program, &output, &options)
             .with_context(|| format!("cannot compile {}", self.file.display()))?;
         if self.verbose {
-            eprintln!(
+            gpc::note!(
                 "wrote {}{} (state block {} bytes: {} timers, {} scratch, {} output values)",
                 done.output.display(),
                 done.header

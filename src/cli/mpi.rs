@@ -55,7 +55,7 @@ pub fn run_in(
             // A rank that failed may never take part in finalising again: rank 0 leaves
             // without, once the other workers were told to stop.
             Err(e) if lost_rank(&e) => {
-                eprintln!("error: {e:#}");
+                gpc::note!("error: {e:#}");
                 std::mem::forget(session);
                 std::process::exit(2)
             }
@@ -99,7 +99,7 @@ fn start(_launched: Option<usize>, timeout: std::time::Duration) -> Result<Job> 
             Ok(Job::Served)
         }
         Err(e) => {
-            eprintln!("error: rank {rank}: {e}");
+            gpc::note!("error: rank {rank}: {e}");
             session.abort(2)
         }
     }

@@ -73,6 +73,10 @@ pub struct EvolveArgs {
     /// P_cross: probability that two parents are crossed rather than copied.
     #[arg(long)]
     pub p_cross: Option<f64>,
+    /// Gaussian mutation of evolved constants with this sigma (a share of each constant's
+    /// range), for half the mutations of trees that have them: `[constant_mutation]`.
+    #[arg(long, value_name = "SIGMA")]
+    pub constant_mutation: Option<f64>,
     /// Production subsets, e.g. 1,2.
     #[arg(long, value_delimiter = ',')]
     pub subsets: Vec<u32>,
@@ -139,6 +143,10 @@ fn experiment(a: &EvolveArgs) -> Result<(Experiment, PathBuf)> {
     exp.t_sim = a.t_sim.unwrap_or(exp.t_sim);
     exp.p_mut = a.p_mut.unwrap_or(exp.p_mut);
     exp.p_cross = a.p_cross.unwrap_or(exp.p_cross);
+    if let Some(sigma) = a.constant_mutation {
+        let share = exp.constant_mutation.map_or(0.5, |c| c.share);
+        exp.constant_mutation = Some(gpc::gp::ConstantMutation { sigma, share });
+    }
     exp.engine = a.engine.unwrap_or(exp.engine);
     exp.template = a.template.clone().or(exp.template);
     exp.validate().map_err(|e| exp.locate(e))?;
@@ -231,7 +239,7 @@ fn evolve_run(a: &EvolveArgs, farm: Option<Box<dyn Farm>>) -> Result<ExitCode> {
     while !run.done() {
         if STOP.load(Ordering::SeqCst) {
             bar.abandon();
-            eprintln!(
+            gpc::note!(
                 "stopped after generation {}; continue with: gpc evolve --resume {}",
                 run.ga().generation(),
                 run.dir().root().display()
@@ -250,12 +258,12 @@ fn evolve_run(a: &EvolveArgs, farm: Option<Box<dyn Farm>>) -> Result<ExitCode> {
     }
     bar.finish();
     if let (Some(f), false) = (run.farm(), a.quiet) {
-        eprintln!("farm: {}", f.stats());
+        gpc::note!("farm: {}", f.stats());
     }
     let quiet = a.quiet;
     let bench = run.finish(&|m: &str| {
         if !quiet {
-            eprintln!("{m}");
+            gpc::note!("{m}");
         }
     })?;
     let eps = run.pictures()?;
@@ -360,6 +368,18 @@ fn run_tree(
 pub fn sim(a: SimArgs) -> Result<ExitCode> {
     let (g, tf) = load_tree(&a.file, &a.grammar)?;
     let exp = scenario(&a.file, &a.maps, a.time, a.engine)?;
+    let n = exp.maps.len();
+    if let Some(t) = a
+        .trace
+        .as_deref()
+        .filter(|t| n > 1 && gpc::files::atomic::is_stream(t))
+    {
+        bail!(
+            "--trace {}: a device or FIFO takes one stream, but {n} maps make {n} trace files \
+             (NAME-0.csv, NAME-1.csv, … beside it); give a file name, or one map",
+            t.display()
+        );
+    }
     let (maps, eps) = run_tree(g, &tf.tree, &exp, Path::new(""), a.trace.is_some())?;
     if let Some(t) = &a.trace {
         for (i, e) in eps.iter().enumerate() {
@@ -562,7 +582,7 @@ pub fn report(a: ReportArgs) -> Result<ExitCode> {
             out!("{text}")?;
         }
         if best.to_bits() != r.rescored.to_bits() && !(best.is_nan() && r.rescored.is_nan()) {
-            eprintln!(
+            gpc::note!(
                 "warning: {}: re-simulating the best tree scores {} instead of {best} (was the \
                  run's grammar, maps or config edited?)",
                 dir.display(),

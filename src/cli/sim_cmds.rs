@@ -40,11 +40,14 @@ pub enum MapSub {
         /// World size in metres, `W,H` [default: 7,7; not for barn].
         #[arg(long)]
         size: Option<String>,
-        /// Number of obstacles [default: 12; not for barn].
+        /// Number of obstacles [default: 12; not for barn, maze, trap or office].
         #[arg(long)]
         obstacles: Option<usize>,
-        /// Obstacle kind: boxes, circles, rooms, or barn (a world in the layout of the shipped
-        /// BARN worlds, its cylinder field grown by BARN's cellular automaton).
+        /// Obstacle kind: boxes, circles, rooms, barn (a world in the layout of the shipped
+        /// BARN worlds, its cylinder field grown by BARN's cellular automaton), or the
+        /// deceptive maze (a perfect maze of cells at least 1.4 m wide), trap (a U-shaped trap
+        /// open towards the start, the goal behind it) and office (rooms with doors along a
+        /// corridor, start and goal in rooms on opposite sides).
         #[arg(long, default_value = "boxes")]
         kind: MapKind,
         /// Output file (.toml), written atomically.
@@ -81,13 +84,20 @@ impl MapCmd {
                 {
                     bail!("{flag} does not apply to --kind barn (BARN's fixed layout)");
                 }
+                if obstacles.is_some() && !kind.counts_obstacles() {
+                    bail!(
+                        "--obstacles does not apply to --kind {} (its layout places its own walls)",
+                        kind.name()
+                    );
+                }
                 let size = parse_list::<2>(size.as_deref().unwrap_or("7,7"), "--size")?;
                 let m = generate(seed, size, obstacles.unwrap_or(12), kind)?;
                 m.save_toml(&out)?;
                 outln!(
-                    "wrote {} ({} obstacles)",
+                    "wrote {} ({} obstacles, {} walls)",
                     out.display(),
-                    m.boxes.len() + m.circles.len()
+                    m.boxes.len() + m.circles.len() + m.polygons.len(),
+                    m.wall_lines.len()
                 )?;
                 Ok(())
             }

@@ -433,6 +433,13 @@ pub fn compile(
         )));
     }
     options.robot.validate().map_err(CompileError::Options)?;
+    if options.emit == Emit::Obj && crate::files::atomic::is_stream(output) {
+        return Err(CompileError::Options(format!(
+            "{} is a device or FIFO, one stream, but an object file comes with its header \
+             beside it (NAME.h); give a file name",
+            output.display()
+        )));
+    }
     let cc = find_cc(options.cc.as_deref())?;
     let (native, layout) = native_object(program, options)?;
     let dir = cc::TempDir::new()?;

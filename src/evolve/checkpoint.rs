@@ -37,6 +37,11 @@ struct SavedGa {
     /// Control steps simulated so far (absent in checkpoints older than the counter).
     #[serde(default)]
     steps: u64,
+    /// The episode cache by name: per cached tree its fingerprint and the generation it was
+    /// last asked for, 16 hex digits each (absent in older checkpoints: the counters of such
+    /// a resumed run then count the trees simulated again).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    cached: String,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -45,6 +50,9 @@ struct SavedIndividual {
     /// The score's bits, so NaN and every digit survive.
     fitness_bits: String,
     scored_at: u64,
+    /// The per-episode scores' bits, 16 hex digits each (kept only for lexicase selection).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    case_bits: String,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -92,6 +100,7 @@ impl Checkpoint {
             tree: tree_file::to_string(g, &i.tree, &meta),
             fitness_bits: format!("{:016x}", i.fitness.to_bits()),
             scored_at: i.scored_at,
+            case_bits: hex_words(i.cases.iter().map(|c| c.to_bits())),
         };
         let mut saved = snapshots.iter().map(|s| SavedGa {
             generation: s.generation,
@@ -103,6 +112,7 @@ impl Checkpoint {
             evaluations: s.evaluations,
             cache_hits: s.cache_hits,
             steps: s.steps,
+            cached: hex_words(s.cached.iter().flat_map(|&(f, used)| [f, used])),
         });
         Checkpoint {
             first: saved.next().expect("a run has at least one island"),
@@ -158,6 +168,7 @@ impl Checkpoint {
                 m if m.contains("seed") => "rng_seed",
                 m if m.contains("position") => "rng_word_pos",
                 m if m.contains("statistics") => "stats",
+                m if m.contains("cached") => "cached",
                 _ => "population",
             };
             match text
@@ -177,10 +188,12 @@ impl Checkpoint {
             let tf = tree_file::parse(&s.tree, path, g)?;
             let bits =
                 u64::from_str_radix(&s.fitness_bits, 16).map_err(|_| bad("bad fitness bits"))?;
+            let cases = read_case_bits(&s.case_bits).ok_or_else(|| bad("bad case bits"))?;
             Ok(Individual {
                 tree: tf.tree,
                 fitness: f64::from_bits(bits),
                 scored_at: s.scored_at,
+                cases,
             })
         };
         if saved.population.is_empty() {
@@ -210,6 +223,37 @@ impl Checkpoint {
             evaluations: saved.evaluations,
             cache_hits: saved.cache_hits,
             steps: saved.steps,
+            cached: read_hex_words(&saved.cached)
+                .filter(|w| w.len() % 2 == 0)
+                .ok_or_else(|| bad("bad cached trees"))?
+                .chunks(2)
+                .map(|p| (p[0], p[1]))
+                .collect(),
         })
     }
+}
+
+/// `words` as 16 hex digits each, run together ([`read_hex_words`] reads them back).
+fn hex_words(words: impl Iterator<Item = u64>) -> String {
+    words.map(|w| format!("{w:016x}")).collect()
+}
+
+/// The 64-bit words of `text`, 16 hex digits each, or None if it is not that.
+fn read_hex_words(text: &str) -> Option<Vec<u64>> {
+    if !text.len().is_multiple_of(16) || !text.is_ascii() {
+        return None;
+    }
+    (0..text.len() / 16)
+        .map(|k| u64::from_str_radix(&text[16 * k..16 * k + 16], 16).ok())
+        .collect()
+}
+
+/// The scores of `case_bits` (16 hex digits each), or None if it is not that.
+fn read_case_bits(text: &str) -> Option<Vec<f64>> {
+    Some(
+        read_hex_words(text)?
+            .into_iter()
+            .map(f64::from_bits)
+            .collect(),
+    )
 }

@@ -174,7 +174,7 @@ impl SimEvaluator {
     fn controller(&self, program: &Program, episodes: usize) -> Box<dyn Controller> {
         let warn = |m: &str| {
             if !self.warned.swap(true, Ordering::Relaxed) {
-                eprintln!("warning: {m}");
+                crate::note!("warning: {m}");
             }
         };
         let steps = self.episode.steps() * episodes;
@@ -340,8 +340,9 @@ pub(super) fn load_experiment_map(
     })
 }
 
-/// Applies an experiment's `[robot]` overrides to a map's robot.
-fn override_robot(
+/// Applies an experiment's `[robot]` overrides to a map's robot; an error names the key
+/// (`robot.wheel_radius`), so that it can be placed at its line.
+pub(super) fn override_robot(
     map: &mut Map,
     table: &toml::Table,
 ) -> Result<(), super::experiment::ConfigError> {
@@ -353,7 +354,15 @@ fn override_robot(
     map.robot = toml::Value::Table(base)
         .try_into()
         .map_err(|e: toml::de::Error| ConfigError::new("robot", e.message().trim()))?;
-    map.robot
-        .validate()
-        .map_err(|m| ConfigError::new("robot", m))
+    map.robot.check().map_err(|(field, m)| {
+        let key = format!("robot.{field}");
+        ConfigError::new(
+            if table.contains_key(field) {
+                &key
+            } else {
+                "robot"
+            },
+            m,
+        )
+    })
 }

@@ -6,7 +6,7 @@ use crate::backend::Engine;
 use crate::fitness::FitnessFn;
 use crate::gp::ga::{EliteRescore, GaConfig, SelectionMethod};
 use crate::gp::islands::IslandConfig;
-use crate::gp::{InitConfig, OperatorConfig};
+use crate::gp::{ConstantMutation, InitConfig, OperatorConfig};
 use crate::syntax::keys::toml_key;
 use crate::syntax::{Diagnostic, SourceError, Span};
 use serde::{Deserialize, Serialize};
@@ -45,6 +45,9 @@ pub struct Experiment {
     pub init: InitConfig,
     pub max_depth: u32,
     pub mutation_depth: u32,
+    /// Gaussian mutation of evolved constants beside subtree mutation (absent: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub constant_mutation: Option<ConstantMutation>,
     pub fitness: FitnessFn,
     pub selection: SelectionMethod,
     pub elitism: bool,
@@ -148,6 +151,7 @@ impl Default for Experiment {
             init: InitConfig::default(),
             max_depth: 17,
             mutation_depth: 6,
+            constant_mutation: None,
             fitness: FitnessFn::F3,
             selection: SelectionMethod::default(),
             elitism: true,
@@ -385,6 +389,14 @@ impl Experiment {
         if self.mutation_depth > limits::MAX_DEPTH {
             return bad("mutation_depth", "must be at most 200");
         }
+        if let Some(c) = self.constant_mutation {
+            if !(c.sigma > 0.0 && c.sigma <= 10.0) {
+                return bad("constant_mutation.sigma", "must be above 0 and at most 10");
+            }
+            if !(0.0..=1.0).contains(&c.share) {
+                return bad("constant_mutation.share", "must be between 0 and 1");
+            }
+        }
         match self.selection {
             SelectionMethod::Tournament { size } if size < 1 || size > self.population => bad(
                 "selection.size",
@@ -394,6 +406,9 @@ impl Experiment {
                 if multiplier.is_nan() || multiplier <= 1.0 =>
             {
                 bad("selection.multiplier", "must be above 1")
+            }
+            SelectionMethod::Lexicase { epsilon: Some(e) } if !(e >= 0.0 && e.is_finite()) => {
+                bad("selection.epsilon", "must be a finite number, 0 or more")
             }
             _ => Ok(()),
         }
@@ -410,6 +425,7 @@ impl Experiment {
                 max_depth: self.max_depth,
                 mutation_depth: self.mutation_depth,
                 retries: 8,
+                constants: self.constant_mutation,
             },
             selection: self.selection,
             fitness: self.fitness,

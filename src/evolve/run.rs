@@ -84,6 +84,13 @@ impl Run {
             .iter()
             .map(|m| load_experiment_map(&exp, m, base))
             .collect::<Result<Vec<_>, _>>()?;
+        if let Some(table) = &exp.robot {
+            // Here, while the experiment knows its file, so that the error has its line.
+            for m in &maps {
+                super::evaluator::override_robot(&mut m.clone(), table)
+                    .map_err(|e| exp.locate(e))?;
+            }
+        }
         check_bench_suites(&exp, base)?;
         let run_dir = RunDir::new(&dir);
         let mut exp = exp;

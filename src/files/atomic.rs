@@ -38,6 +38,15 @@ pub fn write_atomic_with(
     }
 }
 
+/// Whether `path` is, or links to, a device or FIFO: a single stream, which can take one
+/// output but not the several files a form that numbers outputs, or puts one beside another,
+/// would make next to it.
+pub fn is_stream(path: &Path) -> bool {
+    resolve_links(path)
+        .and_then(std::fs::metadata)
+        .is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
 /// Follows symlinks (up to 40, as the kernel does) to the path a write should replace; a
 /// dangling link resolves to where it points.
 fn resolve_links(path: &Path) -> std::io::Result<PathBuf> {

@@ -344,9 +344,22 @@ pub fn grammar_of(path: &Path) -> Result<std::path::PathBuf, TreeError> {
             .join("grammars")
             .join(&file),
     );
-    let found = candidates.iter().find(|c| c.is_file()).cloned();
-    // None found: name the first place, so the error says which file was expected where.
-    Ok(found.unwrap_or_else(|| candidates.swap_remove(0)))
+    if let Some(found) = candidates.iter().find(|c| c.is_file()) {
+        return Ok(found.clone());
+    }
+    // None found: the header's key is the mistake, so the error points there.
+    let at = crate::syntax::keys::toml_key(&text, "grammar").unwrap_or(Span::at(0));
+    let d = crate::syntax::Diagnostic::new(
+        &text,
+        path,
+        at,
+        format!(
+            "the header names grammar `{}`, and there is no grammars/{} here, beside a \
+             folder above the tree, or in gpc's own grammars; give the grammar with --grammar",
+            meta.grammar, file
+        ),
+    );
+    Err(TreeError::Invalid(d.into()))
 }
 
 /// Loads the tree file at `path` with its grammar: `grammar` if given, else the one

@@ -6,6 +6,8 @@
 
 use super::init::{population, InitConfig};
 use super::operators::{crossover, mutate, OperatorConfig};
+use super::selection::Parents;
+pub use super::selection::{linear_scaling, roulette, SelectionMethod};
 use super::{GpError, Rng};
 use crate::fitness::{EpisodeSummary, FitnessFn};
 use crate::grammar::{Language, Template};
@@ -45,32 +47,6 @@ pub trait Evaluator: Sync {
     }
 }
 
-/// How parents are chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "kind")]
-pub enum SelectionMethod {
-    /// Roulette wheel over GAlib-style linearly scaled scores.
-    Roulette {
-        /// The scaled best is this multiple of the scaled mean (GAlib's default 1.2).
-        #[serde(default = "default_multiplier")]
-        multiplier: f64,
-    },
-    /// The best of `size` uniformly drawn individuals.
-    Tournament { size: usize },
-}
-
-fn default_multiplier() -> f64 {
-    1.2
-}
-
-impl Default for SelectionMethod {
-    fn default() -> Self {
-        SelectionMethod::Roulette {
-            multiplier: default_multiplier(),
-        }
-    }
-}
-
 /// When the elite's score is recomputed instead of carried over (thesis §4.3).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -106,6 +82,21 @@ pub struct Individual {
     pub tree: Tree,
     pub fitness: f64,
     pub scored_at: u64,
+    /// Its score on each episode, larger is better (only kept for lexicase selection, which
+    /// reads them; empty otherwise).
+    pub cases: Vec<f64>,
+}
+
+impl Individual {
+    /// A tree not scored yet.
+    pub fn unscored(tree: Tree) -> Individual {
+        Individual {
+            tree,
+            fitness: f64::NAN,
+            scored_at: 0,
+            cases: Vec::new(),
+        }
+    }
 }
 
 /// One row of `stats.csv`.
@@ -164,6 +155,10 @@ pub struct Ga {
     /// Episodes of the trees seen in the last [`CACHE_GENERATIONS`] generations, with the
     /// generation each was last asked for: identical trees are simulated once.
     cache: HashMap<Tree, (Arc<Vec<EpisodeSummary>>, u64)>,
+    /// The cache a resumed run's checkpoint named (tree fingerprint → generation last asked
+    /// for) whose episodes it did not keep: such a tree is simulated again but counted as the
+    /// uninterrupted run counted it, a cache hit, so the counters continue exactly.
+    ghosts: HashMap<u64, u64>,
     evaluations: u64,
     cache_hits: u64,
     steps: u64,
@@ -195,8 +190,9 @@ impl RngState {
     }
 }
 
-/// Everything a GA needs to continue exactly where it was, apart from its configuration (the
-/// episode cache is rebuilt: it changes counters, never results).
+/// Everything a GA needs to continue exactly where it was, apart from its configuration. The
+/// episode cache is kept by name only (its trees' fingerprints): the episodes are simulated
+/// again when asked for, the counters go on as if they had been kept.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GaSnapshot {
     pub generation: u64,
@@ -206,6 +202,8 @@ pub struct GaSnapshot {
     pub evaluations: u64,
     pub cache_hits: u64,
     pub steps: u64,
+    /// `(fingerprint, generation last asked for)` of every cached tree, sorted.
+    pub cached: Vec<(u64, u64)>,
 }
 
 impl Ga {
@@ -224,26 +222,16 @@ impl Ga {
             cfg.population,
             &mut rng,
         )?;
-        let placeholder = Individual {
-            tree: trees[0].clone(),
-            fitness: f64::NAN,
-            scored_at: 0,
-        };
+        let placeholder = Individual::unscored(trees[0].clone());
         let mut ga = Ga {
             lang,
             cfg,
             generation: 0,
-            population: trees
-                .into_iter()
-                .map(|tree| Individual {
-                    tree,
-                    fitness: f64::NAN,
-                    scored_at: 0,
-                })
-                .collect(),
+            population: trees.into_iter().map(Individual::unscored).collect(),
             best: placeholder,
             rng,
             cache: HashMap::new(),
+            ghosts: HashMap::new(),
             evaluations: 0,
             cache_hits: 0,
             steps: 0,
@@ -281,6 +269,7 @@ impl Ga {
             best: snapshot.best,
             rng: snapshot.rng.to_rng(),
             cache: HashMap::new(),
+            ghosts: snapshot.cached.into_iter().collect(),
             evaluations: snapshot.evaluations,
             cache_hits: snapshot.cache_hits,
             steps: snapshot.steps,
@@ -297,6 +286,16 @@ impl Ga {
             evaluations: self.evaluations,
             cache_hits: self.cache_hits,
             steps: self.steps,
+            cached: {
+                let mut c: Vec<(u64, u64)> = self
+                    .cache
+                    .iter()
+                    .map(|(t, (_, used))| (t.fingerprint(), *used))
+                    .chain(self.ghosts.iter().map(|(&f, &u)| (f, u)))
+                    .collect();
+                c.sort_unstable();
+                c
+            },
         }
     }
 
@@ -355,20 +354,36 @@ impl Ga {
                 self.cache_hits += 1;
             }
         }
+        // Trees the checkpoint named as cached: simulated again, counted as the hits they were.
+        let ghost: Vec<bool> = match self.ghosts.is_empty() {
+            true => vec![false; todo.len()],
+            false => todo
+                .iter()
+                .map(|t| self.ghosts.remove(&t.fingerprint()).is_some())
+                .collect(),
+        };
         let results = eval.evaluate_all(&todo, self.generation);
-        self.evaluations += todo.len() as u64;
-        self.steps += results
-            .iter()
-            .flatten()
-            .map(|e| u64::from(e.steps))
-            .sum::<u64>();
-        for (t, r) in todo.into_iter().zip(results) {
+        for ((t, r), was_cached) in todo.into_iter().zip(results).zip(ghost) {
+            if was_cached {
+                self.cache_hits += 1;
+            } else {
+                self.evaluations += 1;
+                self.steps += r.iter().map(|e| u64::from(e.steps)).sum::<u64>();
+            }
             self.cache.insert(t, (Arc::new(r), self.generation));
         }
         for &i in which {
             let eps = self.cache[&self.population[i].tree].0.clone();
             self.population[i].fitness = self.cfg.fitness.score(&eps, self.generation);
             self.population[i].scored_at = self.generation;
+            self.population[i].cases = if self.cfg.selection.reads_cases() {
+                let f = self.cfg.fitness;
+                eps.iter()
+                    .map(|e| f.case_goodness(e, self.generation))
+                    .collect()
+            } else {
+                Vec::new()
+            };
         }
     }
 
@@ -393,7 +408,10 @@ impl Ga {
     /// Breeds and scores the next generation.
     pub fn step(&mut self, eval: &dyn Evaluator) {
         let n = self.cfg.population;
-        let weights = self.selection_weights();
+        let scores: Vec<f64> = self.population.iter().map(|i| i.fitness).collect();
+        let parents = Parents::new(self.cfg.selection, self.cfg.fitness, &scores, || {
+            self.population.iter().map(|i| i.cases.as_slice()).collect()
+        });
         let mut next: Vec<Individual> = Vec::with_capacity(n);
         let mut fresh: Vec<usize> = Vec::new();
         if self.cfg.elitism && n > 0 {
@@ -403,8 +421,7 @@ impl Ga {
             }
         }
         while next.len() < n {
-            let a = self.select(&weights);
-            let b = self.select(&weights);
+            let (a, b) = (parents.pick(&mut self.rng), parents.pick(&mut self.rng));
             let (pa, pb) = (&self.population[a].tree, &self.population[b].tree);
             let (mut c1, mut c2) = if self.rng.random_bool(self.cfg.p_cross.clamp(0.0, 1.0)) {
                 crossover(&self.lang, pa, pb, &self.cfg.operators, &mut self.rng)
@@ -419,11 +436,7 @@ impl Ga {
             for c in [c1, c2] {
                 if next.len() < n {
                     fresh.push(next.len());
-                    next.push(Individual {
-                        tree: c,
-                        fitness: f64::NAN,
-                        scored_at: 0,
-                    });
+                    next.push(Individual::unscored(c));
                 }
             }
         }
@@ -432,9 +445,12 @@ impl Ga {
         let now = self.generation;
         if eval.varies_by_generation() {
             self.cache.clear();
+            self.ghosts.clear();
         } else {
             self.cache
                 .retain(|_, (_, used)| *used + CACHE_GENERATIONS >= now);
+            self.ghosts
+                .retain(|_, used| *used + CACHE_GENERATIONS >= now);
         }
         self.score(&fresh, eval);
         let b = self.best_index();
@@ -445,57 +461,6 @@ impl Ga {
                 .better(self.population[b].fitness, self.best.fitness)
         {
             self.best = self.population[b].clone();
-        }
-    }
-
-    /// Selection weights for the current population.
-    fn selection_weights(&self) -> Vec<f64> {
-        let f = self.cfg.fitness;
-        // Goodness: larger is better whatever the direction; NaN counts as the worst score.
-        let raw: Vec<f64> = self
-            .population
-            .iter()
-            .map(|i| if f.maximise() { i.fitness } else { -i.fitness })
-            .collect();
-        let finite_min = raw
-            .iter()
-            .copied()
-            .filter(|x| x.is_finite())
-            .fold(f64::INFINITY, f64::min);
-        let floor = if finite_min.is_finite() {
-            finite_min
-        } else {
-            0.0
-        };
-        let good: Vec<f64> = raw
-            .iter()
-            .map(|&x| {
-                if x.is_nan() || x == f64::NEG_INFINITY {
-                    floor
-                } else {
-                    x
-                }
-            })
-            .collect();
-        match self.cfg.selection {
-            SelectionMethod::Roulette { multiplier } => linear_scaling(&good, multiplier),
-            SelectionMethod::Tournament { .. } => good,
-        }
-    }
-
-    fn select(&mut self, weights: &[f64]) -> usize {
-        match self.cfg.selection {
-            SelectionMethod::Roulette { .. } => roulette(weights, &mut self.rng),
-            SelectionMethod::Tournament { size } => {
-                let mut best = self.rng.random_range(0..weights.len());
-                for _ in 1..size.max(1) {
-                    let c = self.rng.random_range(0..weights.len());
-                    if weights[c] > weights[best] {
-                        best = c;
-                    }
-                }
-                best
-            }
         }
     }
 
@@ -598,73 +563,9 @@ pub fn population_stats(f: FitnessFn, generation: u64, pop: &[&Individual]) -> G
     }
 }
 
-/// GAlib-style linear scaling (Goldberg): scores are shifted to be non-negative, then mapped to
-/// `a·x + b` keeping the mean, with the best at `multiplier` × mean, or, where that would make
-/// the worst negative, the worst at 0.
-pub fn linear_scaling(good: &[f64], multiplier: f64) -> Vec<f64> {
-    if good.is_empty() {
-        return Vec::new();
-    }
-    if good.contains(&f64::INFINITY) {
-        return good
-            .iter()
-            .map(|&x| if x == f64::INFINITY { 1.0 } else { 0.0 })
-            .collect();
-    }
-    let min = good.iter().copied().fold(f64::INFINITY, f64::min);
-    let shifted: Vec<f64> = good.iter().map(|x| x - min).collect();
-    let max = shifted.iter().copied().fold(0.0, f64::max);
-    let avg = shifted.iter().sum::<f64>() / shifted.len() as f64;
-    if max <= avg * (1.0 + 1e-12) || max == 0.0 {
-        return vec![1.0; good.len()];
-    }
-    let c = multiplier.max(1.0 + 1e-9);
-    let (a, b) = if 0.0 > (c * avg - max) / (c - 1.0) {
-        let delta = max - avg;
-        ((c - 1.0) * avg / delta, avg * (max - c * avg) / delta)
-    } else {
-        // The shifted minimum is 0, so this branch maps it to 0.
-        (1.0, 0.0)
-    };
-    shifted.iter().map(|x| (a * x + b).max(0.0)).collect()
-}
-
-/// Fitness-proportional choice; uniform if every weight is zero.
-pub fn roulette(weights: &[f64], rng: &mut Rng) -> usize {
-    let total: f64 = weights.iter().sum();
-    if total.is_nan() || total <= 0.0 || !total.is_finite() {
-        return rng.random_range(0..weights.len());
-    }
-    let mut x = rng.random::<f64>() * total;
-    for (i, w) in weights.iter().enumerate() {
-        if x < *w {
-            return i;
-        }
-        x -= w;
-    }
-    weights.iter().rposition(|w| *w > 0.0).unwrap_or(0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn scaling_keeps_the_mean_and_caps_the_best() {
-        let s = linear_scaling(&[1.0, 2.0, 3.0, 10.0], 1.2);
-        let shifted_mean = (0.0 + 1.0 + 2.0 + 9.0) / 4.0;
-        let mean = s.iter().sum::<f64>() / 4.0;
-        assert!((mean - shifted_mean).abs() < 1e-9, "{s:?}");
-        let best = s.iter().copied().fold(0.0, f64::max);
-        // Here the worst would go negative at 1.2 × mean, so the worst is pinned at 0 instead.
-        assert!(s[0] >= 0.0 && best <= 9.0 + 1e-9, "{s:?}");
-        let flat = linear_scaling(&[-5.0, -5.0], 1.2);
-        assert_eq!(flat, vec![1.0, 1.0]);
-        // Clustered scores: the best gets exactly 1.2 × the mean.
-        let s = linear_scaling(&[10.0, 11.0, 11.0, 12.0], 1.2);
-        let mean = s.iter().sum::<f64>() / 4.0;
-        assert!((s[3] - 1.2 * mean).abs() < 1e-9, "{s:?}");
-    }
 
     /// Episodes that depend only on the tree's size, so scores are predictable.
     struct BySize;
@@ -731,27 +632,6 @@ mod tests {
             }
             // Eq. 2 is minimised and γ grew, so the re-scored elite is worse than before.
             assert!(fresh > best.fitness);
-        }
-    }
-
-    #[test]
-    fn roulette_picks_in_proportion() {
-        let w = [1.0, 2.0, 0.0, 7.0];
-        let mut rng = super::super::rng_from_seed(11);
-        let mut counts = [0usize; 4];
-        let n = 200_000;
-        for _ in 0..n {
-            counts[roulette(&w, &mut rng)] += 1;
-        }
-        assert_eq!(counts[2], 0);
-        for (i, &wi) in w.iter().enumerate() {
-            let expect = wi / 10.0 * n as f64;
-            let sd = (n as f64 * wi / 10.0 * (1.0 - wi / 10.0)).sqrt();
-            assert!(
-                (counts[i] as f64 - expect).abs() < 5.0 * sd + 1.0,
-                "slot {i}: {} vs {expect}",
-                counts[i]
-            );
         }
     }
 }

@@ -5,13 +5,15 @@
 pub mod ga;
 pub mod init;
 pub mod islands;
+pub mod lexicase;
 pub mod operators;
+pub mod selection;
 
 pub use init::{
     full, grow, individual, population, ramped_half_and_half, InitConfig, InitMethod,
     PopulationInit,
 };
-pub use operators::{crossover, cut_points, mutate, OperatorConfig};
+pub use operators::{crossover, cut_points, mutate, ConstantMutation, OperatorConfig};
 
 /// The generator every random choice of gpc draws from.
 pub type Rng = rand::rngs::ChaCha8Rng;

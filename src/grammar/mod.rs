@@ -275,13 +275,18 @@ impl Grammar {
         format!("{lhs} → {rhs}")
     }
 
+    /// The range of the first `nt ::= const(lo, hi)` that admits `value`.
+    pub fn constant_range(&self, nt: NtId, value: f64) -> Option<ConstRange> {
+        self.alts.iter().find_map(|a| match &a.rhs {
+            Rhs::Random(r) if a.lhs == nt && r.admits(&[value]) => Some(*r),
+            _ => None,
+        })
+    }
+
     /// Whether an evolved (unfrozen) literal with these bit patterns may stand where a `nt` is
     /// expected: some `nt ::= const(lo, hi)` of the grammar could have drawn it.
     pub fn admits_constant(&self, nt: NtId, bits: &[u64]) -> bool {
-        let values: Vec<f64> = bits.iter().map(|&b| f64::from_bits(b)).collect();
-        self.alts
-            .iter()
-            .any(|a| a.lhs == nt && matches!(&a.rhs, Rhs::Random(r) if r.admits(&values)))
+        matches!(bits, [b] if self.constant_range(nt, f64::from_bits(*b)).is_some())
     }
 
     /// The minDS/maxDS fixpoint over the alternatives marked in `enabled`.

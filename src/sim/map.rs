@@ -477,6 +477,8 @@ impl Map {
                 Some(gspan.clone())
             } else if field.starts_with("robot") {
                 rspan.clone()
+            } else if field == "world" {
+                Some(wspan.clone())
             } else {
                 None
             };

@@ -1,13 +1,14 @@
-//! Random map generation (boxes, circles, two rooms, BARN-style cylinder fields) with a
-//! guaranteed-solvable goal, checked by a breadth-first search over an occupancy grid inflated
-//! by the robot's radius.
+//! Random map generation (boxes, circles, two rooms, BARN-style cylinder fields, and the
+//! deceptive mazes, traps and offices of [`deceptive`]) with a guaranteed-solvable goal,
+//! checked by a breadth-first search over an occupancy grid inflated by the robot's radius.
 
 pub mod barn;
+pub mod deceptive;
 
-use super::geom::{norm, point_segment_distance, sub, Circle, Geometry, Segment, P2};
+use super::geom::{
+    norm, point_in_polygon, point_segment_distance, sub, Circle, Geometry, Segment, P2,
+};
 use super::map::{BoxObs, CircleObs, Map, MapError};
-use super::motion::Pose;
-use super::RobotParams;
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -26,6 +27,49 @@ pub enum MapKind {
     /// A world in the layout of the shipped BARN worlds whose cylinder field is grown by
     /// BARN's cellular automaton ([`barn`]); the size and the obstacle count do not apply.
     Barn,
+    /// A perfect maze of corridors ([`deceptive::maze`]); the obstacle count does not apply.
+    Maze,
+    /// A U-shaped trap open towards the start, the goal behind it ([`deceptive::trap`]); the
+    /// obstacle count does not apply.
+    Trap,
+    /// Rooms with doors along a corridor, start and goal in rooms on opposite sides
+    /// ([`deceptive::office`]); the obstacle count does not apply.
+    Office,
+}
+
+impl MapKind {
+    /// The kind's name, as `--kind` and `gen:kind=` spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            MapKind::Boxes => "boxes",
+            MapKind::Circles => "circles",
+            MapKind::Rooms => "rooms",
+            MapKind::Barn => "barn",
+            MapKind::Maze => "maze",
+            MapKind::Trap => "trap",
+            MapKind::Office => "office",
+        }
+    }
+
+    /// Whether an obstacle count applies: not to the kinds whose layout places its own.
+    pub fn counts_obstacles(self) -> bool {
+        matches!(self, MapKind::Boxes | MapKind::Circles | MapKind::Rooms)
+    }
+
+    /// Whether the kind is one of [`deceptive`]'s, whose way to the goal is a detour.
+    pub fn is_deceptive(self) -> bool {
+        matches!(self, MapKind::Maze | MapKind::Trap | MapKind::Office)
+    }
+
+    /// The smallest world side (m) the kind's layout fits in.
+    fn min_side(self) -> [f64; 2] {
+        match self {
+            MapKind::Maze => deceptive::MAZE_MIN_SIDE,
+            MapKind::Trap => deceptive::TRAP_MIN_SIDE,
+            MapKind::Office => deceptive::OFFICE_MIN_SIDE,
+            _ => [2.0, 2.0],
+        }
+    }
 }
 
 impl std::str::FromStr for MapKind {
@@ -51,10 +95,13 @@ pub fn generate(seed: u64, size: P2, obstacles: usize, kind: MapKind) -> Result<
     if kind == MapKind::Barn {
         return barn_world(seed);
     }
-    let side = 2.0..=MAX_SIZE;
-    if !(side.contains(&size[0]) && side.contains(&size[1])) {
+    let least = kind.min_side();
+    if !((least[0]..=MAX_SIZE).contains(&size[0]) && (least[1]..=MAX_SIZE).contains(&size[1])) {
         return Err(MapError::Generation(format!(
-            "world sides must be between 2 and {MAX_SIZE} m, got {size:?}"
+            "world sides of a {} map must be between {}x{} and {MAX_SIZE} m, got {size:?}",
+            kind.name(),
+            least[0],
+            least[1]
         )));
     }
     if obstacles > MAX_GENERATED_OBSTACLES {
@@ -62,16 +109,28 @@ pub fn generate(seed: u64, size: P2, obstacles: usize, kind: MapKind) -> Result<
             "{obstacles} obstacles is more than {MAX_GENERATED_OBSTACLES}"
         )));
     }
+    let name = format!("gen-{}-{seed}", kind.name());
     for attempt in 0..MAX_ATTEMPTS {
         let s = seed.wrapping_add(attempt.wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let mut rng = ChaCha8Rng::seed_from_u64(s);
-        let m = candidate(&mut rng, seed, size, obstacles, kind);
-        if m.validate().is_ok() && bfs_path(&m, GRID_RES).is_some() {
+        let n = name.clone();
+        let m = match kind {
+            MapKind::Maze => Some(deceptive::maze(&mut rng, n, size)),
+            MapKind::Trap => deceptive::trap(&mut rng, n, size),
+            MapKind::Office => deceptive::office(&mut rng, n, size),
+            _ => Some(candidate(&mut rng, n, size, obstacles, kind)),
+        };
+        if let Some(m) = m.filter(|m| m.validate().is_ok() && bfs_path(m, GRID_RES).is_some()) {
             return Ok(m);
         }
     }
+    let with = match kind.counts_obstacles() {
+        true => format!(" with {obstacles} obstacles"),
+        false => String::new(),
+    };
     Err(MapError::Generation(format!(
-        "no solvable {kind:?} map with {obstacles} obstacles in {size:?} m after {MAX_ATTEMPTS} attempts (seed {seed}); use fewer obstacles or a larger world"
+        "no solvable {} map{with} in {size:?} m after {MAX_ATTEMPTS} attempts (seed {seed}); use fewer obstacles or a larger world",
+        kind.name()
     )))
 }
 
@@ -94,29 +153,11 @@ fn barn_world(seed: u64) -> Result<Map, MapError> {
     )))
 }
 
-fn candidate(rng: &mut ChaCha8Rng, seed: u64, size: P2, n: usize, kind: MapKind) -> Map {
+fn candidate(rng: &mut ChaCha8Rng, name: String, size: P2, n: usize, kind: MapKind) -> Map {
     let [w, h] = size;
     let start = [0.6, 0.6];
     let goal = [w - 0.6, h - 0.6];
-    let heading = (goal[1] - start[1]).atan2(goal[0] - start[0]);
-    let mut m = Map {
-        name: format!("gen-{kind:?}-{seed}").to_lowercase(),
-        bounds: [0.0, 0.0, w, h],
-        walls: true,
-        start: Pose {
-            x: start[0],
-            y: start[1],
-            theta: heading,
-        },
-        goal,
-        goal_radius: 0.25,
-        robot: RobotParams::default(),
-        boxes: Vec::new(),
-        circles: Vec::new(),
-        polygons: Vec::new(),
-        wall_lines: Vec::new(),
-        source: None,
-    };
+    let mut m = deceptive::walled(name, size, start, goal);
     let keep_out = |p: P2, r: f64| {
         (p[0] - start[0]).hypot(p[1] - start[1]) < r + 0.45
             || (p[0] - goal[0]).hypot(p[1] - goal[1]) < r + 0.45
@@ -200,11 +241,8 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
     };
     // Clear by r ≥ 0 is outside every disc already (the same distance, compared with r instead
     // of 0), so only the polygons are left of `inside_solid`.
-    let free: Vec<bool> = clear_cells(&g, r, &grid)
-        .into_iter()
-        .enumerate()
-        .map(|(k, clear)| clear && !g.inside_polygon(grid.centre_of(k)))
-        .collect();
+    let mut free = clear_cells(&g, r, &grid);
+    drop_solid_cells(&g, &grid, &mut free);
     let cell = |p: P2| -> Option<usize> {
         let i = ((p[0] - x0) / res).floor();
         let j = ((p[1] - y0) / res).floor();
@@ -347,6 +385,29 @@ fn clear_cells(g: &Geometry, r: f64, grid: &Grid) -> Vec<bool> {
     clear
 }
 
+/// Marks not free the cells whose centres are strictly inside a solid polygon, polygon by
+/// polygon over only the cells of its bounding box: a point outside the box is outside the
+/// polygon, so this is `!g.inside_polygon(centre)` for every cell, without asking every polygon
+/// about every cell (1,000 boxes in a 100 m world: 4 million cells times 1,000 tests).
+fn drop_solid_cells(g: &Geometry, grid: &Grid, free: &mut [bool]) {
+    for poly in g.solids() {
+        let lo = poly
+            .iter()
+            .fold([f64::INFINITY; 2], |m, p| [m[0].min(p[0]), m[1].min(p[1])]);
+        let hi = poly.iter().fold([f64::NEG_INFINITY; 2], |m, p| {
+            [m[0].max(p[0]), m[1].max(p[1])]
+        });
+        for j in grid.span(1, lo[1], hi[1]) {
+            for i in grid.span(0, lo[0], hi[0]) {
+                let k = j * grid.n[0] + i;
+                if free[k] && point_in_polygon(grid.centre(i, j), poly) {
+                    free[k] = false;
+                }
+            }
+        }
+    }
+}
+
 /// Whether the map's goal is reachable for its robot (see [`bfs_path`]).
 pub fn solvable(map: &Map) -> bool {
     bfs_path(map, GRID_RES).is_some()
@@ -369,9 +430,45 @@ mod tests {
     }
 
     #[test]
+    fn deceptive_worlds_are_deterministic_solvable_and_deceptive() {
+        use crate::sim::motion::centre_distance;
+        for kind in [MapKind::Maze, MapKind::Trap, MapKind::Office] {
+            for seed in 0..12 {
+                let a = generate(seed, [8.0, 7.0], 0, kind).unwrap();
+                assert_eq!(a, generate(seed, [8.0, 7.0], 0, kind).unwrap());
+                assert_eq!(a.name, format!("gen-{}-{seed}", kind.name()));
+                assert!(!a.wall_lines.is_empty());
+                let back = Map::from_toml_str(&a.to_toml(), "gen.toml").unwrap();
+                assert_eq!(back, a);
+                assert!(solvable(&a));
+                // Deceptive: a wall stands on the straight way to the goal.
+                let (g, s) = (a.geometry(), a.start.pos());
+                let blocked = (1..200).any(|k| {
+                    let t = k as f64 / 200.0;
+                    let p = [s[0] + t * (a.goal[0] - s[0]), s[1] + t * (a.goal[1] - s[1])];
+                    centre_distance(&g, p) < a.robot.body_radius
+                });
+                assert!(blocked, "{kind:?} {seed}: the goal is in plain sight");
+            }
+        }
+    }
+
+    #[test]
+    fn deceptive_worlds_have_a_least_size() {
+        let e = generate(1, [2.5, 8.0], 0, MapKind::Maze).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("of a maze map must be between 2.8x2.8"),
+            "{e}"
+        );
+        let e = generate(1, [4.0, 8.0], 0, MapKind::Office).unwrap_err();
+        assert!(e.to_string().contains("office"), "{e}");
+    }
+
+    #[test]
     fn impossible_is_a_clear_error() {
         let e = generate(1, [1.0, 1.0], 3, MapKind::Boxes).unwrap_err();
-        assert!(e.to_string().contains("between 2 and 100 m"), "{e}");
+        assert!(e.to_string().contains("between 2x2 and 100 m"), "{e}");
     }
 
     #[test]
@@ -398,6 +495,34 @@ mod tests {
                 assert!(fast.iter().any(|&c| c));
                 assert!(r == 0.0 || fast.iter().any(|&c| !c));
             }
+        }
+    }
+
+    #[test]
+    fn solid_cells_by_polygon_are_the_cells_inside_any_polygon() {
+        for (seed, kind) in [
+            (3, MapKind::Boxes),
+            (4, MapKind::Rooms),
+            (5, MapKind::Office),
+        ] {
+            let m = generate(seed, [8.0, 8.0], 30, kind).unwrap();
+            let g = m.geometry();
+            let grid = Grid {
+                origin: [m.bounds[0] - 0.37, m.bounds[1] - 0.11],
+                res: 0.0437,
+                n: [200, 190],
+            };
+            let mut free = vec![true; 200 * 190];
+            drop_solid_cells(&g, &grid, &mut free);
+            for (k, &f) in free.iter().enumerate() {
+                assert_eq!(
+                    f,
+                    !g.inside_polygon(grid.centre_of(k)),
+                    "{} cell {k}",
+                    m.name
+                );
+            }
+            assert!(m.boxes.is_empty() || free.iter().any(|&f| !f));
         }
     }
 

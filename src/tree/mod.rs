@@ -78,6 +78,29 @@ impl Tree {
         self.nodes.len()
     }
 
+    /// A hash of the tree's structure, the same on every machine and build (FNV-1a over each
+    /// node's kind, size and frozen flag): how a checkpoint names the trees a run had cached.
+    pub fn fingerprint(&self) -> u64 {
+        let mut bytes = Vec::with_capacity(13 * self.nodes.len());
+        for n in &self.nodes {
+            match &n.kind {
+                NodeKind::Alt(a) => {
+                    bytes.push(0);
+                    bytes.extend_from_slice(&(*a as u64).to_le_bytes());
+                }
+                NodeKind::Const(v) => {
+                    bytes.push(1);
+                    bytes.extend_from_slice(&(v.len() as u64).to_le_bytes());
+                    v.iter()
+                        .for_each(|b| bytes.extend_from_slice(&b.to_le_bytes()));
+                }
+            }
+            bytes.extend_from_slice(&n.size.to_le_bytes());
+            bytes.push(u8::from(n.frozen));
+        }
+        crate::syntax::source::fnv1a(&bytes)
+    }
+
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
@@ -250,4 +273,32 @@ pub fn const_kind(v: &[f64]) -> NodeKind {
 /// The values of a literal node.
 pub fn const_values(bits: &[u64]) -> Vec<f64> {
     bits.iter().map(|b| f64::from_bits(*b)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fingerprints_are_stable_and_tell_trees_apart() {
+        let g = Grammar::load(std::path::Path::new("grammars/nav.cfg")).unwrap();
+        let leaf = |a: usize| Tree::from_preorder(&g, vec![(NodeKind::Alt(a), false)]);
+        let inputs: Vec<usize> = (0..g.alts.len())
+            .filter(|&a| g.alts[a].rhs.children().is_empty())
+            .collect();
+        let (a, b) = (leaf(inputs[0]), leaf(inputs[1]));
+        assert_ne!(a.fingerprint(), b.fingerprint());
+        let mut frozen = a.clone();
+        frozen.nodes[0].frozen = true;
+        assert_ne!(a.fingerprint(), frozen.fingerprint());
+        // A checkpoint's names must mean the same trees to every later build: FNV-1a of
+        // [1, 1u64, 0.5f64, 1u32, 1] (const tag, one value, its bits, size, frozen), in LE.
+        let c = Tree::from_preorder(&g, vec![(NodeKind::Const(vec![0.5f64.to_bits()]), true)]);
+        assert_eq!(
+            c.fingerprint(),
+            0x6664_0222_2795_a5b0,
+            "{:016x}",
+            c.fingerprint()
+        );
+    }
 }

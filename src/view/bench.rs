@@ -148,7 +148,6 @@ fn replay_chosen(
     results: &[SuiteResult],
     suites: &[Suite],
     contenders: &[Contender],
-    episode: &EpisodeConfig,
 ) -> Result<Vec<Full>, ViewError> {
     let mut jobs = Vec::new();
     for (si, r) in results.iter().enumerate() {
@@ -160,7 +159,13 @@ fn replay_chosen(
     }
     jobs.par_iter()
         .map(|&(si, ci, map, rank)| {
-            let (ep, rec) = replay(&contenders[ci], &suites[si], map, episode)?;
+            // Each suite as it was run (its episode length may be its own).
+            let episode = EpisodeConfig {
+                trace: true,
+                scan_all: true,
+                ..results[si].config.episode()
+            };
+            let (ep, rec) = replay(&contenders[ci], &suites[si], map, &episode)?;
             Ok(Full {
                 suite: si,
                 contender: ci,
@@ -202,12 +207,7 @@ pub fn bench_page(
     let mut page = Page::new(Kind::Bench, "gpc bench");
     let views: Vec<ControllerView> = contenders.iter().map(view_of).collect();
     page.controllers = views.iter().map(controller_json).collect();
-    let episode = EpisodeConfig {
-        trace: true,
-        scan_all: true,
-        ..cfg.episode()
-    };
-    let full = replay_chosen(results, suites, contenders, &episode)?;
+    let full = replay_chosen(results, suites, contenders)?;
     let strides = scan_strides(&full);
     let mut map0 = Vec::new();
     for suite in suites {
@@ -249,7 +249,7 @@ pub fn bench_page(
         .iter()
         .zip(suites)
         .enumerate()
-        .map(|(si, (r, suite))| suite_json(r, suite, cfg, map0[si], &embedded[si]))
+        .map(|(si, (r, suite))| suite_json(r, suite, map0[si], &embedded[si]))
         .collect();
     page.notes.push(format!(
         "{} suite(s), {} controller(s); episodes end at the first contact. Embedded episodes \
@@ -281,7 +281,6 @@ pub fn bench_page(
 fn suite_json(
     r: &SuiteResult,
     suite: &Suite,
-    cfg: &BenchConfig,
     map0: usize,
     embedded: &[Vec<Option<usize>>],
 ) -> Value {
@@ -300,7 +299,7 @@ fn suite_json(
     json!({
         "name": r.suite,
         "maps": suite.maps.len(),
-        "time_limit": cfg.time_limit,
+        "time_limit": r.config.time_limit,
         "note": format!(
             "Thumbnails: failures first (red: collision, orange: timeout, green: success). \
              Embedded in full (framed: per-step data, laser and branches): up to \

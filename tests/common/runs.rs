@@ -46,10 +46,10 @@ pub fn stats_without(dir: &Path, skip: &[&str]) -> String {
         .join("\n")
 }
 
-/// stats.csv without the columns that measure the machine or the cache rather than the run
-/// (a resumed run rebuilds its episode cache, so it simulates some trees again).
+/// stats.csv without the column that measures the machine rather than the run: a resumed
+/// run's counters (evaluations, cache hits, steps) are the uninterrupted run's.
 pub fn stats_without_wall(dir: &Path) -> String {
-    stats_without(dir, &["evaluations", "cache_hits", "steps", "wall_seconds"])
+    stats_without(dir, &["wall_seconds"])
 }
 
 /// Runs `gpc` and insists that it succeeds.
@@ -102,4 +102,16 @@ pub fn resume_to(dir: &Path, generations: &str) {
         generations,
         "-q",
     ]);
+}
+
+/// The files of two runs that must not depend on how many threads or processes computed
+/// them.
+pub fn assert_same_run(a: &Path, b: &Path) {
+    let read = |p: std::path::PathBuf| std::fs::read_to_string(&p).unwrap();
+    assert_eq!(read(a.join("best.tree")), read(b.join("best.tree")));
+    assert_eq!(
+        stats_without(a, &["wall_seconds"]),
+        stats_without(b, &["wall_seconds"])
+    );
+    assert_eq!(read(a.join("history.jsonl")), read(b.join("history.jsonl")));
 }

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Search methods at equal budgets on the same seeds: one experiment run once per method and
+# seed, the methods differing only in the tables they give (population, generations and maps
+# per generation stay the experiment's, so every method gets the same episodes per
+# generation). Prints a table of each run's validation and test success from its bench.json
+# (the run's own final choice on validation) and the trees it simulated, then the median over
+# seeds per method.
+# Usage: examples/compare-search.sh CONFIG OUT_DIR "SEEDS" NAME=TABLES...
+#   TABLES is TOML of whole tables, each replacing the experiment's table of that name (or
+#   added): $'[selection]\nkind = "tournament"\nsize = 3', or with two tables
+#   $'[selection]\nkind = "lexicase"\n[constant_mutation]\nsigma = 0.1'.
+# Example: examples/compare-search.sh examples/free-nav.toml runs/cmp "1 2 3 4 5" \
+#   $'tournament=[selection]\nkind = "tournament"\nsize = 3' \
+#   $'lexicase=[selection]\nkind = "lexicase"'
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cfg=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+out=$2
+seeds=$3
+shift 3
+gpc=${GPC:-$root/target/release/gpc}
+[ -x "$gpc" ] || (cd "$root" && cargo build --release)
+mkdir -p "$out"
+names=()
+for m in "$@"; do
+    name=${m%%=*}
+    table=${m#*=}
+    names+=("$name")
+    # The experiment with its relative paths made absolute and the tables TABLES names
+    # replaced by TABLES.
+    heads=$(printf '%s\n' "$table" | grep '^\[' | tr '\n' '|')
+    awk -v dir="$(dirname "$cfg")" -v table="$table" -v heads="|$heads" '
+        /^\[/ { skip = index(heads, "|" $0 "|") > 0 }
+        skip { next }
+        { gsub(/"\.\.\//, "\"" dir "/../"); print }
+        END { print "\n" table }' "$cfg" > "$out/$name.toml"
+    for s in $seeds; do
+        d=$out/$name-s$s
+        [ -f "$d/bench.json" ] || "$gpc" evolve --config "$out/$name.toml" --seed "$s" \
+            --out "$d" --force -q
+    done
+done
+python3 - "$out" "$seeds" "${names[@]}" <<'PY'
+import json, statistics, sys
+out, seeds, names = sys.argv[1], sys.argv[2].split(), sys.argv[3:]
+def row(d):
+    bench = json.load(open(f"{d}/bench.json"))
+    rates = [s["controllers"][0]["success"]["rate"] * 100 for s in bench["suites"]]
+    last = open(f"{d}/stats.csv").read().split("\n")[-2].split(",")
+    head = open(f"{d}/stats.csv").readline().strip().split(",")
+    stats = dict(zip(head, last))
+    return rates, int(stats["evaluations"]), float(stats["wall_seconds"]), [
+        s["suite"] for s in bench["suites"]]
+first = row(f"{out}/{names[0]}-s{seeds[0]}")[3]
+print("| method | seed | " + " | ".join(first) + " | trees simulated | seconds |")
+print("|---" * (len(first) + 4) + "|")
+for n in names:
+    cols = []
+    for s in seeds:
+        rates, ev, wall, _ = row(f"{out}/{n}-s{s}")
+        cols.append(rates)
+        print(f"| {n} | {s} | " + " | ".join(f"{r:.0f}%" for r in rates) + f" | {ev} | {wall:.0f} |")
+    med = [statistics.median(c[k] for c in cols) for k in range(len(first))]
+    print(f"| **{n}** | median | " + " | ".join(f"**{r:.0f}%**" for r in med) + " | | |")
+PY
