@@ -260,3 +260,116 @@ fn bench_page_puts_failures_first_and_embeds_them() {
         d["notes"]
     );
 }
+
+const STILL: &str = "# gpc tree\ngrammar = \"nav\"\n---\nzeros\n";
+
+#[test]
+fn long_episodes_thin_the_laser_and_past_an_hour_are_refused_before_running() {
+    let dir = tempfile::tempdir().unwrap();
+    let still = dir.path().join("still.tree");
+    std::fs::write(&still, STILL).unwrap();
+    let (still, page) = (
+        still.to_str().unwrap(),
+        dir.path().join("vs.html").display().to_string(),
+    );
+    let view = |time: &str| {
+        let args = [
+            "view",
+            still,
+            "-g",
+            "grammars/nav.cfg",
+            "--map",
+            "maps/fig5-random.toml",
+            "--time",
+            time,
+            "-o",
+            &page,
+        ];
+        gpc(&args)
+    };
+    // 1,000 s: 10,001 rows, the scan of every second one (a page embeds 6,000 scans).
+    let (code, _, err) = view("1000");
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(&page).unwrap();
+    let ep = &data(&html)["episodes"][0];
+    assert_eq!(ep["x"].as_array().unwrap().len(), 10_001);
+    assert_eq!(ep["scan_stride"], 2);
+    let scans = unbase64(ep["scan"].as_str().unwrap()).len() / (2 * SCAN_BEAMS);
+    assert_eq!(scans, 5_001);
+    assert!(html.len() < 12_000_000, "{} bytes", html.len());
+    std::fs::remove_file(&page).unwrap();
+    // Past an hour, nothing is simulated or written.
+    for time in ["3600.1", "100000"] {
+        let (code, _, err) = view(time);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("a viewer page plays at most 36000 steps an episode (3600 s)")
+                && err.contains("give a shorter --time"),
+            "{err}"
+        );
+        assert!(!Path::new(&page).exists());
+    }
+    // Many maps of an hour pass the page's cells: the message says what fits.
+    let mut args = vec!["view", still, "-g", "grammars/nav.cfg", "--time", "3600"];
+    args.extend(["-o", &page, "--map"]);
+    let maps: Vec<String> = (0..11).map(|_| "maps/fig5-random.toml".into()).collect();
+    args.extend(maps.iter().map(String::as_str));
+    let (code, _, err) = gpc(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("a viewer page holds at most 2500000") && err.contains("at most 3246.6 s"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_run_with_long_episodes_and_a_bench_page_are_checked_before_they_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    view_ok(&[
+        "evolve",
+        "grammars/nav.cfg",
+        "--population",
+        "4",
+        "--generations",
+        "0",
+        "--t-sim",
+        "5",
+        "-q",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let cfg = run.join("config.toml");
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    let long = text.replace("t_sim = 5.0", "t_sim = 10000.0");
+    assert_ne!(long, text, "{text}");
+    std::fs::write(&cfg, long).unwrap();
+    let page = dir.path().join("run.html").display().to_string();
+    let (code, _, err) = gpc(&["view", run.to_str().unwrap(), "-o", &page]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("view the run with --time T"), "{err}");
+    view_ok(&["view", run.to_str().unwrap(), "--time", "20", "-o", &page]);
+    let d = data(&std::fs::read_to_string(&page).unwrap());
+    assert_eq!(d["episodes"][0]["x"].as_array().unwrap().len(), 201);
+    // A bench page: the episode length and the page's folder, before any episode runs.
+    let bench = |time: &str, html: &str| {
+        gpc(&[
+            "bench", "reactive", "--suite", "gen:n=2", "--time", time, "--html", html,
+        ])
+    };
+    let (code, _, err) = bench("10000", &page);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("at most 36000 steps"), "{err}");
+    let missing = dir.path().join("missing/b.html");
+    let (code, out, err) = bench("30", missing.to_str().unwrap());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains(&format!(
+            "{}: the folder {} does not exist",
+            missing.display(),
+            dir.path().join("missing").display()
+        )),
+        "{err}"
+    );
+    assert!(out.is_empty(), "the bench ran: {out}");
+}

@@ -1,6 +1,6 @@
 //! `gpc bench`: controllers side by side on suites of maps.
 
-use super::common::{outln, print};
+use super::common::{check_out, outln, print, written_size};
 use anyhow::{bail, Result};
 use gpc::backend::Engine;
 use gpc::bench::{report, run_suite, BenchConfig, Contender, Suite};
@@ -106,6 +106,9 @@ pub fn bench(a: BenchArgs) -> Result<()> {
             );
         }
     }
+    for p in [&a.png, &a.svg, &a.html].into_iter().flatten() {
+        check_out(p)?;
+    }
     let contenders = a
         .controllers
         .iter()
@@ -123,6 +126,9 @@ pub fn bench(a: BenchArgs) -> Result<()> {
             time_limit: a.time.unwrap_or(suite.episode_time),
             ..base
         };
+        if a.html.is_some() {
+            gpc::view::budget::check_episode(&cfg.episode(), "give a shorter --time")?;
+        }
         let r = run_suite(&contenders, &suite, &cfg)?;
         if a.png.is_some() || a.svg.is_some() {
             let svg = a.svg.as_deref().map(|p| numbered(p, i, n));
@@ -148,8 +154,7 @@ pub fn bench(a: BenchArgs) -> Result<()> {
     if let Some(p) = &a.html {
         let page = gpc::view::bench_page(&results, &suites, &contenders, &base)?;
         gpc::view::write(p, &page)?;
-        let size = std::fs::metadata(p).map_or(0, |m| m.len());
-        gpc::note!("wrote {} ({:.0} KB)", p.display(), size as f64 / 1024.0);
+        gpc::note!("wrote {}{}", p.display(), written_size(p));
     }
     if a.json {
         outln!(

@@ -36,6 +36,19 @@ pub fn print(text: &str) -> Result<()> {
         .context("cannot write to stdout")
 }
 
+/// Fails early when an output's folder does not exist (`files::atomic::check_folder`).
+pub fn check_out(path: &Path) -> Result<()> {
+    gpc::files::atomic::check_folder(path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+}
+
+/// What `wrote PATH` adds about the file: its size, or nothing for a device or FIFO.
+pub fn written_size(path: &Path) -> String {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => format!(" ({:.0} KB)", m.len() as f64 / 1024.0),
+        _ => String::new(),
+    }
+}
+
 /// `print!` to stdout through [`print`].
 macro_rules! out {
     ($($arg:tt)*) => { $crate::cli::common::print(&format!($($arg)*)) };

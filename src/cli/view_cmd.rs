@@ -1,6 +1,6 @@
 //! `gpc view`: a self-contained HTML viewer of a tree's episodes or of a run.
 
-use super::common::{load_tree, outln, GrammarArg};
+use super::common::{check_out, load_tree, outln, written_size, GrammarArg};
 use anyhow::{bail, Result};
 use gpc::evolve::{RunDir, SimEvaluator};
 use gpc::view;
@@ -34,6 +34,10 @@ pub struct ViewArgs {
 }
 
 pub fn view(a: ViewArgs) -> Result<()> {
+    check_out(&a.out)?;
+    if !a.target.exists() {
+        bail!("{}: no such file or directory", a.target.display());
+    }
     let page = if a.target.is_dir() {
         if a.grammar.grammar.is_some() {
             bail!("--grammar is for a tree file: a run directory has its own grammar.cfg");
@@ -53,18 +57,17 @@ pub fn view(a: ViewArgs) -> Result<()> {
         let exp = super::run::scenario(&a.target, &a.maps, a.time, None)?;
         let eval = SimEvaluator::new(g, &exp, Path::new(""))?;
         let name = a.target.display().to_string();
-        let rec = view::record_tree(&eval, &name, &tf.tree);
+        let rec = view::record_tree(&eval, &name, &tf.tree, "give a shorter --time")?;
         view::episodes_page(&format!("gpc view {name}"), &rec)
     };
     view::write(&a.out, &page)?;
-    let size = std::fs::metadata(&a.out).map_or(0, |m| m.len());
     for n in page.notes.iter().take(2) {
         outln!("{n}")?;
     }
     outln!(
-        "wrote {} ({:.0} KB): open it in a browser",
+        "wrote {}{}: open it in a browser",
         a.out.display(),
-        size as f64 / 1024.0
+        written_size(&a.out)
     )?;
     Ok(())
 }

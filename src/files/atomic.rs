@@ -38,6 +38,22 @@ pub fn write_atomic_with(
     }
 }
 
+/// Fails, before any work is done, when the folder a write to `path` goes into does not
+/// exist: a long command should not run to the end only to find it cannot save its result.
+pub fn check_folder(path: &Path) -> std::io::Result<()> {
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => return Ok(()),
+    };
+    if parent.is_dir() {
+        return Ok(());
+    }
+    Err(std::io::Error::new(
+        std::io::ErrorKind::NotFound,
+        format!("the folder {} does not exist", parent.display()),
+    ))
+}
+
 /// Whether `path` is, or links to, a device or FIFO: a single stream, which can take one
 /// output but not the several files a form that numbers outputs, or puts one beside another,
 /// would make next to it.

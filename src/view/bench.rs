@@ -3,7 +3,8 @@
 //! (failures first, then a few successes) are replayed and embedded in full, trees with the
 //! recording interpreter, so that a thumbnail opens its episode.
 
-use super::data::{controller_json, episode_json, map_json, num, EpisodeData};
+use super::budget;
+use super::data::{controller_json, episode_json, map_json, num, EpisodeData, Laser};
 use super::page::{Kind, Page};
 use super::record::{finish, ControllerView, Recorder, Recording};
 use super::run::same_path;
@@ -83,12 +84,14 @@ fn replay(
     suite: &Suite,
     map: usize,
     cfg: &EpisodeConfig,
+    scan_stride: usize,
 ) -> Result<(Episode, Recording), ViewError> {
     let m = &suite.maps[map];
-    let mut rec = match c {
+    let rec = match c {
         Contender::Tree { expr, .. } => Recorder::interpreting(expr),
         other => Recorder::wrapping(other.controller(&m.robot, cfg.steps())?),
     };
+    let mut rec = rec.thinning_scans(scan_stride);
     let ep = Sim::new(m, &m.robot).run(&mut rec, cfg);
     let mut r = rec.into_recordings().pop().unwrap_or_default();
     finish(m, &ep, &mut r);
@@ -133,67 +136,105 @@ fn summary(c: &ContenderResult) -> String {
     t
 }
 
-/// One episode to embed in full: where it is, its rank among its contender's, its replay.
+/// One episode to embed in full: where it is, whether its laser fits, its replay.
 struct Full {
     suite: usize,
     contender: usize,
     map: usize,
-    rank: usize,
+    laser: Laser,
     episode: Episode,
     recording: Recording,
 }
 
-/// Replays the chosen episodes of every suite and contender, in parallel.
-fn replay_chosen(
+/// One episode chosen for embedding, with what its page budget allows.
+struct Job {
+    suite: usize,
+    contender: usize,
+    map: usize,
+    rank: usize,
+    /// The scan stride of its recording.
+    stride: usize,
+    laser: Laser,
+}
+
+/// The chosen episodes that fit the page, decided from the bench's own traces before
+/// anything is replayed: episodes are served in turn (every contender's first failure, then
+/// every second one, ...) while their per-step data fits [`budget::MAX_PAGE_CELLS`] and their
+/// scans [`SCAN_BUDGET`]. Returns them and how many chosen ones did not fit.
+fn plan(results: &[SuiteResult], views: &[ControllerView]) -> (Vec<Job>, usize) {
+    let mut chosen_all = Vec::new();
+    for (si, r) in results.iter().enumerate() {
+        for (ci, res) in r.contenders.iter().enumerate() {
+            for (rank, map) in chosen(res).into_iter().enumerate() {
+                let rows = res.maps[map].trace.as_ref().map_or(0, Vec::len);
+                chosen_all.push((rank, si, ci, map, rows));
+            }
+        }
+    }
+    chosen_all.sort_unstable();
+    let (mut cells, mut scan_bytes, mut left_out) = (0, 0, 0);
+    let mut jobs = Vec::new();
+    for (rank, si, ci, map, rows) in chosen_all {
+        let c = budget::cells(rows, views[ci].conditionals.len());
+        if cells + c > budget::MAX_PAGE_CELLS {
+            left_out += 1;
+            continue;
+        }
+        cells += c;
+        let stride = budget::scan_stride(rows, SCAN_ROWS);
+        let bytes = rows.div_ceil(stride) * crate::inputs::SCAN_BEAMS * 2;
+        let laser = if scan_bytes + bytes <= SCAN_BUDGET {
+            scan_bytes += bytes;
+            Laser::Embedded
+        } else {
+            Laser::LeftOut
+        };
+        jobs.push(Job {
+            suite: si,
+            contender: ci,
+            map,
+            rank,
+            stride,
+            laser,
+        });
+    }
+    // The page lists them by suite, contender and rank.
+    jobs.sort_unstable_by_key(|j| (j.suite, j.contender, j.rank));
+    (jobs, left_out)
+}
+
+/// Replays the planned episodes, in parallel.
+fn replay_planned(
+    jobs: &[Job],
     results: &[SuiteResult],
     suites: &[Suite],
     contenders: &[Contender],
 ) -> Result<Vec<Full>, ViewError> {
-    let mut jobs = Vec::new();
-    for (si, r) in results.iter().enumerate() {
-        for (ci, res) in r.contenders.iter().enumerate() {
-            for (rank, map) in chosen(res).into_iter().enumerate() {
-                jobs.push((si, ci, map, rank));
-            }
-        }
-    }
     jobs.par_iter()
-        .map(|&(si, ci, map, rank)| {
+        .map(|j| {
             // Each suite as it was run (its episode length may be its own).
             let episode = EpisodeConfig {
                 trace: true,
                 scan_all: true,
-                ..results[si].config.episode()
+                ..results[j.suite].config.episode()
             };
-            let (ep, rec) = replay(&contenders[ci], &suites[si], map, &episode)?;
+            let (ep, rec) = replay(
+                &contenders[j.contender],
+                &suites[j.suite],
+                j.map,
+                &episode,
+                j.stride,
+            )?;
             Ok(Full {
-                suite: si,
-                contender: ci,
-                map,
-                rank,
+                suite: j.suite,
+                contender: j.contender,
+                map: j.map,
+                laser: j.laser,
                 episode: ep,
                 recording: rec,
             })
         })
         .collect()
-}
-
-/// The scan stride of each replay, `None` past the budget.
-fn scan_strides(full: &[Full]) -> Vec<Option<usize>> {
-    let mut order: Vec<usize> = (0..full.len()).collect();
-    order.sort_by_key(|&i| (full[i].rank, full[i].suite, full[i].contender));
-    let mut out = vec![None; full.len()];
-    let mut used = 0;
-    for i in order {
-        let rows = full[i].recording.scans.len() / crate::inputs::SCAN_BEAMS;
-        let stride = rows.div_ceil(SCAN_ROWS).max(1);
-        let bytes = rows.div_ceil(stride) * crate::inputs::SCAN_BEAMS * 2;
-        if used + bytes <= SCAN_BUDGET {
-            used += bytes;
-            out[i] = Some(stride);
-        }
-    }
-    out
 }
 
 /// The bench page of `results` (one per suite, in `suites`' order, run with `cfg`, which must
@@ -207,8 +248,8 @@ pub fn bench_page(
     let mut page = Page::new(Kind::Bench, "gpc bench");
     let views: Vec<ControllerView> = contenders.iter().map(view_of).collect();
     page.controllers = views.iter().map(controller_json).collect();
-    let full = replay_chosen(results, suites, contenders)?;
-    let strides = scan_strides(&full);
+    let (jobs, left_out) = plan(results, &views);
+    let full = replay_planned(&jobs, results, suites, contenders)?;
     let mut map0 = Vec::new();
     for suite in suites {
         map0.push(page.maps.len());
@@ -226,13 +267,13 @@ pub fn bench_page(
         .collect();
     let mut disagree = Vec::new();
     let mut without_scan = 0;
-    for (f, stride) in full.iter().zip(&strides) {
+    for f in &full {
         let res = &results[f.suite].contenders[f.contender];
         let m = &res.maps[f.map];
         if !same_path(f.episode.trace.as_deref(), m.trace.as_deref()) {
             disagree.push(format!("{} on {}", res.name, m.map));
         }
-        without_scan += usize::from(stride.is_none());
+        without_scan += usize::from(f.laser == Laser::LeftOut);
         embedded[f.suite][f.contender][f.map] = Some(page.episodes.len());
         page.episodes.push(episode_json(&EpisodeData {
             title: format!("{} on {}", res.name, m.map),
@@ -241,7 +282,7 @@ pub fn bench_page(
             dt: cfg.dt,
             episode: &f.episode,
             recording: Some(&f.recording),
-            scan_stride: *stride,
+            laser: f.laser,
             conditionals: views[f.contender].conditionals.len(),
         }));
     }
@@ -266,6 +307,13 @@ pub fn bench_page(
             String::new()
         }
     ));
+    if left_out > 0 {
+        page.notes.push(format!(
+            "{left_out} more chosen episode(s) open as their trajectory only: the page holds \
+             at most {} cells of per-step data.",
+            budget::MAX_PAGE_CELLS
+        ));
+    }
     if !disagree.is_empty() {
         page.notes.push(format!(
             "WARNING: the replay drove another trajectory than the bench for {}: a controller \

@@ -5,7 +5,6 @@
 
 use super::record::{ControllerView, Recording};
 use crate::expr::{Expr, ExprKind};
-use crate::inputs::SCAN_BEAMS;
 use crate::interp::Branch;
 use crate::ir::Operation;
 use crate::sim::{Episode, Map};
@@ -23,22 +22,10 @@ pub fn num(x: f64, digits: i32) -> Value {
     json!(if r == 0.0 { 0.0 } else { r })
 }
 
-/// Standard base64 (RFC 4648, with padding).
+/// Standard base64 (RFC 4648, with padding), as the page's `atob` decodes it.
 pub fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for c in bytes.chunks(3) {
-        let b = [c[0], *c.get(1).unwrap_or(&0), *c.get(2).unwrap_or(&0)];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for (i, shift) in [18, 12, 6, 0].into_iter().enumerate() {
-            if i <= c.len() {
-                s.push(A[(n >> shift & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
+    use base64::Engine;
+    base64::engine::general_purpose::STANDARD.encode(bytes)
 }
 
 /// A map's geometry: bounds, walls, obstacles, start, goal, the robot's body and laser.
@@ -129,6 +116,13 @@ fn node_json(e: &Expr, v: &ControllerView, next: &mut usize) -> Value {
     n
 }
 
+/// Whether an episode's laser is embedded (at the recording's stride) or left out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Laser {
+    Embedded,
+    LeftOut,
+}
+
 /// One episode to embed.
 pub struct EpisodeData<'a> {
     pub title: String,
@@ -142,8 +136,8 @@ pub struct EpisodeData<'a> {
     pub episode: &'a Episode,
     /// What the controller saw and did (a scan per trace row, branches per step).
     pub recording: Option<&'a Recording>,
-    /// Embed the scan of every `n`-th trace row (1: all), or none.
-    pub scan_stride: Option<usize>,
+    /// Whether the recording's scans are embedded.
+    pub laser: Laser,
     /// Conditionals of the controller (the stride of `recording.branches`).
     pub conditionals: usize,
 }
@@ -160,21 +154,13 @@ pub fn episode_json(d: &EpisodeData) -> Value {
         .iter()
         .map(|r| if r.contact { '1' } else { '0' })
         .collect();
-    let stride = d.scan_stride.unwrap_or(1).max(1);
+    let stride = d.recording.map_or(1, |r| r.scan_stride.max(1));
     let scan = d
         .recording
-        .filter(|_| d.scan_stride.is_some())
-        .and_then(|r| {
-            (r.scans.len() == rows.len() * SCAN_BEAMS).then(|| {
-                let bytes: Vec<u8> = r
-                    .scans
-                    .chunks(SCAN_BEAMS)
-                    .step_by(stride)
-                    .flatten()
-                    .flat_map(|v| v.to_le_bytes())
-                    .collect();
-                base64(&bytes)
-            })
+        .filter(|r| d.laser == Laser::Embedded && r.scans_cover(rows.len()))
+        .map(|r| {
+            let bytes: Vec<u8> = r.scans.iter().flat_map(|v| v.to_le_bytes()).collect();
+            base64(&bytes)
         });
     let branches = d
         .recording

@@ -6,6 +6,7 @@
 //! the page's data format is described in `docs/viewer.md`.
 
 pub mod bench;
+pub mod budget;
 pub mod data;
 pub mod page;
 pub mod record;
@@ -36,6 +37,9 @@ pub enum ViewError {
         col: usize,
         message: String,
     },
+    /// A page past the viewer's bounds (`budget`).
+    #[error("{0}")]
+    TooLarge(String),
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,

@@ -61,9 +61,14 @@ impl ControllerView {
 /// What one episode's controller saw and did, step by step.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Recording {
-    /// The scan of each control step, in millimetres (5.6 m reads 5600), `SCAN_BEAMS` per
-    /// step; the final state's scan is added by [`record`].
+    /// The scan of every `scan_stride`-th trace row (rows 0, n, 2n, ...), in millimetres
+    /// (5.6 m reads 5600), `SCAN_BEAMS` per row; the final state's scan is added by
+    /// [`finish`] when its row is one of them.
     pub scans: Vec<u16>,
+    /// Rows per kept scan (0 reads as 1).
+    pub scan_stride: usize,
+    /// Trace rows seen so far: control steps, then the final state.
+    pub rows: usize,
     /// The branch of each conditional (in [`ControllerView::conditionals`] order) at each
     /// control step, the conditionals of one step after another.
     pub branches: Vec<Branch>,
@@ -72,6 +77,21 @@ pub struct Recording {
 /// The scan range `r` (m) in whole millimetres.
 pub fn quantise_mm(r: f64) -> u16 {
     (r * 1000.0).round().clamp(0.0, u16::MAX as f64) as u16
+}
+
+impl Recording {
+    /// Counts a trace row, keeping its scan when the stride says so.
+    fn keep_scan(&mut self, scan: &[f64]) {
+        if self.rows.is_multiple_of(self.scan_stride.max(1)) {
+            self.scans.extend(scan.iter().map(|&r| quantise_mm(r)));
+        }
+        self.rows += 1;
+    }
+
+    /// Whether the scans are those of `rows` trace rows at the recording's stride.
+    pub fn scans_cover(&self, rows: usize) -> bool {
+        self.scans.len() == rows.div_ceil(self.scan_stride.max(1)) * SCAN_BEAMS
+    }
 }
 
 impl Observer for Recording {
@@ -94,6 +114,7 @@ enum Driver {
 pub struct Recorder {
     driver: Driver,
     recordings: Vec<Recording>,
+    scan_stride: usize,
 }
 
 impl Recorder {
@@ -106,6 +127,7 @@ impl Recorder {
                 interp: Box::new(Interpreter::new(program)),
             },
             recordings: Vec::new(),
+            scan_stride: 1,
         }
     }
 
@@ -114,7 +136,15 @@ impl Recorder {
         Recorder {
             driver: Driver::Other(c),
             recordings: Vec::new(),
+            scan_stride: 1,
         }
+    }
+
+    /// Keeps the scan of every `stride`-th row only, so that a long episode's recording
+    /// stays small (`budget`).
+    pub fn thinning_scans(mut self, stride: usize) -> Recorder {
+        self.scan_stride = stride.max(1);
+        self
     }
 
     /// The recordings, one per episode, in the order they ran.
@@ -124,15 +154,23 @@ impl Recorder {
 
     fn current(&mut self) -> &mut Recording {
         if self.recordings.is_empty() {
-            self.recordings.push(Recording::default());
+            self.recordings.push(self.fresh());
         }
         self.recordings.last_mut().expect("just made")
+    }
+
+    fn fresh(&self) -> Recording {
+        Recording {
+            scan_stride: self.scan_stride,
+            ..Recording::default()
+        }
     }
 }
 
 impl Controller for Recorder {
     fn reset(&mut self) {
-        self.recordings.push(Recording::default());
+        let fresh = self.fresh();
+        self.recordings.push(fresh);
         match &mut self.driver {
             Driver::Interp { interp, .. } => interp.reset(),
             Driver::Other(c) => c.reset(),
@@ -140,10 +178,7 @@ impl Controller for Recorder {
     }
 
     fn step(&mut self, inputs: &[f64], dt: f64) -> &[f64] {
-        let scan = &inputs[SCAN..SCAN + SCAN_BEAMS];
-        self.current()
-            .scans
-            .extend(scan.iter().map(|&r| quantise_mm(r)));
+        self.current().keep_scan(&inputs[SCAN..SCAN + SCAN_BEAMS]);
         let rec = self.recordings.last_mut().expect("made above");
         match &mut self.driver {
             Driver::Interp { interp, .. } => interp.step_observed(inputs, dt, rec),
@@ -172,11 +207,14 @@ pub fn finish(map: &Map, ep: &Episode, rec: &mut Recording) {
     let Some(last) = ep.trace.as_ref().and_then(|t| t.last()) else {
         return;
     };
+    if !rec.rows.is_multiple_of(rec.scan_stride.max(1)) {
+        rec.rows += 1;
+        return;
+    }
     let mut buf = crate::inputs::new_buffer();
     let mut sim = Sim::new(map, &map.robot);
     sim.sense(ep.final_pose, [last.wheel_l, last.wheel_r], None, &mut buf);
-    rec.scans
-        .extend(buf[SCAN..SCAN + SCAN_BEAMS].iter().map(|&r| quantise_mm(r)));
+    rec.keep_scan(&buf[SCAN..SCAN + SCAN_BEAMS]);
 }
 
 #[cfg(test)]
@@ -234,6 +272,46 @@ mod tests {
             {
                 assert_eq!((*hold, *then), (9.0, false));
             }
+        }
+    }
+
+    #[test]
+    fn a_thinned_recording_keeps_every_nth_scan_of_the_full_one() {
+        let e = expr(
+            "ifGreater(min(scan_left), min(scan_right), plusMinus(zeros, ones), \
+             plusMinus(zeros, minusLong(zeros, ones)))",
+        );
+        let map =
+            crate::sim::mapgen::generate(5, [6.0, 6.0], 12, crate::sim::mapgen::MapKind::Boxes)
+                .unwrap();
+        let cfg = EpisodeConfig {
+            time_limit: 10.0,
+            trace: true,
+            ..EpisodeConfig::default()
+        };
+        let record = |stride| {
+            let mut rec = Recorder::interpreting(&e).thinning_scans(stride);
+            let ep = Sim::new(&map, &map.robot).run(&mut rec, &cfg);
+            let mut r = rec.into_recordings().pop().unwrap();
+            finish(&map, &ep, &mut r);
+            (ep, r)
+        };
+        let (ep, full) = record(1);
+        let rows = ep.trace.as_ref().unwrap().len();
+        assert!(full.scans_cover(rows));
+        for stride in [2, 7, rows, rows + 3] {
+            let (ep_n, thin) = record(stride);
+            assert_eq!(ep_n, ep, "thinning the scans changed the episode");
+            assert!(thin.scans_cover(rows), "stride {stride}");
+            let every_nth: Vec<u16> = full
+                .scans
+                .chunks(SCAN_BEAMS)
+                .step_by(stride)
+                .flatten()
+                .copied()
+                .collect();
+            assert_eq!(thin.scans, every_nth, "stride {stride}");
+            assert_eq!(thin.branches, full.branches);
         }
     }
 

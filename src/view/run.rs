@@ -2,7 +2,8 @@
 //! and a run directory's best with the run's own maps and settings, its fitness curve
 //! (`stats.csv`) and the best of each generation (`history.jsonl`) (`gpc view RUN_DIR`).
 
-use super::data::{controller_json, episode_json, map_json, num, EpisodeData};
+use super::budget;
+use super::data::{controller_json, episode_json, map_json, num, EpisodeData, Laser};
 use super::page::{Kind, Page};
 use super::record::{finish, ControllerView, Recorder, Recording};
 use super::ViewError;
@@ -28,10 +29,23 @@ pub struct Recorded {
 }
 
 /// Runs `tree` on the evaluator's maps with the recording interpreter, and once more with the
-/// evaluator's engine to check that the trajectories are the same.
-pub fn record_tree(eval: &SimEvaluator, name: &str, tree: &Tree) -> Recorded {
+/// evaluator's engine to check that the trajectories are the same. The page's bounds are
+/// checked first (`budget`); `hint` says how to shorten the episodes past them.
+pub fn record_tree(
+    eval: &SimEvaluator,
+    name: &str,
+    tree: &Tree,
+    hint: &str,
+) -> Result<Recorded, ViewError> {
     let e = Expr::from_tree(eval.grammar(), tree);
-    let mut rec = Recorder::interpreting(&e);
+    let view = ControllerView::of_expr(name, &e);
+    let stride = budget::plan_episodes(
+        eval.maps().len(),
+        eval.episode(),
+        view.conditionals.len(),
+        hint,
+    )?;
+    let mut rec = Recorder::interpreting(&e).thinning_scans(stride);
     let episodes = eval.replay(&mut rec);
     let mut recordings = rec.into_recordings();
     for ((m, ep), r) in eval.maps().iter().zip(&episodes).zip(&mut recordings) {
@@ -42,14 +56,14 @@ pub fn record_tree(eval: &SimEvaluator, name: &str, tree: &Tree) -> Recorded {
         .iter()
         .zip(&episodes)
         .all(|(a, b)| same_path(a.trace.as_deref(), b.trace.as_deref()));
-    Recorded {
-        view: ControllerView::of_expr(name, &e),
+    Ok(Recorded {
+        view,
         maps: eval.maps().to_vec(),
         episodes,
         recordings,
         dt: eval.episode().dt,
         engine_agrees,
-    }
+    })
 }
 
 /// Whether two traces drive the same poses and wheel commands, bit for bit.
@@ -80,7 +94,7 @@ fn add_recorded(page: &mut Page, r: &Recorded) {
             dt: r.dt,
             episode: ep,
             recording: Some(rec),
-            scan_stride: Some(1),
+            laser: Laser::Embedded,
             conditionals: r.view.conditionals.len(),
         }));
     }
@@ -128,7 +142,17 @@ pub fn run_page(dir: &Path, maps: &[PathBuf], time: Option<f64>) -> Result<Page,
     }
     let (g, tf) = tree_file::load_with_grammar(&run.best_tree(), Some(&run.grammar()))?;
     let eval = SimEvaluator::new(g, &exp, &base)?;
-    let rec = record_tree(&eval, &run.best_tree().display().to_string(), &tf.tree);
+    let hint = if time.is_some() {
+        "give a shorter --time"
+    } else {
+        "view the run with --time T for shorter episodes"
+    };
+    let rec = record_tree(
+        &eval,
+        &run.best_tree().display().to_string(),
+        &tf.tree,
+        hint,
+    )?;
     let name = dir.file_name().map_or_else(
         || dir.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
