@@ -50,6 +50,23 @@ fn unbase64(s: &str) -> Vec<u8> {
     out
 }
 
+/// A run of nav.cfg on its embedded default maps, with 5 s episodes.
+fn evolve_nav(run: &Path, population: &str, generations: &str) {
+    view_ok(&[
+        "evolve",
+        "grammars/nav.cfg",
+        "--population",
+        population,
+        "--generations",
+        generations,
+        "--t-sim",
+        "5",
+        "-q",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+}
+
 fn episode_page(dir: &Path) -> String {
     let page = dir.join("ep.html");
     view_ok(&["view", TREE, "--map", MAP, "-o", page.to_str().unwrap()]);
@@ -170,19 +187,7 @@ fn the_page_names_no_outside_resource() {
 fn run_page_has_the_fitness_curve_and_history() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    view_ok(&[
-        "evolve",
-        "grammars/nav.cfg",
-        "--population",
-        "10",
-        "--generations",
-        "2",
-        "--t-sim",
-        "5",
-        "-q",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
+    evolve_nav(&run, "10", "2");
     let page = dir.path().join("run.html");
     view_ok(&["view", run.to_str().unwrap(), "-o", page.to_str().unwrap()]);
     let d = data(&std::fs::read_to_string(&page).unwrap());
@@ -326,19 +331,7 @@ fn long_episodes_thin_the_laser_and_past_an_hour_are_refused_before_running() {
 fn a_run_with_long_episodes_and_a_bench_page_are_checked_before_they_run() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    view_ok(&[
-        "evolve",
-        "grammars/nav.cfg",
-        "--population",
-        "4",
-        "--generations",
-        "0",
-        "--t-sim",
-        "5",
-        "-q",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
+    evolve_nav(&run, "4", "0");
     let cfg = run.join("config.toml");
     let text = std::fs::read_to_string(&cfg).unwrap();
     let long = text.replace("t_sim = 5.0", "t_sim = 10000.0");
