@@ -77,6 +77,22 @@ fn kind_name(k: OutcomeKind) -> &'static str {
 }
 
 /// One row per map and contender.
+/// One line per episode whose controller failed (`CONTROLLER on MAP: why`), for the notes.
+pub fn controller_errors(r: &SuiteResult) -> Vec<String> {
+    r.contenders
+        .iter()
+        .flat_map(|c| {
+            c.maps.iter().filter_map(|m| {
+                let why = m.controller_error.as_deref()?;
+                Some(format!(
+                    "{} on {}: {why}; the episode counts as a failure",
+                    c.name, m.map
+                ))
+            })
+        })
+        .collect()
+}
+
 pub fn per_map_table(r: &SuiteResult) -> String {
     let mut s = format!(
         "{:<24} {:<16} {:<9} {:>7} {:>7} {:>9} {:>7} {:>6}\n",
@@ -113,7 +129,7 @@ fn contender_json(c: &ContenderResult, ots: &[Option<f64>]) -> serde_json::Value
         .iter()
         .zip(ots)
         .map(|(e, ot)| {
-            json!({
+            let mut m = json!({
                 "map": e.map,
                 "outcome": kind_name(e.outcome.kind()),
                 "reached": e.outcome.reached,
@@ -124,7 +140,11 @@ fn contender_json(c: &ContenderResult, ots: &[Option<f64>]) -> serde_json::Value
                 "final_distance": e.final_distance,
                 "optimal_time": ot,
                 "barn_score": e.outcome.score(),
-            })
+            });
+            if let Some(why) = &e.controller_error {
+                m["controller_error"] = json!(why);
+            }
+            m
         })
         .collect();
     json!({

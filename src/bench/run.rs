@@ -59,6 +59,9 @@ pub struct MapResult {
     /// Distance from the goal at the end (m).
     pub final_distance: f64,
     pub trace: Option<Vec<TraceRow>>,
+    /// Why the controller failed during the episode, if it did (an external controller that
+    /// stopped answering, answered garbage or exited): the episode counts as a failure.
+    pub controller_error: Option<String>,
 }
 
 /// One contender on one suite.
@@ -128,16 +131,19 @@ pub fn run_suite(
             .map(|(m, ot)| {
                 let mut ctl = c.controller(&m.robot, episode.steps())?;
                 let ep = Sim::new(m, &m.robot).run(ctl.as_mut(), &episode);
-                if let Some(why) = ctl.failure() {
-                    return Err(BenchError::Contender(format!("on {}: {why}", m.name)));
-                }
+                let mut outcome = Outcome::from_episode(&ep, &episode).with_optimal_time(*ot);
+                // A controller that failed (stopped answering, answered garbage) had the
+                // robot stand still for the rest of the episode: never a success.
+                let controller_error = ctl.failure();
+                outcome.reached &= controller_error.is_none();
                 Ok(MapResult {
                     map: m.name.clone(),
-                    outcome: Outcome::from_episode(&ep, &episode).with_optimal_time(*ot),
+                    outcome,
                     path_length: ep.path_length,
                     min_clearance: ep.min_clearance,
                     final_distance: ep.final_distance,
                     trace: ep.trace,
+                    controller_error,
                 })
             })
             .collect::<Result<Vec<_>, BenchError>>()?;

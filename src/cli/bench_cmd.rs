@@ -51,8 +51,10 @@ pub struct BenchArgs {
     /// Threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Seconds an external controller may take to answer one step before the bench stops
-    /// with an error naming it and the map (a compiled controller answers in microseconds).
+    /// Seconds an external controller may take to answer one step; past it, or on an
+    /// unreadable answer, the episode counts as a failure (the robot stands still for the
+    /// rest of it), with a warning naming the controller and the map and the error in
+    /// `--json` (`controller_error`). A compiled controller answers in microseconds.
     #[arg(long, default_value_t = 10.0, value_name = "SECONDS")]
     pub answer_timeout: f64,
     /// interp, jit or auto, for trees.
@@ -130,6 +132,9 @@ pub fn bench(a: BenchArgs) -> Result<()> {
             gpc::view::budget::check_episode(&cfg.episode(), "give a shorter --time")?;
         }
         let r = run_suite(&contenders, &suite, &cfg)?;
+        for e in report::controller_errors(&r) {
+            gpc::note!("warning: {e}");
+        }
         if a.png.is_some() || a.svg.is_some() {
             let svg = a.svg.as_deref().map(|p| numbered(p, i, n));
             let png = a.png.as_deref().map(|p| numbered(p, i, n));

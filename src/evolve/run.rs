@@ -17,7 +17,7 @@ use crate::files::write_atomic;
 use crate::gp::ga::Individual;
 use crate::gp::ga::{EliteRescore, Evaluator, GenStats};
 use crate::gp::islands::Islands;
-use crate::grammar::{Grammar, Language, Selection, Template};
+use crate::grammar::{Grammar, Language, Selection, Template, MAX_TREE_HEIGHT};
 use crate::render::{self, Panel};
 use crate::sim::{Episode, Map};
 use std::path::{Path, PathBuf};
@@ -607,7 +607,10 @@ fn template_of(exp: &Experiment, grammar: &Grammar) -> Result<Option<Template>, 
     };
     match grammar.template(name) {
         Some(t) => match &t.unavailable {
-            None => Ok(Some(t.clone())),
+            None => {
+                check_room_below(exp, grammar, t)?;
+                Ok(Some(t.clone()))
+            }
             Some(d) => Err(exp.locate(ConfigError::new(
                 "template",
                 format!("template `{name}` cannot be used:\nerror: {d}"),
@@ -629,6 +632,29 @@ fn template_of(exp: &Experiment, grammar: &Grammar) -> Result<Option<Template>, 
             )))
         }
     }
+}
+
+/// Refuses a `max_depth` that would let the subtrees evolved in the template's holes make
+/// trees past [`MAX_TREE_HEIGHT`], which gpc could write but not read back.
+fn check_room_below(exp: &Experiment, g: &Grammar, t: &Template) -> Result<(), ConfigError> {
+    let Some(hole) = t.depths(g).deepest_hole else {
+        return Ok(());
+    };
+    if hole + exp.max_depth <= MAX_TREE_HEIGHT {
+        return Ok(());
+    }
+    Err(exp.locate(ConfigError::new(
+        "max_depth",
+        format!(
+            "{} below the holes of template `{}`, the deepest of them {hole} steps down, makes \
+             trees up to {} deep; a tree gpc writes may be at most {MAX_TREE_HEIGHT} deep, so \
+             max_depth may be at most {} with this template",
+            exp.max_depth,
+            t.name,
+            hole + exp.max_depth,
+            MAX_TREE_HEIGHT.saturating_sub(hole)
+        ),
+    )))
 }
 
 /// Refuses to write into a folder that holds a run or other files, unless told to.

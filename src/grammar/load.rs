@@ -3,7 +3,10 @@
 //! types, productivity, templates), collecting every error with its span.
 
 use super::resolve::Resolver;
-use super::{Alt, ConstRange, Grammar, GrammarError, InputDecl, InputKind, Rhs, Rule, Template};
+use super::{
+    Alt, ConstRange, Grammar, GrammarError, InputDecl, InputKind, Rhs, Rule, Template,
+    MAX_TREE_HEIGHT,
+};
 use crate::inputs;
 use crate::ir::Operation;
 use crate::syntax::expr::{check_nesting, parse_vector};
@@ -607,13 +610,18 @@ impl<'s> Loader<'s> {
             let resolved = resolver.resolve(&syn, g.start, &mut self.diag);
             let (name, span) = (nm.as_str().to_string(), Span::of(&nm.as_span()));
             if let Some(nodes) = resolved {
-                out.push(Template {
+                let t = Template {
                     name,
                     nodes,
                     span,
                     includes: resolver.included().to_vec(),
                     unavailable: None,
-                });
+                };
+                if let Some(message) = too_deep(&t, g) {
+                    self.diag.error(span, message);
+                    continue;
+                }
+                out.push(t);
             } else if self.diag.len() - before == resolver.missing() {
                 // Only its included trees are missing: the grammar itself is sound.
                 if let Some(d) = self.diag.take_since(before) {
@@ -629,6 +637,25 @@ impl<'s> Loader<'s> {
         }
         out
     }
+}
+
+/// Why a template would make trees gpc could not read back, if it would: its frozen part
+/// (with the trees it includes) or a hole's subtree past [`MAX_TREE_HEIGHT`].
+fn too_deep(t: &Template, g: &Grammar) -> Option<String> {
+    // A hole counts as a node: its subtree has at least one.
+    let deepest = t.depths(g).height;
+    (deepest > MAX_TREE_HEIGHT).then(|| {
+        format!(
+            "template `{}` makes trees {deepest} derivation steps deep{}; a tree gpc writes may \
+             be at most {MAX_TREE_HEIGHT} deep, so that it reads back",
+            t.name,
+            if t.includes.is_empty() {
+                String::new()
+            } else {
+                " with the trees it includes".to_string()
+            }
+        )
+    })
 }
 
 /// FNV-1a 64 over the grammar's canonical text, so a tree can tell whether its grammar changed.

@@ -146,6 +146,55 @@ pub struct Template {
     pub unavailable: Option<Diagnostics>,
 }
 
+/// The tallest tree gpc makes, in derivation steps (nodes on the longest root-to-leaf path).
+/// Each step prints at most one bracket, so a tree within it prints within the reader's
+/// [`MAX_NESTING`](crate::syntax::expr::MAX_NESTING) and always reads back: templates (with
+/// what they include) and `max_depth` below their holes are checked against it.
+pub const MAX_TREE_HEIGHT: u32 = crate::syntax::expr::MAX_NESTING as u32;
+
+/// How deep a template reaches: its frozen part's height and its deepest hole's depth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TemplateDepths {
+    /// Nodes on the longest root-to-leaf path of the frozen part (holes count as a node).
+    pub height: u32,
+    /// 0-based depth of the deepest hole (the root is at 0), if it has any.
+    pub deepest_hole: Option<u32>,
+}
+
+impl Template {
+    /// Its depths, from its pre-order nodes.
+    pub fn depths(&self, g: &Grammar) -> TemplateDepths {
+        // Children still to come below each open node, and the depth of the next node.
+        let mut open: Vec<usize> = Vec::new();
+        let (mut height, mut deepest_hole) = (0, None);
+        for n in &self.nodes {
+            let depth = open.len() as u32;
+            height = height.max(depth + 1);
+            let kids = match n {
+                TemplateNode::Alt(a) => g.alts[*a].rhs.children().len(),
+                TemplateNode::Const(_) => 0,
+                TemplateNode::Hole(_) => {
+                    deepest_hole = deepest_hole.max(Some(depth));
+                    0
+                }
+            };
+            if let Some(left) = open.last_mut() {
+                *left -= 1;
+            }
+            if kids > 0 {
+                open.push(kids);
+            }
+            while open.last() == Some(&0) {
+                open.pop();
+            }
+        }
+        TemplateDepths {
+            height,
+            deepest_hole,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum TemplateNode {
     /// A frozen node: this alternative, its children follow in pre-order.

@@ -1,8 +1,13 @@
 //! Careless and hostile use, one named test per reproducer: outputs that are not plain files,
 //! input that would drive recursion or memory past their limits, errors that must say where,
-//! values that must be refused, and resuming after kills and Ctrl-C.
+//! values that must be refused, and resuming after kills and Ctrl-C. `depth.rs` has the trees
+//! gpc writes (templates, includes and evolution at the reader's nesting limit), `small.rs`
+//! the smaller reproducers of issue 31's item 9.
 
+#[path = "../common/mod.rs"]
 mod common;
+mod depth;
+mod small;
 
 use common::gpc;
 use std::os::unix::fs::FileTypeExt;
@@ -294,7 +299,7 @@ fn a_stderr_that_cannot_be_written_loses_the_message_not_the_exit_status() {
 }
 
 #[test]
-fn external_controllers_that_hang_or_babble_stop_the_bench_with_their_name() {
+fn external_controllers_that_hang_or_babble_fail_their_episodes_with_a_note() {
     use std::os::unix::fs::PermissionsExt;
     let d = tmp();
     let script = |name: &str, body: &str| {
@@ -315,14 +320,23 @@ fn external_controllers_that_hang_or_babble_stop_the_bench_with_their_name() {
         "--answer-timeout",
         "0.5",
     ];
-    fails_with(
-        &args,
-        &[
-            "on gen-boxes-1000",
-            "hang.sh: no answer within 0.5 s",
-            "--answer-timeout",
-        ],
-    );
+    // The episode counts as a failure, with a note, and the bench goes on.
+    let (code, out, err) = gpc(&[&args[..], &["--json"]].concat());
+    assert_eq!(code, 0, "{err}");
+    for w in [
+        "warning: ",
+        "on gen-boxes-1000: ",
+        "hang.sh: no answer within 0.5 s",
+        "--answer-timeout",
+        "the episode counts as a failure",
+    ] {
+        assert!(err.contains(w), "wanted {w:?} in {err}");
+    }
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let c = &json["suites"][0]["controllers"][0];
+    assert_eq!(c["success"]["count"], 0);
+    let why = c["maps"][0]["controller_error"].as_str().unwrap();
+    assert!(why.contains("no answer within 0.5 s"), "{why}");
     assert!(t0.elapsed() < Duration::from_secs(8), "{:?}", t0.elapsed());
     std::thread::sleep(Duration::from_millis(200));
     let left = Command::new("pgrep")
@@ -331,9 +345,13 @@ fn external_controllers_that_hang_or_babble_stop_the_bench_with_their_name() {
         .unwrap();
     assert!(left.stdout.is_empty(), "the controller's child outlived it");
     let babble = script("babble.sh", "while read l; do echo garbage; done");
-    fails_with(
-        &["bench", &babble, "--suite", "gen:n=1", "--time", "5"],
-        &["babble.sh: unreadable answer `garbage`"],
+    let (code, _, err) = gpc(&["bench", &babble, "--suite", "gen:n=2", "--time", "5"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        err.matches("babble.sh: unreadable answer `garbage`")
+            .count(),
+        2,
+        "one note per episode: {err}"
     );
     fails_with(
         &[
