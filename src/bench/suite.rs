@@ -72,11 +72,16 @@ impl GenSpec {
         let mut g = GenSpec::default();
         let mut shaped = None;
         let mut given_obstacles = false;
+        let mut given: Vec<&str> = Vec::new();
         for kv in params.split(',').filter(|s| !s.trim().is_empty()) {
             let (k, v) = kv
                 .split_once('=')
                 .ok_or_else(|| format!("`{kv}` is not key=value"))?;
             let (k, v) = (k.trim(), v.trim());
+            if given.contains(&k) {
+                return Err(format!("`{k}` is given twice"));
+            }
+            given.push(k);
             if k == "size" || k == "obstacles" {
                 shaped = Some(k.to_string());
             }
@@ -93,7 +98,9 @@ impl GenSpec {
                 "seed" => g.seed = v.parse().map_err(|_| num("a whole number"))?,
                 "obstacles" => g.obstacles = v.parse().map_err(|_| num("a whole number"))?,
                 "size" => {
-                    let (w, h) = v.split_once('x').unwrap_or((v, v));
+                    let (w, h) = v
+                        .split_once('x')
+                        .ok_or_else(|| num("WxH in metres (8x8)"))?;
                     g.size = [
                         w.parse().map_err(|_| num("WxH in metres"))?,
                         h.parse().map_err(|_| num("WxH in metres"))?,

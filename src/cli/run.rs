@@ -19,7 +19,8 @@ use std::sync::Arc;
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
-/// The exit status of a run stopped cleanly by Ctrl-C (128 + SIGINT, as shells report it).
+/// The exit status of a run stopped cleanly by Ctrl-C, SIGTERM or SIGHUP (128 + SIGINT, as
+/// shells report Ctrl-C): the run stops at the end of its generation and resumes exactly.
 pub const INTERRUPTED: u8 = 130;
 
 #[derive(clap::Args, Debug)]

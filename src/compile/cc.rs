@@ -42,8 +42,8 @@ fn resolve(program: &Path, what: &str) -> Result<PathBuf, CompileError> {
     }
 }
 
-/// The C compiler to use: `explicit` (`--cc`), else `$CC` (split at whitespace), else `cc` on
-/// `PATH`.
+/// The C compiler to use: `explicit` (`--cc`), else `$CC` (a path, or words split as a shell
+/// does), else `cc` on `PATH`.
 pub fn find_cc(explicit: Option<&Path>) -> Result<Cc, CompileError> {
     if let Some(p) = explicit {
         return Ok(Cc {
@@ -52,10 +52,19 @@ pub fn find_cc(explicit: Option<&Path>) -> Result<Cc, CompileError> {
         });
     }
     if let Some(cc) = std::env::var("CC").ok().filter(|s| !s.trim().is_empty()) {
-        let mut words = cc.split_whitespace();
-        let first = words.next().unwrap_or("cc");
+        // A path with spaces, as it is; else words as a shell splits them (quotes kept
+        // together: CC='"/opt/my tools/gcc" -m64').
+        let words = if Path::new(&cc).is_file() {
+            vec![cc]
+        } else {
+            shlex::split(&cc).ok_or_else(|| {
+                CompileError::NoCompiler(format!("$CC `{cc}` has an unclosed quote"))
+            })?
+        };
+        let mut words = words.into_iter();
+        let first = words.next().unwrap_or_else(|| "cc".into());
         return Ok(Cc {
-            program: resolve(Path::new(first), "$CC")?,
+            program: resolve(Path::new(&first), "$CC")?,
             args: words.map(OsString::from).collect(),
         });
     }

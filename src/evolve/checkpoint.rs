@@ -5,7 +5,7 @@
 use crate::files::tree_file::{self, TreeMeta};
 use crate::gp::ga::{GaSnapshot, GenStats, Individual, RngState};
 use crate::grammar::Grammar;
-use crate::syntax::{Diagnostic, Span};
+use crate::syntax::Diagnostic;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -135,13 +135,7 @@ impl Checkpoint {
     pub fn load(path: &Path) -> Result<Checkpoint, CheckpointError> {
         let text = crate::syntax::read_text(path)?;
         serde_json::from_str(&text).map_err(|e| {
-            let at = crate::syntax::diag::LineIndex::new(&text).offset(e.line(), e.column());
-            CheckpointError::Invalid(Box::new(Diagnostic::new(
-                &text,
-                path,
-                Span::at(at),
-                e.to_string(),
-            )))
+            CheckpointError::Invalid(Box::new(Diagnostic::of_json(&text, path, 0, &text, &e)))
         })
     }
 

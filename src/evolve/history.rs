@@ -8,6 +8,7 @@ use crate::expr::{self, Expr};
 use crate::files::write_atomic;
 use crate::gp::ga::Individual;
 use crate::grammar::Grammar;
+use crate::syntax::Diagnostic;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -48,13 +49,20 @@ impl History {
         History { entries }
     }
 
-    /// Parses history text; the line number of the first bad line in the error.
-    pub fn parse(text: &str) -> Result<Vec<HistoryEntry>, (usize, String)> {
-        text.lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty())
-            .map(|(i, l)| serde_json::from_str(l).map_err(|e| (i + 1, e.to_string())))
-            .collect()
+    /// Parses history text read from `path`; the first bad line's error, placed in it.
+    pub fn parse(text: &str, path: &Path) -> Result<Vec<HistoryEntry>, Box<Diagnostic>> {
+        let mut out = Vec::new();
+        let mut start = 0;
+        for line in text.split_inclusive('\n') {
+            let l = line.trim_end_matches(['\n', '\r']);
+            if !l.trim().is_empty() {
+                let e = serde_json::from_str(l)
+                    .map_err(|e| Box::new(Diagnostic::of_json(text, path, start, l, &e)))?;
+                out.push(e);
+            }
+            start += line.len();
+        }
+        Ok(out)
     }
 
     pub fn entries(&self) -> &[HistoryEntry] {
@@ -137,8 +145,11 @@ mod tests {
         assert!(History::load_through(&p, None).entries().is_empty());
         assert_eq!(History::load_through(&p, Some(9)).entries().len(), 3);
         h.write(&p).unwrap();
-        let back = History::parse(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        let back = History::parse(&std::fs::read_to_string(&p).unwrap(), &p).unwrap();
         assert_eq!(back, h.entries());
-        assert_eq!(History::parse("{}\n").unwrap_err().0, 1);
+        let torn = "{\"generation\": 0, \"fitness\": 1, \"size\": 1, \"tree\": \"zeros\"}\n{\"gen";
+        let e = History::parse(torn, Path::new("h.jsonl")).unwrap_err();
+        assert_eq!((e.line, e.col), (2, 5), "{e}");
+        assert_eq!(e.message, "EOF while parsing a string");
     }
 }

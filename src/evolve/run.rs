@@ -138,6 +138,15 @@ impl Run {
     ) -> Result<Run, EvolveError> {
         let run_dir = RunDir::new(dir);
         let cfg_path = run_dir.config();
+        if RunDir::is_unstarted(dir) {
+            return Err(EvolveError::OutDir {
+                path: dir.display().to_string(),
+                message: "the run was stopped before it wrote config.toml, so there is nothing \
+                          to resume: start it again with the same command and --out pointing \
+                          here (it takes this folder back)"
+                    .into(),
+            });
+        }
         let mut exp = Experiment::load(&cfg_path)?;
         crate::files::atomic::remove_stale_temporaries(dir).map_err(super::io_err(dir))?;
         if let Some(n) = generations {
@@ -664,6 +673,19 @@ fn check_out_dir(dir: &Path, existing: Existing) -> Result<(), EvolveError> {
         Err(_) => false,
     };
     if !occupied || existing == Existing::Overwrite {
+        return Ok(());
+    }
+    if RunDir::is_unstarted(dir) {
+        // A run killed before it wrote its config: its copies are made again from scratch.
+        for e in std::fs::read_dir(dir).map_err(super::io_err(dir))? {
+            let p = e.map_err(super::io_err(dir))?.path();
+            let gone = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+            gone.map_err(super::io_err(&p))?;
+        }
         return Ok(());
     }
     let what = if RunDir::is_run(dir) {

@@ -27,6 +27,41 @@ impl RunDir {
         dir.join(MARKER).is_file()
     }
 
+    /// Whether `dir` holds only what a run writes before its `config.toml` (the copies of
+    /// the grammar, included tree and maps, and gpc's temporaries): a run killed in its first
+    /// moments, which `--out` may take again and `--resume` cannot continue.
+    pub fn is_unstarted(dir: &Path) -> bool {
+        let only = |d: &Path, allowed: &dyn Fn(&str, bool) -> bool| -> bool {
+            let Ok(entries) = std::fs::read_dir(d) else {
+                return false;
+            };
+            let mut any = false;
+            for e in entries {
+                let Ok(e) = e else { return false };
+                let name = e.file_name().to_string_lossy().into_owned();
+                let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+                if !allowed(&name, is_dir) {
+                    return false;
+                }
+                any = true;
+            }
+            any
+        };
+        let temporary = |n: &str| n.starts_with('.') && n.contains(".tmp");
+        let maps = dir.join("maps");
+        !Self::is_run(dir)
+            && only(dir, &|n, is_dir| match (n, is_dir) {
+                ("grammar.cfg" | "include.tree", false) => true,
+                ("maps", true) => {
+                    !maps.exists()
+                        || std::fs::read_dir(&maps).is_ok_and(|mut e| e.next().is_none())
+                        || only(&maps, &|m, d| !d && (m.ends_with(".toml") || temporary(m)))
+                }
+                (n, false) => temporary(n),
+                _ => false,
+            })
+    }
+
     /// The effective experiment (paths relative to the run directory).
     pub fn config(&self) -> PathBuf {
         self.root.join(MARKER)

@@ -139,12 +139,10 @@ pub fn read_inputs(
     g: &Grammar,
     needed: &std::collections::BTreeSet<usize>,
 ) -> Result<(Vec<f64>, f64), crate::syntax::Diagnostic> {
-    use crate::syntax::{diag::LineIndex, Diagnostic, Span};
+    use crate::syntax::{Diagnostic, Span};
     let text = &full[start..end];
-    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-        let at = start + LineIndex::new(text).offset(e.line(), e.column());
-        Diagnostic::new(full, path, Span::at(at), e.to_string())
-    })?;
+    let value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| Diagnostic::of_json(full, path, start, text, &e))?;
     inputs_from_json(g, &value, needed).map_err(|message| {
         // Messages name their key first: "input `scan` ...", "unknown input `x` ...".
         let key = message.split('`').nth(1);

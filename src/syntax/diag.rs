@@ -126,6 +126,23 @@ impl Diagnostic {
         }
     }
 
+    /// A JSON error of serde_json in `text`, which is `full[start..]` (a line of a JSON-lines
+    /// file, or the whole file with `start` 0), placed in `full`; the message drops serde's
+    /// own "at line L column C", which counts within `text` and the place already says.
+    pub fn of_json(
+        full: &str,
+        path: &Path,
+        start: usize,
+        text: &str,
+        e: &serde_json::Error,
+    ) -> Diagnostic {
+        let at = start + LineIndex::new(text).offset(e.line(), e.column());
+        let message = e.to_string();
+        let own = format!(" at line {} column {}", e.line(), e.column());
+        let message = message.strip_suffix(&own).unwrap_or(&message).to_string();
+        Diagnostic::new(full, path, Span::at(at.min(full.len())), message)
+    }
+
     /// An error in a file whose text could not be shown (e.g. not valid UTF-8): the line
     /// given as lossy text.
     pub fn with_line_text(

@@ -37,6 +37,8 @@ pub enum ViewError {
         col: usize,
         message: String,
     },
+    #[error("{0}")]
+    Located(Box<crate::syntax::Diagnostic>),
     /// A page past the viewer's bounds (`budget`).
     #[error("{0}")]
     TooLarge(String),

@@ -238,12 +238,7 @@ fn read_history(path: &Path) -> Result<Value, ViewError> {
             })
         }
     };
-    let entries = History::parse(&text).map_err(|(line, message)| ViewError::File {
-        path: path.display().to_string(),
-        line,
-        col: 1,
-        message,
-    })?;
+    let entries = History::parse(&text, path).map_err(ViewError::Located)?;
     Ok(Value::Array(
         entries
             .iter()

@@ -827,47 +827,56 @@ fn resume_cleans_up_and_checks_its_checkpoint() {
 }
 
 #[test]
-fn ctrl_c_stops_cleanly_with_status_130_and_the_run_resumes() {
-    let d = tmp();
-    let run = d.path().join("run");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_gpc"))
-        .args([
+fn ctrl_c_sigterm_and_sighup_stop_cleanly_with_status_130_and_the_run_resumes() {
+    for signal in ["-INT", "-TERM", "-HUP"] {
+        let d = tmp();
+        let run = d.path().join("run");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_gpc"))
+            .args([
+                "evolve",
+                "grammars/nav.cfg",
+                "--out",
+                run.to_str().unwrap(),
+                "--generations",
+                "100000",
+                "--population",
+                "6",
+                "--t-sim",
+                "3",
+                "-q",
+            ])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let started = Instant::now();
+        while !run.join("checkpoint.json").exists() && started.elapsed() < Duration::from_secs(30) {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        std::thread::sleep(Duration::from_millis(300));
+        assert!(Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(130), "kill {signal}");
+        let left: Vec<String> = std::fs::read_dir(&run)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp"))
+            .collect();
+        assert!(left.is_empty(), "kill {signal} left {left:?}");
+        let (code, _, err) = gpc(&[
             "evolve",
-            "grammars/nav.cfg",
-            "--out",
+            "--resume",
             run.to_str().unwrap(),
             "--generations",
-            "100000",
-            "--population",
-            "6",
-            "--t-sim",
-            "3",
+            "1",
             "-q",
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .spawn()
-        .unwrap();
-    let started = Instant::now();
-    while !run.join("checkpoint.json").exists() && started.elapsed() < Duration::from_secs(30) {
-        std::thread::sleep(Duration::from_millis(20));
+        ]);
+        assert_eq!(code, 0, "{err}");
     }
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap()
-        .success());
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130));
-    let (code, _, err) = gpc(&[
-        "evolve",
-        "--resume",
-        run.to_str().unwrap(),
-        "--generations",
-        "1",
-        "-q",
-    ]);
-    assert_eq!(code, 0, "{err}");
 }
 
 #[test]
