@@ -1,8 +1,10 @@
 //! A seeded mutation fuzzer over every file kind gpc reads: grammars, trees, maps (TOML, BARN
-//! JSON, ROS YAML and PGM), experiments, checkpoints and `eval` inputs. Each mutant of a
-//! shipped file goes through the real binary under a time and memory limit; every run must end
-//! with status 0 or 2, never a panic, a signal or a timeout, and every error about the mutated
-//! file must say where (`--> path:line:col`).
+//! JSON, ROS YAML and PGM), experiments, checkpoints and `eval` inputs; and generated cases
+//! of what those cannot reach: templates nesting near the reader's limit around includes and
+//! holes, viewer pages of long episodes on many maps, and external controllers that hang,
+//! babble or exit. Each case goes through the real binary under a time and memory limit;
+//! every run must end with status 0 or 2, never a panic, a signal or a timeout, every error
+//! about a case's file must say where (`--> path:line:col`), and a page stays under 40 MB.
 //!
 //! `GPC_FUZZ_MUTANTS` sets the number of mutants (default 5,000); `GPC_FUZZ_SEED` the seed. A
 //! failing mutant is kept and its path printed, with the seed that made it.
@@ -35,6 +37,12 @@ enum Kind {
     Inputs,
     Steps,
     Checkpoint,
+    /// A template nesting near the reader's limit around an include or a hole.
+    DeepTemplate,
+    /// A viewer page of episodes from a second to days long, on one to a dozen maps.
+    LongView,
+    /// An external controller that hangs, babbles, answers half a line or exits.
+    External,
 }
 
 /// The shipped files each kind starts from.
@@ -62,7 +70,9 @@ fn seeds(kind: Kind) -> Vec<PathBuf> {
         }
         Kind::MapToml => files("maps", "toml"),
         Kind::MapBarn => files("tests/data/barn", "json"),
-        Kind::MapRos | Kind::RosImage => vec![],
+        Kind::MapRos | Kind::RosImage | Kind::DeepTemplate | Kind::LongView | Kind::External => {
+            vec![]
+        }
         Kind::Experiment => files("examples", "toml"),
         Kind::Inputs => vec![root.join("examples/inputs.json")],
         Kind::Steps => vec![root.join("examples/steps.jsonl")],
@@ -297,10 +307,108 @@ fn fixtures() -> Fixtures {
     }
 }
 
-/// Errors that are about the file's content but have no single place (none yet: every
-/// content error of every kind is located).
-fn unplaced_allowed(_kind: Kind, _stderr: &str) -> bool {
-    false
+/// Errors that are not about a file's content, so have no place in one: a page past the
+/// viewer's bounds, a `max_depth` given on no file's line (the command line's default).
+fn unplaced_allowed(kind: Kind, stderr: &str) -> bool {
+    match kind {
+        Kind::LongView => stderr.contains("a viewer page"),
+        Kind::DeepTemplate => stderr.contains("max_depth may be at most"),
+        _ => false,
+    }
+}
+
+/// `open` `n` deep around `inner`.
+fn nest(n: usize, inner: &str) -> String {
+    format!("{}{inner}{}", "min(".repeat(n), ")".repeat(n))
+}
+
+/// A generated case of the kinds that are not mutated files: the file errors must be placed
+/// in (`work` for any file in it), and the arguments.
+fn generated(kind: Kind, rng: &mut ChaCha8Rng, work: &Path) -> (PathBuf, Vec<String>) {
+    use std::os::unix::fs::PermissionsExt;
+    let root = Path::new(ROOT);
+    let s = |p: &Path| p.display().to_string();
+    match kind {
+        Kind::DeepTemplate => {
+            let inner = if rng.random_bool(0.5) {
+                let depth = rng.random_range(1..=300);
+                let tree = format!(
+                    "# gpc tree\ngrammar = \"nav\"\n---\n{}\n",
+                    nest(depth, "wheels")
+                );
+                std::fs::write(work.join("inc.tree"), tree).unwrap();
+                "include(\"inc.tree\")".to_string()
+            } else {
+                "?R".to_string()
+            };
+            let nav = std::fs::read_to_string(root.join("grammars/nav.cfg")).unwrap();
+            let depth = rng.random_range(0..=300);
+            let g = work.join("deep.cfg");
+            std::fs::write(
+                &g,
+                format!("{nav}\ntemplate deep = {};\n", nest(depth, &inner)),
+            )
+            .unwrap();
+            let args = match rng.random_range(0..3) {
+                0 => vec!["check".into(), s(&g)],
+                _ => vec![
+                    "evolve".into(),
+                    s(&g),
+                    "--template".into(),
+                    "deep".into(),
+                    "--dry-run".into(),
+                    "-q".into(),
+                ],
+            };
+            (work.to_path_buf(), args)
+        }
+        Kind::LongView => {
+            let tree = work.join("still.tree");
+            std::fs::write(&tree, "# gpc tree\ngrammar = \"nav\"\n---\nzeros\n").unwrap();
+            let time = 10f64.powf(rng.random_range(0.0..5.5));
+            let mut args = vec![
+                "view".into(),
+                s(&tree),
+                "-g".into(),
+                s(&root.join("grammars/nav.cfg")),
+                "--time".into(),
+                format!("{time:.1}"),
+                "-o".into(),
+                s(&work.join("v.html")),
+                "--map".into(),
+            ];
+            for _ in 0..rng.random_range(1..=12) {
+                args.push(s(&root.join("maps/fig5-random.toml")));
+            }
+            (tree, args)
+        }
+        _ => {
+            let body = [
+                "sleep 1000",
+                "while read l; do echo garbage; done",
+                "while read l; do printf '[1, '; done",
+                "read l; echo '[0.1, 0.1]'; exit 3",
+                "while read l; do echo '[NaN, 1e309]'; done",
+                "exec yes '[0.5, 0.5]'",
+                "read l; sleep 1000",
+                "exit 0",
+            ][rng.random_range(0..8)];
+            let ctl = work.join("ctl.sh");
+            std::fs::write(&ctl, format!("#!/bin/sh\n{body}\n")).unwrap();
+            std::fs::set_permissions(&ctl, std::fs::Permissions::from_mode(0o755)).unwrap();
+            let args = vec![
+                "bench".into(),
+                s(&ctl),
+                "--suite".into(),
+                format!("gen:n={}", rng.random_range(1..=3)),
+                "--time".into(),
+                "3".into(),
+                "--answer-timeout".into(),
+                "0.3".into(),
+            ];
+            (ctl, args)
+        }
+    }
 }
 
 /// One mutant: writes it, runs gpc on it, and says what went wrong, if anything.
@@ -310,6 +418,7 @@ fn check_one(kind: Kind, idx: usize, seed: u64, fx: &Fixtures) -> Option<String>
     std::fs::create_dir_all(&work).unwrap();
     let root = Path::new(ROOT);
     let (file, args): (PathBuf, Vec<String>) = match kind {
+        Kind::DeepTemplate | Kind::LongView | Kind::External => generated(kind, &mut rng, &work),
         Kind::Checkpoint => {
             let run = work.join("run");
             copy_dir(&fx.run, &run);
@@ -430,9 +539,16 @@ fn check_one(kind: Kind, idx: usize, seed: u64, fx: &Fixtures) -> Option<String>
         Some("panicked".to_string())
     } else {
         match r.code {
-            Some(0) => None,
+            Some(0) => (kind == Kind::LongView
+                && std::fs::metadata(work.join("v.html")).map_or(0, |m| m.len()) > 40 << 20)
+                .then(|| "a viewer page past 40 MB".to_string()),
             Some(2) => {
-                let here = format!("--> {}:", file.display());
+                // A generated case's errors may be in any of its files.
+                let here = if file == work {
+                    format!("--> {}/", work.display())
+                } else {
+                    format!("--> {}:", file.display())
+                };
                 // A ROS map is three files: an error may be in any of them, and an image has
                 // no lines, so naming it is its place.
                 let ros = work.join("ros");
@@ -493,7 +609,7 @@ fn mutants_of_every_file_kind_never_crash_and_always_say_where() {
     let fx = fixtures();
     // Shares of the mutants: the cheap file kinds most, resumed checkpoints least.
     let plan: Vec<Kind> = (0..n)
-        .map(|i| match i % 40 {
+        .map(|i| match i % 44 {
             0..=6 => Kind::Grammar,
             7..=14 => Kind::Tree,
             15..=21 => Kind::MapToml,
@@ -503,7 +619,10 @@ fn mutants_of_every_file_kind_never_crash_and_always_say_where() {
             28..=32 => Kind::Experiment,
             33..=35 => Kind::Inputs,
             36..=38 => Kind::Steps,
-            _ => Kind::Checkpoint,
+            39 => Kind::Checkpoint,
+            40 | 41 => Kind::DeepTemplate,
+            42 => Kind::LongView,
+            _ => Kind::External,
         })
         .collect();
     let next = AtomicUsize::new(0);

@@ -8,8 +8,8 @@ use crate::sim::Controller;
 use crate::syntax::fmt_num;
 use std::io::{BufRead, BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError};
 use std::time::Duration;
 
 /// How long a step waits for an external controller's answer unless told otherwise
@@ -23,7 +23,9 @@ type Answer = std::io::Result<String>;
 /// A compiled controller in a child process: one JSON line per step, one answer per line.
 pub struct PipeController {
     child: Child,
-    stdin: BufWriter<ChildStdin>,
+    /// Request lines, written by a thread so that a controller that reads none cannot
+    /// block the bench on a full pipe.
+    requests: SyncSender<Vec<u8>>,
     answers: Receiver<Answer>,
     answer_timeout: Duration,
     path: PathBuf,
@@ -45,13 +47,24 @@ impl PipeController {
             .stderr(Stdio::inherit())
             .spawn()
             .map_err(|e| BenchError::Contender(format!("{}: {e}", path.display())))?;
-        let stdin = BufWriter::new(child.stdin.take().expect("piped"));
+        let mut stdin = BufWriter::new(child.stdin.take().expect("piped"));
+        // Room for a reset and the step after it; past that, the controller is not reading.
+        let (requests, to_write) = std::sync::mpsc::sync_channel::<Vec<u8>>(2);
+        // Ends when the child stops reading (it is killed on drop) or nobody sends.
+        std::thread::spawn(move || {
+            for r in to_write {
+                if stdin.write_all(&r).and_then(|()| stdin.flush()).is_err() {
+                    break;
+                }
+            }
+        });
         let mut stdout = BufReader::new(child.stdout.take().expect("piped"));
-        let (tx, answers) = std::sync::mpsc::channel::<Answer>();
+        // One answer waits at most: a controller that floods its output blocks on the pipe
+        // instead of filling gpc's memory.
+        let (tx, answers) = std::sync::mpsc::sync_channel::<Answer>(1);
         // Ends when the child's output does (it is killed on drop) or nobody listens.
         std::thread::spawn(move || loop {
-            let mut line = String::new();
-            let r = stdout.read_line(&mut line).map(|_| line);
+            let r = read_answer(&mut stdout);
             let last = !matches!(&r, Ok(l) if !l.is_empty());
             if tx.send(r).is_err() || last {
                 break;
@@ -59,7 +72,7 @@ impl PipeController {
         });
         Ok(PipeController {
             child,
-            stdin,
+            requests,
             answers,
             answer_timeout,
             path: path.to_path_buf(),
@@ -74,11 +87,20 @@ impl PipeController {
         }
     }
 
+    /// Hands a request line to the writer: an error when the controller has exited, or
+    /// leaves its requests unread (each answered step's request was read).
+    fn send(&mut self, request: &[u8]) -> Result<(), String> {
+        match self.requests.try_send(request.to_vec()) {
+            Ok(()) => Ok(()),
+            Err(TrySendError::Full(_)) => Err("the controller does not read its requests".into()),
+            Err(TrySendError::Disconnected(_)) => {
+                Err("writing to the controller: it closed its input".into())
+            }
+        }
+    }
+
     fn exchange(&mut self, request: &str) -> Result<[f64; 2], String> {
-        self.stdin
-            .write_all(request.as_bytes())
-            .and_then(|()| self.stdin.flush())
-            .map_err(|e| format!("writing to the controller: {e}"))?;
+        self.send(request.as_bytes())?;
         let line = match self.answers.recv_timeout(self.answer_timeout) {
             Ok(Ok(line)) if !line.is_empty() => line,
             Ok(Err(e)) => return Err(format!("reading from the controller: {e}")),
@@ -94,6 +116,23 @@ impl PipeController {
         };
         parse_answer(line.trim()).ok_or_else(|| format!("unreadable answer `{}`", line.trim()))
     }
+}
+
+/// The longest answer line read: `[l, r]` takes a few dozen bytes.
+const MAX_ANSWER_BYTES: u64 = 64 << 10;
+
+/// One line of the controller's output, at most [`MAX_ANSWER_BYTES`] long.
+fn read_answer(out: &mut impl BufRead) -> Answer {
+    use std::io::Read;
+    let mut line = String::new();
+    out.take(MAX_ANSWER_BYTES).read_line(&mut line)?;
+    if line.len() as u64 >= MAX_ANSWER_BYTES && !line.ends_with('\n') {
+        return Err(std::io::Error::other(format!(
+            "an answer line longer than {} KiB",
+            MAX_ANSWER_BYTES >> 10
+        )));
+    }
+    Ok(line)
 }
 
 /// `[l, r]` as the compiled controller prints it (NaN and infinities as words).
@@ -136,12 +175,8 @@ fn push_json_vec(s: &mut String, v: &[f64]) {
 impl Controller for PipeController {
     fn reset(&mut self) {
         // The reset line prints nothing.
-        let r = self
-            .stdin
-            .write_all(b"{\"reset\": true}\n")
-            .and_then(|()| self.stdin.flush());
-        if let Err(e) = r {
-            self.fail(format!("writing to the controller: {e}"));
+        if let Err(e) = self.send(b"{\"reset\": true}\n") {
+            self.fail(e);
         }
     }
 

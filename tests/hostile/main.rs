@@ -353,6 +353,23 @@ fn external_controllers_that_hang_or_babble_fail_their_episodes_with_a_note() {
         2,
         "one note per episode: {err}"
     );
+    // One that floods its output without reading, one whose line never ends: both fail their
+    // episode at once, in bounded memory (the fuzzer runs them under a 4 GiB limit).
+    for (body, why) in [
+        (
+            "exec yes '[0.5, 0.5]'",
+            "the controller does not read its requests",
+        ),
+        (
+            "while true; do printf '[1, '; done",
+            "an answer line longer than 64 KiB",
+        ),
+    ] {
+        let ctl = script("flood.sh", body);
+        let (code, _, err) = gpc(&["bench", &ctl, "--suite", "gen:n=1", "--time", "5"]);
+        assert_eq!(code, 0, "{err}");
+        assert!(err.contains(why), "{body}: {err}");
+    }
     fails_with(
         &[
             "bench",
