@@ -146,6 +146,33 @@ fn lexicase_is_deterministic_resumes_exactly_and_selects_differently() {
     assert!(!read(&t.join("checkpoint.json")).contains("case_bits"));
 }
 
+#[test]
+fn novelty_is_deterministic_resumes_exactly_and_keeps_its_archive() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = with_selection(tmp.path(), "kind = \"novelty\"\nk = 5\narchive_add = 2");
+    let a = same_on_any_threads_and_resumed(&cfg, tmp.path());
+    // Two behaviours joined the archive from each of the 6 generations bred from.
+    let archive = read(&a.join("archive.csv"));
+    let rows: Vec<&str> = archive.lines().collect();
+    assert_eq!(
+        rows[0],
+        "island,generation,progress,wander,reached,collided"
+    );
+    assert_eq!(rows.len(), 1 + 2 * 6, "{archive}");
+    assert!(
+        rows[1..].iter().all(|r| r.split(',').count() == 6),
+        "{archive}"
+    );
+    assert_eq!(read(&tmp.path().join("split/archive.csv")), archive);
+    let checkpoint = read(&a.join("checkpoint.json"));
+    assert!(checkpoint.contains("\"archive_bits\":\"") && checkpoint.contains("behaviour_bits"));
+    // Weight 0 is a tournament of 4 over the fitness rank: other generations than half novelty.
+    let w0 = tmp.path().join("w0");
+    let w0cfg = with_selection(&tmp.path().join("w0-cfg"), "kind = \"novelty\"\nweight = 0");
+    evolve_into(&w0cfg, &w0, &[]);
+    assert_ne!(stats_without_wall(&a), stats_without_wall(&w0));
+}
+
 /// The tiny experiment on navplus with evolved constants (subsets 1 and 6), plus `extra`.
 fn with_constants(dir: &Path, extra: &str) -> String {
     let replace = [
@@ -271,6 +298,24 @@ fn config_errors_name_the_key() {
     bad(
         "[selection]\nkind = \"lexicase\"\nsize = 3\n",
         &["bad.toml:1:1", "unknown field `size`"],
+    );
+    bad(
+        "[selection]\nkind = \"novelty\"\nweight = 1.5\n",
+        &[
+            "bad.toml:3:1",
+            "`selection.weight`: must be between 0 and 1",
+        ],
+    );
+    bad(
+        "[selection]\nkind = \"novelty\"\nk = 0\n",
+        &[
+            "bad.toml:3:1",
+            "`selection.k`: must be between 1 and 10,000",
+        ],
+    );
+    bad(
+        "[selection]\nkind = \"novelty\"\nepsilon = 1\n",
+        &["bad.toml:1:1", "unknown field `epsilon`"],
     );
     bad(
         "[constant_mutation]\nsigma = 0\n",

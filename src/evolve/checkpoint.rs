@@ -4,6 +4,7 @@
 
 use crate::files::tree_file::{self, TreeMeta};
 use crate::gp::ga::{GaSnapshot, GenStats, Individual, RngState};
+use crate::gp::novelty::{Behaviour, BEHAVIOUR_LEN};
 use crate::grammar::Grammar;
 use crate::syntax::Diagnostic;
 use serde::{Deserialize, Serialize};
@@ -42,6 +43,10 @@ struct SavedGa {
     /// a resumed run then count the trees simulated again).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     cached: String,
+    /// Novelty selection's archive: its behaviours' bits, 16 hex digits a number (absent for
+    /// other methods).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    archive_bits: String,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -53,6 +58,9 @@ struct SavedIndividual {
     /// The per-episode scores' bits, 16 hex digits each (kept only for lexicase selection).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     case_bits: String,
+    /// The behaviour's bits, 16 hex digits a number (kept only for novelty selection).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    behaviour_bits: String,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -101,6 +109,7 @@ impl Checkpoint {
             fitness_bits: format!("{:016x}", i.fitness.to_bits()),
             scored_at: i.scored_at,
             case_bits: hex_words(i.cases.iter().map(|c| c.to_bits())),
+            behaviour_bits: hex_words(i.behaviour.iter().flatten().map(|c| c.to_bits())),
         };
         let mut saved = snapshots.iter().map(|s| SavedGa {
             generation: s.generation,
@@ -113,6 +122,7 @@ impl Checkpoint {
             cache_hits: s.cache_hits,
             steps: s.steps,
             cached: hex_words(s.cached.iter().flat_map(|&(f, used)| [f, used])),
+            archive_bits: hex_words(s.archive.iter().flatten().map(|c| c.to_bits())),
         });
         Checkpoint {
             first: saved.next().expect("a run has at least one island"),
@@ -183,11 +193,15 @@ impl Checkpoint {
             let bits =
                 u64::from_str_radix(&s.fitness_bits, 16).map_err(|_| bad("bad fitness bits"))?;
             let cases = read_case_bits(&s.case_bits).ok_or_else(|| bad("bad case bits"))?;
+            let behaviour = read_behaviours(&s.behaviour_bits)
+                .filter(|b| b.len() <= 1)
+                .ok_or_else(|| bad("bad behaviour bits"))?;
             Ok(Individual {
                 tree: tf.tree,
                 fitness: f64::from_bits(bits),
                 scored_at: s.scored_at,
                 cases,
+                behaviour: behaviour.first().copied(),
             })
         };
         if saved.population.is_empty() {
@@ -223,6 +237,7 @@ impl Checkpoint {
                 .chunks(2)
                 .map(|p| (p[0], p[1]))
                 .collect(),
+            archive: read_behaviours(&saved.archive_bits).ok_or_else(|| bad("bad archive bits"))?,
         })
     }
 }
@@ -240,6 +255,21 @@ fn read_hex_words(text: &str) -> Option<Vec<u64>> {
     (0..text.len() / 16)
         .map(|k| u64::from_str_radix(&text[16 * k..16 * k + 16], 16).ok())
         .collect()
+}
+
+/// The behaviours of `text` ([`BEHAVIOUR_LEN`] numbers of 16 hex digits each), or None if it
+/// is not that.
+fn read_behaviours(text: &str) -> Option<Vec<Behaviour>> {
+    let words = read_hex_words(text)?;
+    if !words.len().is_multiple_of(BEHAVIOUR_LEN) {
+        return None;
+    }
+    Some(
+        words
+            .chunks(BEHAVIOUR_LEN)
+            .map(|c| std::array::from_fn(|k| f64::from_bits(c[k])))
+            .collect(),
+    )
 }
 
 /// The scores of `case_bits` (16 hex digits each), or None if it is not that.

@@ -410,6 +410,19 @@ impl Experiment {
             SelectionMethod::Lexicase { epsilon: Some(e) } if !(e >= 0.0 && e.is_finite()) => {
                 bad("selection.epsilon", "must be a finite number, 0 or more")
             }
+            SelectionMethod::Novelty { size, .. } if size < 1 || size > self.population => bad(
+                "selection.size",
+                "must be between 1 and the population size",
+            ),
+            SelectionMethod::Novelty { k, .. } if !(1..=10_000).contains(&k) => {
+                bad("selection.k", "must be between 1 and 10,000")
+            }
+            SelectionMethod::Novelty { weight, .. } if !(0.0..=1.0).contains(&weight) => {
+                bad("selection.weight", "must be between 0 and 1")
+            }
+            SelectionMethod::Novelty { archive_add, .. } if archive_add > 100 => {
+                bad("selection.archive_add", "must be at most 100")
+            }
             _ => Ok(()),
         }
     }

@@ -86,6 +86,10 @@ impl RunDir {
     pub fn history(&self) -> PathBuf {
         self.root.join("history.jsonl")
     }
+    /// Novelty selection's archive of behaviours (`gp::novelty::archive_csv`).
+    pub fn archive_csv(&self) -> PathBuf {
+        self.root.join("archive.csv")
+    }
     pub fn checkpoint(&self) -> PathBuf {
         self.root.join("checkpoint.json")
     }

@@ -5,6 +5,7 @@
 //! growing γ never sees stale episodes.
 
 use super::init::{population, InitConfig};
+use super::novelty::{self, Behaviour};
 use super::operators::{crossover, mutate, OperatorConfig};
 use super::selection::Parents;
 pub use super::selection::{linear_scaling, roulette, SelectionMethod};
@@ -85,6 +86,8 @@ pub struct Individual {
     /// Its score on each episode, larger is better (only kept for lexicase selection, which
     /// reads them; empty otherwise).
     pub cases: Vec<f64>,
+    /// What it did over its episodes (only kept for novelty selection, which reads it).
+    pub behaviour: Option<Behaviour>,
 }
 
 impl Individual {
@@ -95,6 +98,7 @@ impl Individual {
             fitness: f64::NAN,
             scored_at: 0,
             cases: Vec::new(),
+            behaviour: None,
         }
     }
 }
@@ -162,6 +166,9 @@ pub struct Ga {
     evaluations: u64,
     cache_hits: u64,
     steps: u64,
+    /// The behaviours novelty selection archived, in the order they joined (empty for other
+    /// methods).
+    archive: Vec<Behaviour>,
 }
 
 /// Where the generator stands: its key, stream and position (ChaCha8's whole state).
@@ -204,6 +211,8 @@ pub struct GaSnapshot {
     pub steps: u64,
     /// `(fingerprint, generation last asked for)` of every cached tree, sorted.
     pub cached: Vec<(u64, u64)>,
+    /// Novelty selection's archive.
+    pub archive: Vec<Behaviour>,
 }
 
 impl Ga {
@@ -235,6 +244,7 @@ impl Ga {
             evaluations: 0,
             cache_hits: 0,
             steps: 0,
+            archive: Vec::new(),
         };
         let all: Vec<usize> = (0..ga.population.len()).collect();
         ga.score(&all, eval);
@@ -273,6 +283,7 @@ impl Ga {
             evaluations: snapshot.evaluations,
             cache_hits: snapshot.cache_hits,
             steps: snapshot.steps,
+            archive: snapshot.archive,
         })
     }
 
@@ -286,6 +297,7 @@ impl Ga {
             evaluations: self.evaluations,
             cache_hits: self.cache_hits,
             steps: self.steps,
+            archive: self.archive.clone(),
             cached: {
                 let mut c: Vec<(u64, u64)> = self
                     .cache
@@ -384,6 +396,11 @@ impl Ga {
             } else {
                 Vec::new()
             };
+            self.population[i].behaviour = self
+                .cfg
+                .selection
+                .reads_behaviour()
+                .then(|| novelty::behaviour(&eps));
         }
     }
 
@@ -409,9 +426,14 @@ impl Ga {
     pub fn step(&mut self, eval: &dyn Evaluator) {
         let n = self.cfg.population;
         let scores: Vec<f64> = self.population.iter().map(|i| i.fitness).collect();
-        let parents = Parents::new(self.cfg.selection, self.cfg.fitness, &scores, || {
-            self.population.iter().map(|i| i.cases.as_slice()).collect()
-        });
+        let novelty = self.novelty();
+        let parents = Parents::new(
+            self.cfg.selection,
+            self.cfg.fitness,
+            &scores,
+            || self.population.iter().map(|i| i.cases.as_slice()).collect(),
+            || novelty.clone(),
+        );
         let mut next: Vec<Individual> = Vec::with_capacity(n);
         let mut fresh: Vec<usize> = Vec::new();
         if self.cfg.elitism && n > 0 {
@@ -440,6 +462,12 @@ impl Ga {
                 }
             }
         }
+        if let SelectionMethod::Novelty { archive_add, .. } = self.cfg.selection {
+            let behaviours = self.behaviours();
+            for i in novelty::most_novel(&novelty, archive_add) {
+                self.archive.push(behaviours[i]);
+            }
+        }
         self.population = next;
         self.generation += 1;
         let now = self.generation;
@@ -462,6 +490,30 @@ impl Ga {
         {
             self.best = self.population[b].clone();
         }
+    }
+
+    /// Each individual's behaviour (zeros for one scored without it).
+    fn behaviours(&self) -> Vec<Behaviour> {
+        self.population
+            .iter()
+            .map(|i| i.behaviour.unwrap_or_default())
+            .collect()
+    }
+
+    /// The population's novelty against itself and the archive (empty unless novelty
+    /// selection reads it).
+    fn novelty(&self) -> Vec<f64> {
+        match self.cfg.selection {
+            SelectionMethod::Novelty { k, .. } => {
+                novelty::novelty(&self.behaviours(), &self.archive, k)
+            }
+            _ => Vec::new(),
+        }
+    }
+
+    /// Novelty selection's archive, in the order behaviours joined it.
+    pub fn archive(&self) -> &[Behaviour] {
+        &self.archive
     }
 
     /// Statistics of the current population.

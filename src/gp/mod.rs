@@ -6,6 +6,7 @@ pub mod ga;
 pub mod init;
 pub mod islands;
 pub mod lexicase;
+pub mod novelty;
 pub mod operators;
 pub mod selection;
 

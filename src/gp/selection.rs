@@ -1,8 +1,10 @@
 //! How parents are chosen: the methods an experiment's `[selection]` table names and the
 //! chooser each makes of a generation ([`Parents`]): GAlib-style linear scaling and the roulette
-//! over it, tournaments, and lexicase over per-episode scores ([`super::lexicase`]).
+//! over it, tournaments, lexicase over per-episode scores ([`super::lexicase`]), and tournaments
+//! over a blend of fitness and novelty ([`super::novelty`]).
 
 use super::lexicase::{CasePool, Epsilon};
+use super::novelty;
 use super::Rng;
 use crate::fitness::FitnessFn;
 use rand::RngExt;
@@ -26,12 +28,45 @@ pub enum SelectionMethod {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         epsilon: Option<f64>,
     },
+    /// Tournaments over a blend of fitness and novelty ranks, with an archive of behaviours
+    /// ([`super::novelty`]).
+    Novelty {
+        #[serde(default = "novelty_size")]
+        size: usize,
+        /// Nearest neighbours a novelty averages over.
+        #[serde(default = "novelty_k")]
+        k: usize,
+        /// Share of novelty in the blend.
+        #[serde(default = "novelty_weight")]
+        weight: f64,
+        /// Behaviours archived each generation (the most novel).
+        #[serde(default = "novelty_archive_add")]
+        archive_add: usize,
+    },
+}
+
+fn novelty_size() -> usize {
+    novelty::DEFAULT_SIZE
+}
+fn novelty_k() -> usize {
+    novelty::DEFAULT_K
+}
+fn novelty_weight() -> f64 {
+    novelty::DEFAULT_WEIGHT
+}
+fn novelty_archive_add() -> usize {
+    novelty::DEFAULT_ARCHIVE_ADD
 }
 
 impl SelectionMethod {
     /// Whether selection reads each episode's score, not only the total.
     pub fn reads_cases(self) -> bool {
         matches!(self, SelectionMethod::Lexicase { .. })
+    }
+
+    /// Whether selection reads each individual's behaviour.
+    pub fn reads_behaviour(self) -> bool {
+        matches!(self, SelectionMethod::Novelty { .. })
     }
 }
 
@@ -57,12 +92,14 @@ pub enum Parents<'a> {
 
 impl<'a> Parents<'a> {
     /// The chooser `method` makes of a population with these total `scores` under `f`;
-    /// `cases` gives each individual's per-episode scores, asked for by lexicase alone.
+    /// `cases` gives each individual's per-episode scores, asked for by lexicase alone, and
+    /// `novelty` each one's novelty, asked for by novelty selection alone.
     pub fn new(
         method: SelectionMethod,
         f: FitnessFn,
         scores: &[f64],
         cases: impl FnOnce() -> Vec<&'a [f64]>,
+        novelty: impl FnOnce() -> Vec<f64>,
     ) -> Parents<'a> {
         match method {
             SelectionMethod::Roulette { multiplier } => {
@@ -76,6 +113,10 @@ impl<'a> Parents<'a> {
                 cases(),
                 epsilon.map_or(Epsilon::Mad, Epsilon::Fixed),
             )),
+            SelectionMethod::Novelty { size, weight, .. } => Parents::Tournament {
+                size,
+                good: novelty::blend(&goodness(f, scores), &novelty(), weight),
+            },
         }
     }
 
