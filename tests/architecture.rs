@@ -1,6 +1,6 @@
 //! The layering ARCHITECTURE.md promises, checked on the source: lib.rs lists the modules in
 //! pipeline order and no module imports one listed after it (so there are no cycles either);
-//! no function is longer than 160 lines; the README stays a short user's guide and the docs'
+//! no two files import each other; no function is longer than 160 lines; the README stays a short user's guide and the docs'
 //! relative links lead to files.
 
 use std::path::{Path, PathBuf};
@@ -74,6 +74,99 @@ fn no_module_imports_a_later_stage() {
         "imports from a later stage:\n{}",
         bad.join("\n")
     );
+}
+
+/// The module path of a source file (`src/sim/map.rs`: `sim::map`; `src/sim/mod.rs`: `sim`).
+fn module_of(file: &Path) -> Vec<String> {
+    let rel = file.strip_prefix("src").unwrap().with_extension("");
+    let mut parts: Vec<String> = rel
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    if parts
+        .last()
+        .is_some_and(|l| l == "mod" || l == "lib" || l == "main")
+    {
+        parts.pop();
+    }
+    parts
+}
+
+/// The source files a file's `crate::` and `super::` paths (outside its tests) name.
+fn file_imports(file: &Path, modules: &[Vec<String>]) -> Vec<Vec<String>> {
+    let own = module_of(file);
+    let text = code(&std::fs::read_to_string(file).unwrap());
+    let text = text.split("#[cfg(test)]\nmod tests").next().unwrap_or("");
+    // `super` of a file `a/b.rs` is `a`; of `a/b/mod.rs` it is `a` too.
+    let parent: Vec<String> = own[..own.len().saturating_sub(1)].to_vec();
+    let mut out = Vec::new();
+    for (i, _) in text
+        .match_indices("crate::")
+        .chain(text.match_indices("super::"))
+    {
+        if i > 0 && text[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_' || c == ':') {
+            continue;
+        }
+        let path: String = text[i..]
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+            .collect();
+        let mut words: Vec<&str> = path.split("::").filter(|w| !w.is_empty()).collect();
+        let mut base = if words[0] == "crate" {
+            words.remove(0);
+            Vec::new()
+        } else {
+            let mut b = parent.clone();
+            words.remove(0);
+            while words.first() == Some(&"super") {
+                words.remove(0);
+                b.pop();
+            }
+            b
+        };
+        base.extend(words.iter().map(|w| w.to_string()));
+        while !base.is_empty() && !modules.contains(&base) {
+            base.pop();
+        }
+        if !base.is_empty() && base != own && !own.starts_with(&base) {
+            out.push(base);
+        }
+    }
+    out
+}
+
+#[test]
+fn no_two_files_import_each_other() {
+    let mut files = Vec::new();
+    rust_files(Path::new("src"), &mut files);
+    let modules: Vec<Vec<String>> = files.iter().map(|f| module_of(f)).collect();
+    let imports: Vec<Vec<Vec<String>>> = files.iter().map(|f| file_imports(f, &modules)).collect();
+    let mut cycles = Vec::new();
+    for (a, ia) in imports.iter().enumerate() {
+        for b in ia {
+            let Some(bi) = modules.iter().position(|m| m == b) else {
+                continue;
+            };
+            if a < bi && imports[bi].contains(&modules[a]) {
+                cycles.push(format!("{} <-> {}", modules[a].join("::"), b.join("::")));
+            }
+        }
+    }
+    cycles.sort();
+    cycles.dedup();
+    assert!(
+        cycles.is_empty(),
+        "files that import each other:\n{}",
+        cycles.join("\n")
+    );
+    // The check sees an import: evolve::run uses evolve::checkpoint.
+    let run = modules
+        .iter()
+        .position(|m| m.join("::") == "evolve::run")
+        .unwrap();
+    assert!(imports[run]
+        .iter()
+        .any(|m| m.join("::") == "evolve::checkpoint"));
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! built one way only, from an [`Experiment`], so `gpc evolve`, `sim`, `report` and `show
 //! --map` simulate exactly the same set-up.
 
-use super::experiment::{relative_to, Experiment, EMBEDDED_MAPS};
+use super::experiment::{relative_to, Experiment, Proximity, EMBEDDED_MAPS};
 use super::EvolveError;
 use crate::backend::{self, Engine};
 use crate::bench::suite::Suite;
@@ -14,21 +14,9 @@ use crate::grammar::Grammar;
 use crate::ir::Program;
 use crate::sim::{Controller, Episode, EpisodeConfig, Map, MapError, Sim};
 use crate::tree::Tree;
-use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-
-/// Which reading decides "near an obstacle" for the fitness.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Proximity {
-    /// The laser minimum, as in the thesis: an obstacle behind the robot goes unseen.
-    #[default]
-    Laser,
-    /// The true clearance between the body and the nearest obstacle.
-    Clearance,
-}
 
 /// Loads a map, falling back to the embedded copy of a shipped default map.
 pub fn load_map(path: &Path) -> Result<Map, MapError> {

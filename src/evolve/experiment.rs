@@ -12,7 +12,16 @@ use crate::syntax::{Diagnostic, SourceError, Span};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-use super::evaluator::Proximity;
+/// Which reading decides "near an obstacle" for the fitness.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Proximity {
+    /// The laser minimum, as in the thesis: an obstacle behind the robot goes unseen.
+    #[default]
+    Laser,
+    /// The true clearance between the body and the nearest obstacle.
+    Clearance,
+}
 
 /// An experiment: everything a run needs, as read from a TOML file. Paths are relative to the
 /// file's folder.

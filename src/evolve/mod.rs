@@ -11,8 +11,8 @@ pub mod run;
 pub mod run_dir;
 
 pub use checkpoint::{Checkpoint, CheckpointError};
-pub use evaluator::{load_map, Proximity, SimEvaluator};
-pub use experiment::{ConfigError, Experiment, ExperimentError};
+pub use evaluator::{load_map, SimEvaluator};
+pub use experiment::{ConfigError, Experiment, ExperimentError, Proximity};
 pub use history::{History, HistoryEntry};
 pub use run::{episode_title, write_pictures, Existing, Run};
 pub use run_dir::RunDir;

@@ -39,6 +39,7 @@
 //! element.
 
 mod demand;
+mod emit;
 mod translate;
 mod values;
 

@@ -326,20 +326,6 @@ fn finite(v: &[f64]) -> bool {
 }
 
 impl Map {
-    /// Loads a map, dispatching on the extension: `.toml` (gpc format), `.yaml`/`.yml` (ROS
-    /// map_server, with a `<name>.toml` side file for start and goal) or `.json` (BARN).
-    pub fn load(path: impl AsRef<Path>) -> Result<Map, MapError> {
-        let path = path.as_ref();
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("toml") => Map::from_toml_file(path),
-            Some("yaml") | Some("yml") => super::ros::load_ros_map(path, None),
-            Some("json") => Map::from_barn_file(path),
-            _ => Err(MapError::UnknownFormat {
-                path: path.display().to_string(),
-            }),
-        }
-    }
-
     /// Reads and parses a TOML map file.
     pub fn from_toml_file(path: &Path) -> Result<Map, MapError> {
         let src = read_text(path)?;

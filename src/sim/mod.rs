@@ -7,6 +7,7 @@
 pub mod episode;
 pub mod geom;
 pub mod laser;
+mod load;
 pub mod map;
 pub mod mapgen;
 pub mod motion;
