@@ -166,6 +166,15 @@ fn novelty_is_deterministic_resumes_exactly_and_keeps_its_archive() {
     assert_eq!(read(&tmp.path().join("split/archive.csv")), archive);
     let checkpoint = read(&a.join("checkpoint.json"));
     assert!(checkpoint.contains("\"archive_bits\":\"") && checkpoint.contains("behaviour_bits"));
+    // Novelty as lexicase's last case: the same guarantees, its own archive.
+    let lex = tmp.path().join("lex");
+    let lcfg = with_selection(&lex, "kind = \"lexicase\"\nnovelty_k = 5");
+    let l = same_on_any_threads_and_resumed(&lcfg, &lex);
+    assert_eq!(read(&l.join("archive.csv")).lines().count(), 1 + 3 * 6);
+    assert_eq!(
+        read(&lex.join("split/archive.csv")),
+        read(&l.join("archive.csv"))
+    );
     // Weight 0 is a tournament of 4 over the fitness rank: other generations than half novelty.
     let w0 = tmp.path().join("w0");
     let w0cfg = with_selection(&tmp.path().join("w0-cfg"), "kind = \"novelty\"\nweight = 0");

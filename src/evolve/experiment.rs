@@ -416,8 +416,15 @@ impl Experiment {
             {
                 bad("selection.multiplier", "must be above 1")
             }
-            SelectionMethod::Lexicase { epsilon: Some(e) } if !(e >= 0.0 && e.is_finite()) => {
+            SelectionMethod::Lexicase {
+                epsilon: Some(e), ..
+            } if !(e >= 0.0 && e.is_finite()) => {
                 bad("selection.epsilon", "must be a finite number, 0 or more")
+            }
+            SelectionMethod::Lexicase {
+                novelty_k: Some(k), ..
+            } if !(1..=10_000).contains(&k) => {
+                bad("selection.novelty_k", "must be between 1 and 10,000")
             }
             SelectionMethod::Novelty { size, .. } if size < 1 || size > self.population => bad(
                 "selection.size",

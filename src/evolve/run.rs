@@ -15,7 +15,7 @@ use crate::expr::{self, Expr};
 use crate::files::tree_file::{self, TreeMeta};
 use crate::files::write_atomic;
 use crate::gp::ga::Individual;
-use crate::gp::ga::{EliteRescore, Evaluator, GenStats, SelectionMethod};
+use crate::gp::ga::{EliteRescore, Evaluator, GenStats};
 use crate::gp::islands::Islands;
 use crate::grammar::{Grammar, Language, Selection, Template, MAX_TREE_HEIGHT};
 use crate::render::{self, Panel};
@@ -299,7 +299,7 @@ impl Run {
         self.save_stats()?;
         let h = self.dir.history();
         self.history.write(&h).map_err(super::io_err(&h))?;
-        if let SelectionMethod::Novelty { archive_add, .. } = self.exp.selection {
+        if let Some(archive_add) = self.exp.selection.archive_add() {
             let archives: Vec<&[_]> = self.ga.islands().iter().map(|g| g.archive()).collect();
             let p = self.dir.archive_csv();
             let csv = crate::gp::novelty::archive_csv(&archives, archive_add);

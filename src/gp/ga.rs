@@ -427,11 +427,26 @@ impl Ga {
         let n = self.cfg.population;
         let scores: Vec<f64> = self.population.iter().map(|i| i.fitness).collect();
         let novelty = self.novelty();
+        // Under lexicase with novelty, each individual's novelty is its last case.
+        let with_novelty: Vec<Vec<f64>> = match self.cfg.selection {
+            SelectionMethod::Lexicase {
+                novelty_k: Some(_), ..
+            } => self
+                .population
+                .iter()
+                .zip(&novelty)
+                .map(|(i, &n)| i.cases.iter().copied().chain([n]).collect())
+                .collect(),
+            _ => Vec::new(),
+        };
         let parents = Parents::new(
             self.cfg.selection,
             self.cfg.fitness,
             &scores,
-            || self.population.iter().map(|i| i.cases.as_slice()).collect(),
+            || match with_novelty.is_empty() {
+                true => self.population.iter().map(|i| i.cases.as_slice()).collect(),
+                false => with_novelty.iter().map(Vec::as_slice).collect(),
+            },
             || novelty.clone(),
         );
         let mut next: Vec<Individual> = Vec::with_capacity(n);
@@ -462,7 +477,7 @@ impl Ga {
                 }
             }
         }
-        if let SelectionMethod::Novelty { archive_add, .. } = self.cfg.selection {
+        if let Some(archive_add) = self.cfg.selection.archive_add() {
             let behaviours = self.behaviours();
             for i in novelty::most_novel(&novelty, archive_add) {
                 self.archive.push(behaviours[i]);
@@ -503,11 +518,9 @@ impl Ga {
     /// The population's novelty against itself and the archive (empty unless novelty
     /// selection reads it).
     fn novelty(&self) -> Vec<f64> {
-        match self.cfg.selection {
-            SelectionMethod::Novelty { k, .. } => {
-                novelty::novelty(&self.behaviours(), &self.archive, k)
-            }
-            _ => Vec::new(),
+        match self.cfg.selection.novelty_k() {
+            Some(k) => novelty::novelty(&self.behaviours(), &self.archive, k),
+            None => Vec::new(),
         }
     }
 

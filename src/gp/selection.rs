@@ -27,6 +27,11 @@ pub enum SelectionMethod {
         /// The tolerance on every case; absent: each case's median absolute deviation.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         epsilon: Option<f64>,
+        /// With it, each individual's novelty (against this many nearest neighbours,
+        /// [`super::novelty`]) is one more case, and the archive grows as under novelty
+        /// selection; absent: the episodes alone.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        novelty_k: Option<usize>,
     },
     /// Tournaments over a blend of fitness and novelty ranks, with an archive of behaviours
     /// ([`super::novelty`]).
@@ -66,7 +71,27 @@ impl SelectionMethod {
 
     /// Whether selection reads each individual's behaviour.
     pub fn reads_behaviour(self) -> bool {
-        matches!(self, SelectionMethod::Novelty { .. })
+        self.novelty_k().is_some()
+    }
+
+    /// The neighbours a novelty averages over, for the methods that read novelty.
+    pub fn novelty_k(self) -> Option<usize> {
+        match self {
+            SelectionMethod::Novelty { k, .. } => Some(k),
+            SelectionMethod::Lexicase { novelty_k, .. } => novelty_k,
+            _ => None,
+        }
+    }
+
+    /// Behaviours the archive takes each generation, for the methods that keep one.
+    pub fn archive_add(self) -> Option<usize> {
+        match self {
+            SelectionMethod::Novelty { archive_add, .. } => Some(archive_add),
+            SelectionMethod::Lexicase {
+                novelty_k: Some(_), ..
+            } => Some(novelty::DEFAULT_ARCHIVE_ADD),
+            _ => None,
+        }
     }
 }
 
@@ -92,8 +117,9 @@ pub enum Parents<'a> {
 
 impl<'a> Parents<'a> {
     /// The chooser `method` makes of a population with these total `scores` under `f`;
-    /// `cases` gives each individual's per-episode scores, asked for by lexicase alone, and
-    /// `novelty` each one's novelty, asked for by novelty selection alone.
+    /// `cases` gives each individual's per-episode scores (and, under lexicase with novelty,
+    /// its novelty last), asked for by lexicase alone, and `novelty` each one's novelty,
+    /// asked for by novelty selection alone.
     pub fn new(
         method: SelectionMethod,
         f: FitnessFn,
@@ -109,7 +135,7 @@ impl<'a> Parents<'a> {
                 size,
                 good: goodness(f, scores),
             },
-            SelectionMethod::Lexicase { epsilon } => Parents::Lexicase(CasePool::new(
+            SelectionMethod::Lexicase { epsilon, .. } => Parents::Lexicase(CasePool::new(
                 cases(),
                 epsilon.map_or(Epsilon::Mad, Epsilon::Fixed),
             )),
