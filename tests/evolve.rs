@@ -281,6 +281,25 @@ fn config_errors_name_the_key() {
         "name = \"x\"\np_mut = 3.0\n",
         &["bad.toml:2:1", "`p_mut`: is a probability in [0, 1]"],
     );
+    // Two migrants (the default) between islands of two: at the table, whose key is unwritten.
+    bad(
+        "population = 2\n[islands]\ncount = 2\n",
+        &[
+            "bad.toml:2:1",
+            "`islands.migrants`: must be fewer than the population",
+        ],
+    );
+    // One island has no migrants: a population of two is fine.
+    std::fs::write(&p, "population = 2\n").unwrap();
+    let (code, _, err) = gpc(&[
+        "evolve",
+        "grammars/nav.cfg",
+        "--config",
+        p.to_str().unwrap(),
+        "--dry-run",
+        "-q",
+    ]);
+    assert_eq!(code, 0, "{err}");
     bad(
         "name = \"x\"\n[init]\nmethod = \"ramped\"\nd_mn = 3\n",
         &["bad.toml:4:1", "unknown field `d_mn`"],

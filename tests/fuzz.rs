@@ -459,16 +459,26 @@ fn check_one(kind: Kind, idx: usize, seed: u64, fx: &Fixtures) -> Option<String>
             let pool = seeds(kind);
             let base = &pool[rng.random_range(0..pool.len())];
             let other = &pool[rng.random_range(0..pool.len())];
-            let mut src = std::fs::read(base).unwrap();
+            let src = std::fs::read(base).unwrap();
+            let mut m = mutate(&mut rng, &src, &std::fs::read(other).unwrap());
             if kind == Kind::Experiment {
-                // Relative paths of the examples, made absolute so the mutant can live anywhere.
-                let abs = format!("{ROOT}/");
-                src = String::from_utf8(src)
-                    .unwrap()
-                    .replace("../", &abs)
-                    .into_bytes();
+                // Relative paths of the examples, made absolute so the mutant can live
+                // anywhere; after mutating, so the mutants do not depend on the checkout's
+                // path.
+                let abs = format!("{ROOT}/").into_bytes();
+                let mut out = Vec::with_capacity(m.len());
+                let mut i = 0;
+                while i < m.len() {
+                    if m[i..].starts_with(b"../") {
+                        out.extend_from_slice(&abs);
+                        i += 3;
+                    } else {
+                        out.push(m[i]);
+                        i += 1;
+                    }
+                }
+                m = out;
             }
-            let m = mutate(&mut rng, &src, &std::fs::read(other).unwrap());
             let ext = base.extension().unwrap().to_string_lossy().into_owned();
             let f = work.join(format!("mutant.{ext}"));
             std::fs::write(&f, m).unwrap();

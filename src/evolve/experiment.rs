@@ -377,7 +377,8 @@ impl Experiment {
                 "must be at least 1 generation",
             );
         }
-        if isl.migrants >= self.population {
+        // Migrants matter only between islands.
+        if isl.count > 1 && isl.migrants >= self.population {
             return bad(
                 "islands.migrants",
                 "must be fewer than the population of an island",

@@ -5,7 +5,8 @@
 use super::Span;
 
 /// Span of `key` in the file: `key = ...` at the start of a line (for `table.key`, after the
-/// line `[table]`), else the table header `[key]`.
+/// line `[table]`), else the table header `[key]`; for a `table.key` not written there, the
+/// header `[table]`.
 pub fn toml_key(src: &str, key: &str) -> Option<Span> {
     let (table, last) = match key.rsplit_once('.') {
         Some((t, l)) => (Some(t), l),
@@ -17,6 +18,9 @@ pub fn toml_key(src: &str, key: &str) -> Option<Span> {
     let mut off = 0;
     let mut in_table = table.is_none();
     let mut header = None;
+    // A table's key that is not written (its default is what is wrong) is placed at the
+    // table's header.
+    let mut table_header = None;
     for line in src.split_inclusive('\n') {
         let t = line.trim_start();
         let start = off + (line.len() - t.len());
@@ -25,6 +29,12 @@ pub fn toml_key(src: &str, key: &str) -> Option<Span> {
             let name = t.trim_start_matches('[');
             let name = name.split(']').next().unwrap_or("").trim();
             in_table = table == Some(name);
+            if in_table && table_header.is_none() {
+                table_header = Some(Span {
+                    start,
+                    end: start + t.trim_end().len(),
+                });
+            }
             if table.is_none() && name == last && header.is_none() {
                 header = Some(Span {
                     start,
@@ -40,7 +50,7 @@ pub fn toml_key(src: &str, key: &str) -> Option<Span> {
             });
         }
     }
-    header
+    header.or(table_header)
 }
 
 /// Span of the first `"key":` in JSON text.
@@ -72,6 +82,12 @@ mod tests {
         assert_eq!(toml_key(src, "robot").map(|s| s.start), src.find("[robot]"));
         assert_eq!(toml_key(src, "name").map(|s| s.start), Some(0));
         assert_eq!(toml_key(src, "size"), None);
+        // A key the table lacks: its header.
+        assert_eq!(
+            toml_key(src, "robot.axle_length").map(|s| s.start),
+            src.find("[robot]")
+        );
+        assert_eq!(toml_key(src, "islands.count"), None);
     }
 
     #[test]
