@@ -59,8 +59,9 @@ fn all_shipped_maps_exist_and_are_solvable() {
 
 #[test]
 fn reactive_reaches_every_goal_and_pictures() {
-    let dir = std::env::temp_dir().join("sim_pics");
-    std::fs::create_dir_all(&dir).unwrap();
+    // The pictures go to a folder of their own, removed after the test.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let cfg = EpisodeConfig {
         time_limit: 120.0,
         trace: true,
@@ -78,6 +79,8 @@ fn reactive_reaches_every_goal_and_pictures() {
         };
         write_png(&dir.join(format!("{}.png", m.name)), &[panel]).unwrap();
         write_svg(&dir.join(format!("{}.svg", m.name)), &[panel]).unwrap();
+        let png = std::fs::metadata(dir.join(format!("{}.png", m.name))).unwrap();
+        assert!(png.len() > 1000, "{}: a {} byte picture", m.name, png.len());
         assert!(
             ep.reached,
             "{}: not reached, final distance {:.2}",
