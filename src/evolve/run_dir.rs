@@ -31,32 +31,25 @@ impl RunDir {
     /// the grammar, included tree and maps, and gpc's temporaries): a run killed in its first
     /// moments, which `--out` may take again and `--resume` cannot continue.
     pub fn is_unstarted(dir: &Path) -> bool {
-        let only = |d: &Path, allowed: &dyn Fn(&str, bool) -> bool| -> bool {
-            let Ok(entries) = std::fs::read_dir(d) else {
-                return false;
-            };
-            let mut any = false;
-            for e in entries {
-                let Ok(e) = e else { return false };
-                let name = e.file_name().to_string_lossy().into_owned();
-                let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
-                if !allowed(&name, is_dir) {
-                    return false;
-                }
-                any = true;
-            }
-            any
-        };
+        // Whether every entry of `d` (none: vacuously) is one `allowed` takes.
+        fn only(d: &Path, allowed: &dyn Fn(&str, bool) -> bool) -> bool {
+            std::fs::read_dir(d).is_ok_and(|entries| {
+                entries.into_iter().all(|e| {
+                    e.is_ok_and(|e| {
+                        let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+                        allowed(&e.file_name().to_string_lossy(), is_dir)
+                    })
+                })
+            })
+        }
         let temporary = |n: &str| n.starts_with('.') && n.contains(".tmp");
         let maps = dir.join("maps");
-        !Self::is_run(dir)
+        let occupied = std::fs::read_dir(dir).is_ok_and(|mut e| e.next().is_some());
+        occupied
+            && !Self::is_run(dir)
             && only(dir, &|n, is_dir| match (n, is_dir) {
                 ("grammar.cfg" | "include.tree", false) => true,
-                ("maps", true) => {
-                    !maps.exists()
-                        || std::fs::read_dir(&maps).is_ok_and(|mut e| e.next().is_none())
-                        || only(&maps, &|m, d| !d && (m.ends_with(".toml") || temporary(m)))
-                }
+                ("maps", true) => only(&maps, &|m, d| !d && (m.ends_with(".toml") || temporary(m))),
                 (n, false) => temporary(n),
                 _ => false,
             })

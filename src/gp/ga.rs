@@ -426,7 +426,15 @@ impl Ga {
     pub fn step(&mut self, eval: &dyn Evaluator) {
         let n = self.cfg.population;
         let scores: Vec<f64> = self.population.iter().map(|i| i.fitness).collect();
-        let novelty = self.novelty();
+        // The population's behaviours and novelty, for the methods that read them.
+        let behaviours = match self.cfg.selection.reads_behaviour() {
+            true => self.behaviours(),
+            false => Vec::new(),
+        };
+        let novelty = match self.cfg.selection.novelty_k() {
+            Some(k) => novelty::novelty(&behaviours, &self.archive, k),
+            None => Vec::new(),
+        };
         // Under lexicase with novelty, each individual's novelty is its last case.
         let with_novelty: Vec<Vec<f64>> = match self.cfg.selection {
             SelectionMethod::Lexicase {
@@ -447,7 +455,7 @@ impl Ga {
                 true => self.population.iter().map(|i| i.cases.as_slice()).collect(),
                 false => with_novelty.iter().map(Vec::as_slice).collect(),
             },
-            || novelty.clone(),
+            &novelty,
         );
         let mut next: Vec<Individual> = Vec::with_capacity(n);
         let mut fresh: Vec<usize> = Vec::new();
@@ -478,7 +486,6 @@ impl Ga {
             }
         }
         if let Some(archive_add) = self.cfg.selection.archive_add() {
-            let behaviours = self.behaviours();
             for i in novelty::most_novel(&novelty, archive_add) {
                 self.archive.push(behaviours[i]);
             }
@@ -513,15 +520,6 @@ impl Ga {
             .iter()
             .map(|i| i.behaviour.unwrap_or_default())
             .collect()
-    }
-
-    /// The population's novelty against itself and the archive (empty unless novelty
-    /// selection reads it).
-    fn novelty(&self) -> Vec<f64> {
-        match self.cfg.selection.novelty_k() {
-            Some(k) => novelty::novelty(&self.behaviours(), &self.archive, k),
-            None => Vec::new(),
-        }
     }
 
     /// Novelty selection's archive, in the order behaviours joined it.

@@ -119,13 +119,13 @@ impl<'a> Parents<'a> {
     /// The chooser `method` makes of a population with these total `scores` under `f`;
     /// `cases` gives each individual's per-episode scores (and, under lexicase with novelty,
     /// its novelty last), asked for by lexicase alone, and `novelty` each one's novelty,
-    /// asked for by novelty selection alone.
+    /// read by novelty selection alone.
     pub fn new(
         method: SelectionMethod,
         f: FitnessFn,
         scores: &[f64],
         cases: impl FnOnce() -> Vec<&'a [f64]>,
-        novelty: impl FnOnce() -> Vec<f64>,
+        novelty: &[f64],
     ) -> Parents<'a> {
         match method {
             SelectionMethod::Roulette { multiplier } => {
@@ -141,7 +141,7 @@ impl<'a> Parents<'a> {
             )),
             SelectionMethod::Novelty { size, weight, .. } => Parents::Tournament {
                 size,
-                good: novelty::blend(&goodness(f, scores), &novelty(), weight),
+                good: novelty::blend(&goodness(f, scores), novelty, weight),
             },
         }
     }
