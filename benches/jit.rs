@@ -4,7 +4,7 @@
 //! First prints per-program medians over random programs (depth 3–6), then runs criterion
 //! groups. Suggested: `cargo bench --bench jit -- --warm-up-time 1 --measurement-time 3`.
 
-#[path = "../tests/jit_support/mod.rs"]
+#[path = "../tests/it/jit_support/mod.rs"]
 mod jit_support;
 
 use std::hint::black_box;

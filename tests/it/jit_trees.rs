@@ -3,7 +3,7 @@
 //! and of every shipped controller): identical trajectories, every pose bit for bit, with
 //! either engine.
 
-mod jit_support;
+use crate::jit_support;
 
 use gpc::backend::{InterpController, JitController};
 use gpc::expr::{self, Expr};

@@ -1,8 +1,8 @@
 //! `gpc eval` through the binary against hand-computed vectors: every Table 4 operation, the
 //! unequal-length cases, the edge-case rules, and ifGrDelay's timer over a JSONL sequence.
 
+use crate::common;
 use std::path::Path;
-mod common;
 
 use common::gpc;
 

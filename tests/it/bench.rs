@@ -2,7 +2,7 @@
 //! the same numbers for any thread count, a compiled controller benched through its pipe
 //! agreeing with its tree, and a tiny evolution benched end to end.
 
-mod common;
+use crate::common;
 
 use common::gpc;
 use std::path::Path;

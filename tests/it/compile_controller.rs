@@ -4,7 +4,7 @@
 //! `RobotParams::body_velocity` bit for bit, `--robot`, `{"describe": true}`, scan orders, the
 //! C example, bad input lines, and a missing C compiler.
 
-mod jit_support;
+use crate::jit_support;
 
 use gpc::expr::{self, Expr};
 use gpc::files::tree_file::{self as treefile, TreeMeta};

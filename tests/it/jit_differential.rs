@@ -4,7 +4,7 @@
 //! Seeded (override with `GPC_JIT_SEED`); sized by `GPC_JIT_PROGRAMS` (default 20,000 programs,
 //! 5–12 steps each, so well over 100,000 (program, inputs) pairs).
 
-mod jit_support;
+use crate::jit_support;
 
 use gpc::interp::Interpreter;
 use gpc::ir::Program;

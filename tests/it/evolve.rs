@@ -1,14 +1,12 @@
 //! `gpc evolve` end to end through the binary: determinism across thread counts, resume equal
 //! to an uninterrupted run, the run directory's files, and config errors naming the key.
 
+use crate::common;
 use std::path::Path;
-mod common;
 
 use common::gpc;
 
-#[path = "common/runs.rs"]
-mod runs;
-use runs::*;
+use crate::runs::*;
 
 #[test]
 fn same_seed_same_result_for_any_thread_count() {

@@ -4,8 +4,7 @@
 //! gpc writes (templates, includes and evolution at the reader's nesting limit), `small.rs`
 //! the smaller reproducers of issue 31's item 9.
 
-#[path = "../common/mod.rs"]
-mod common;
+use crate::common;
 mod depth;
 mod small;
 

@@ -1,7 +1,7 @@
 //! Malformed grammar and tree files through the real binary: each gets its message, its
 //! `path:line:col`, and exit code 2.
 
-mod common;
+use crate::common;
 
 use common::gpc;
 

@@ -3,7 +3,7 @@
 //! millimetres, the trajectory, the branches), the page names no outside resource, and the
 //! run and bench pages carry their sections.
 
-mod common;
+use crate::common;
 
 use common::gpc;
 use gpc::inputs::{SCAN, SCAN_BEAMS};

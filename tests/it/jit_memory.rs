@@ -1,7 +1,7 @@
 //! Dropping a compiled controller frees its code memory: compiling and dropping 20,000
 //! programs keeps the resident set flat.
 
-mod jit_support;
+use crate::jit_support;
 
 use gpc::jit::JitCompiler;
 use jit_support::ProgramGen;

@@ -1,7 +1,7 @@
 //! Per-op tests of the JIT against hand-computed vectors (Table 4), including the edge cases:
 //! empty vectors, ±0 in min/max, NaN, long windows (the vector loops) and runtime lengths.
 
-mod jit_support;
+use crate::jit_support;
 
 use gpc::ir::{BinaryOp::*, Op, Program, UnaryOp::*};
 use gpc::jit::CompiledController;
