@@ -321,6 +321,14 @@ impl Experiment {
 
     /// Checks every value's range; the first bad one with its key.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_run()?;
+        self.validate_islands()?;
+        self.validate_operators()?;
+        self.validate_selection()
+    }
+
+    /// The population, the generations, the episodes and the maps.
+    fn validate_run(&self) -> Result<(), ConfigError> {
         let bad = |k: &str, m: &str| Err(ConfigError::new(k, m));
         if self.population < 2 {
             return bad("population", "needs at least 2 individuals");
@@ -361,6 +369,12 @@ impl Experiment {
         if !self.validation_suites.is_empty() && !(1..=1000).contains(&self.validate_top) {
             return bad("validate_top", "must be between 1 and 1,000");
         }
+        Ok(())
+    }
+
+    /// The island model's count, interval and migrants.
+    fn validate_islands(&self) -> Result<(), ConfigError> {
+        let bad = |k: &str, m: &str| Err(ConfigError::new(k, m));
         let isl = &self.islands;
         if !(1..=limits::ISLANDS).contains(&isl.count) {
             return bad("islands.count", "must be between 1 and 10,000");
@@ -384,6 +398,12 @@ impl Experiment {
                 "must be fewer than the population of an island",
             );
         }
+        Ok(())
+    }
+
+    /// Initialisation, the depth limits and the constants' Gaussian mutation.
+    fn validate_operators(&self) -> Result<(), ConfigError> {
+        let bad = |k: &str, m: &str| Err(ConfigError::new(k, m));
         if self.init.d_min > self.init.d_max {
             return bad("init.d_min", "must not exceed init.d_max");
         }
@@ -407,6 +427,12 @@ impl Experiment {
                 return bad("constant_mutation.share", "must be between 0 and 1");
             }
         }
+        Ok(())
+    }
+
+    /// The selection method's parameters.
+    fn validate_selection(&self) -> Result<(), ConfigError> {
+        let bad = |k: &str, m: &str| Err(ConfigError::new(k, m));
         match self.selection {
             SelectionMethod::Tournament { size } if size < 1 || size > self.population => bad(
                 "selection.size",

@@ -9,9 +9,6 @@ use super::experiment::{relative_to, ConfigError, Experiment};
 use super::history::History;
 use super::run_dir::RunDir;
 use super::EvolveError;
-use crate::bench::report::{summary_table, to_json};
-use crate::bench::{run_suite, BenchConfig, Contender, Suite};
-use crate::expr::{self, Expr};
 use crate::files::tree_file::{self, TreeMeta};
 use crate::files::write_atomic;
 use crate::gp::ga::Individual;
@@ -23,6 +20,8 @@ use crate::sim::{Episode, Map};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
+
+mod finish;
 
 /// What to do when the run directory exists already.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -319,125 +318,6 @@ impl Run {
     /// The final controller: the one chosen on the validation suites, else the GA's best.
     pub fn best(&self) -> &Individual {
         self.chosen.as_ref().unwrap_or(self.ga.best())
-    }
-
-    /// After the last generation. With validation suites, benches the `validate_top` best
-    /// distinct trees of the final population on them and makes the best there (most
-    /// successes, then the higher BARN score, then the earlier rank) the final controller,
-    /// rewriting best.tree. Then benches the final controller on the validation and test
-    /// suites and writes bench.txt and bench.json. Returns bench.txt's text (`None` when the
-    /// experiment names no suites). The test suites never influence the choice.
-    pub fn finish(&mut self, note: &dyn Fn(&str)) -> Result<Option<String>, EvolveError> {
-        let exp = &self.exp;
-        if exp.validation_suites.is_empty() && exp.test_suites.is_empty() {
-            return Ok(None);
-        }
-        let cfg = BenchConfig {
-            time_limit: exp.t_sim,
-            dt: exp.dt,
-            traces: false,
-        };
-        let load = |key: &str, specs: &[String]| -> Result<Vec<Suite>, EvolveError> {
-            let base = self.dir.root();
-            specs
-                .iter()
-                .map(|s| load_suite(s, base).map_err(|m| ConfigError::new(key, m).into()))
-                .collect()
-        };
-        let val = load("validation_suites", &exp.validation_suites)?;
-        let test = load("test_suites", &exp.test_suites)?;
-        if !val.is_empty() {
-            let f = exp.fitness;
-            let mut ranked: Vec<&Individual> = self.ga.population();
-            ranked.sort_by(|a, b| {
-                if f.better(a.fitness, b.fitness) {
-                    std::cmp::Ordering::Less
-                } else if f.better(b.fitness, a.fitness) {
-                    std::cmp::Ordering::Greater
-                } else {
-                    std::cmp::Ordering::Equal
-                }
-            });
-            let mut candidates: Vec<Individual> = Vec::new();
-            for ind in ranked {
-                if candidates.len() < exp.validate_top
-                    && !candidates.iter().any(|c| c.tree == ind.tree)
-                {
-                    candidates.push(ind.clone());
-                }
-            }
-            note(&format!(
-                "validating the {} best distinct trees on {}",
-                candidates.len(),
-                exp.validation_suites.join(", ")
-            ));
-            let contenders: Vec<Contender> = candidates
-                .iter()
-                .enumerate()
-                .map(|(i, c)| self.contender(&format!("candidate {}", i + 1), &c.tree))
-                .collect();
-            let mut wins = vec![0usize; candidates.len()];
-            let mut score = vec![0.0f64; candidates.len()];
-            for suite in &val {
-                let r = run_suite(&contenders, suite, &cfg).map_err(bench_err)?;
-                for (i, c) in r.contenders.iter().enumerate() {
-                    wins[i] += c.maps.iter().filter(|m| m.outcome.success()).count();
-                    score[i] += c.summary.mean_score.unwrap_or(0.0);
-                }
-            }
-            // `max_by` keeps the last of equals: scan in reverse so the best-ranked wins ties.
-            let pick = (0..candidates.len())
-                .rev()
-                .max_by(|&a, &b| {
-                    (wins[a], score[a])
-                        .partial_cmp(&(wins[b], score[b]))
-                        .unwrap_or(std::cmp::Ordering::Equal)
-                })
-                .expect("a population is never empty");
-            note(&format!(
-                "chose candidate {} of {}: {} validation successes",
-                pick + 1,
-                candidates.len(),
-                wins[pick]
-            ));
-            self.chosen = Some(candidates.swap_remove(pick));
-            self.save_best()?;
-        }
-        note("benching the final controller on the validation and test suites");
-        let final_ctl = [self.contender("final", &self.best().tree)];
-        let mut results = Vec::new();
-        let mut text = String::new();
-        for (role, suites) in [("validation", &val), ("test", &test)] {
-            for suite in suites.iter() {
-                let r = run_suite(&final_ctl, suite, &cfg).map_err(bench_err)?;
-                // The table's first line names the suite: "validation suite barn-val (...)".
-                text.push_str(&format!("{role} "));
-                text.push_str(&summary_table(&r));
-                text.push('\n');
-                results.push(r);
-            }
-        }
-        let files = [
-            (self.dir.bench_txt(), text.clone().into_bytes()),
-            (
-                self.dir.bench_json(),
-                format!("{:#}\n", to_json(&results)).into_bytes(),
-            ),
-        ];
-        for (p, bytes) in files {
-            write_atomic(&p, &bytes).map_err(super::io_err(&p))?;
-        }
-        Ok(Some(text))
-    }
-
-    fn contender(&self, name: &str, tree: &crate::tree::Tree) -> Contender {
-        let e = Expr::from_tree(&self.grammar, tree);
-        Contender::Tree {
-            name: name.to_string(),
-            program: expr::lower(&e),
-            expr: Box::new(e),
-            engine: self.exp.engine,
-        }
     }
 
     fn save_best(&self) -> Result<(), EvolveError> {
@@ -770,10 +650,6 @@ fn check_bench_suites(exp: &Experiment, base: &Path) -> Result<(), EvolveError> 
         }
     }
     Ok(())
-}
-
-fn bench_err(e: crate::bench::BenchError) -> EvolveError {
-    EvolveError::Bench(e.to_string())
 }
 
 fn sanitize(s: &str) -> String {

@@ -7,6 +7,15 @@ use std::fmt::Write as _;
 /// whole file's rules.
 pub fn summary(g: &Grammar) -> String {
     let mut s = String::new();
+    write_header(&mut s, g);
+    write_inputs(&mut s, g);
+    write_productions(&mut s, g);
+    write_templates(&mut s, g);
+    s
+}
+
+/// The name, hash, symbols, subsets and where crossover and mutation act.
+fn write_header(s: &mut String, g: &Grammar) {
     let n_alts = g.alts.len();
     let _ = writeln!(s, "grammar {} ({})", g.name, g.path.display());
     let _ = writeln!(s, "hash {:016x}", g.hash);
@@ -41,7 +50,10 @@ pub fn summary(g: &Grammar) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     );
+}
 
+/// One line per input: a sensor's width or a constant's values.
+fn write_inputs(s: &mut String, g: &Grammar) {
     let _ = writeln!(s, "\ninputs ({}):", g.inputs.len());
     for i in &g.inputs {
         let what = match &i.kind {
@@ -56,7 +68,10 @@ pub fn summary(g: &Grammar) -> String {
         };
         let _ = writeln!(s, "  {:<5} {:<18} {what}", i.id(), i.name);
     }
+}
 
+/// The productions by subset and the non-terminals, each with its minDS / maxDS.
+fn write_productions(s: &mut String, g: &Grammar) {
     // Depths over the whole grammar: each subset's rows are shown with the values they have
     // when every production is available; `gpc check --subsets` narrows this.
     let all = vec![true; g.alts.len()];
@@ -69,30 +84,7 @@ pub fn summary(g: &Grammar) -> String {
         let rows: Vec<_> = g.rules.iter().filter(|r| r.subset == subset).collect();
         let _ = writeln!(s, "  subset {subset} ({} productions):", rows.len());
         for r in rows {
-            let lhs = &g.nonterminals[r.lhs];
-            let first = &g.alts[r.alts[0]];
-            let all_inputs = r
-                .alts
-                .iter()
-                .all(|&a| matches!(g.alts[a].rhs, Rhs::Input(_)));
-            let text = if all_inputs && r.alts.len() > 2 {
-                let last = &g.alts[*r.alts.last().expect("non-empty")];
-                let (Rhs::Input(a), Rhs::Input(b)) = (&first.rhs, &last.rhs) else {
-                    unreachable!("input rows hold inputs")
-                };
-                format!("{lhs} → {} | … | {}", g.inputs[*a].id(), g.inputs[*b].id())
-            } else {
-                let rhs: Vec<String> = r
-                    .alts
-                    .iter()
-                    .map(|&a| {
-                        let t = g.alt_text(a);
-                        t.split_once(" → ")
-                            .map_or(t.clone(), |(_, r)| r.to_string())
-                    })
-                    .collect();
-                format!("{lhs} → {}", rhs.join(" | "))
-            };
+            let text = rule_text(g, r);
             let mins: Vec<u32> = r.alts.iter().filter_map(|&a| d.alt_min[a]).collect();
             let maxs: Vec<MaxDs> = r.alts.iter().filter_map(|&a| d.alt_max[a]).collect();
             let min = mins.iter().min().map_or("-".into(), u32::to_string);
@@ -115,6 +107,10 @@ pub fn summary(g: &Grammar) -> String {
              D; where no alternative reaches r, the deepest one available is taken."
         );
     }
+}
+
+/// The templates with their frozen nodes and holes, or why one cannot be used.
+fn write_templates(s: &mut String, g: &Grammar) {
     if !g.templates.is_empty() {
         let _ = writeln!(s, "\ntemplates:");
         for t in &g.templates {
@@ -136,5 +132,32 @@ pub fn summary(g: &Grammar) -> String {
             );
         }
     }
-    s
+}
+
+/// A production as `lhs → alt | alt`, with a run of inputs shortened to its ends.
+fn rule_text(g: &Grammar, r: &super::Rule) -> String {
+    let lhs = &g.nonterminals[r.lhs];
+    let first = &g.alts[r.alts[0]];
+    let all_inputs = r
+        .alts
+        .iter()
+        .all(|&a| matches!(g.alts[a].rhs, Rhs::Input(_)));
+    if all_inputs && r.alts.len() > 2 {
+        let last = &g.alts[*r.alts.last().expect("non-empty")];
+        let (Rhs::Input(a), Rhs::Input(b)) = (&first.rhs, &last.rhs) else {
+            unreachable!("input rows hold inputs")
+        };
+        format!("{lhs} → {} | … | {}", g.inputs[*a].id(), g.inputs[*b].id())
+    } else {
+        let rhs: Vec<String> = r
+            .alts
+            .iter()
+            .map(|&a| {
+                let t = g.alt_text(a);
+                t.split_once(" → ")
+                    .map_or(t.clone(), |(_, r)| r.to_string())
+            })
+            .collect();
+        format!("{lhs} → {}", rhs.join(" | "))
+    }
 }

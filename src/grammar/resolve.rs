@@ -117,8 +117,6 @@ impl<'g> Resolver<'g> {
     }
 
     fn walk(&mut self, e: &SynExpr, nt: NtId, diag: &mut Collector<'_>, out: &mut Resolved) {
-        let g = self.grammar;
-        let nt_name = &g.nonterminals[nt];
         match &e.kind {
             SynKind::Frozen(inner) => self.walk(inner, nt, diag, out),
             SynKind::Call {
@@ -127,140 +125,201 @@ impl<'g> Resolver<'g> {
                 args,
                 ..
             } => {
-                let Some(op) = Operation::from_name(name) else {
-                    let hint = if g.input(name).is_some() {
-                        format!("`{name}` is an input, not an operation: drop the parentheses")
-                    } else {
-                        format!("unknown operation `{name}`")
-                    };
-                    diag.error(*name_span, hint);
-                    return;
-                };
-                if op.arity() != args.len() {
-                    diag.error(
-                        *name_span,
-                        format!(
-                            "`{name}` takes {} argument{}, not {}",
-                            op.arity(),
-                            if op.arity() == 1 { "" } else { "s" },
-                            args.len()
-                        ),
-                    );
-                    return;
-                }
-                let found = self.find(nt, |rhs| matches!(rhs, Rhs::Op { op: o, .. } if *o == op));
-                let Some(path) = found else {
-                    diag.error(
-                        *name_span,
-                        format!("no production of `{nt_name}` applies `{name}` here"),
-                    );
+                let Some(path) = self.call_alts(name, *name_span, args.len(), nt, diag) else {
                     return;
                 };
                 let last = *path.last().expect("non-empty path");
                 for &a in &path {
                     out.push((TemplateNode::Alt(a), e.span));
                 }
-                let Rhs::Op { args: arg_nts, .. } = &g.alts[last].rhs else {
+                let Rhs::Op { args: arg_nts, .. } = &self.grammar.alts[last].rhs else {
                     unreachable!("found an op alternative")
                 };
                 for (arg, &ant) in args.iter().zip(arg_nts) {
                     self.walk(arg, ant, diag, out);
                 }
             }
-            SynKind::Name(name) => {
-                let Some(input) = g.input(name) else {
-                    let msg = if Operation::from_name(name).is_some() {
-                        format!("operation `{name}` needs its arguments: `{name}(...)`")
-                    } else {
-                        format!("unknown input `{name}`")
-                    };
-                    diag.error(e.span, msg);
-                    return;
-                };
-                match self.find(nt, |rhs| *rhs == Rhs::Input(input)) {
-                    Some(path) => {
-                        out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span)))
-                    }
-                    None => diag.error(
-                        e.span,
-                        format!("no production of `{nt_name}` gives the input `{name}`"),
-                    ),
-                }
-            }
-            SynKind::Const(v) => {
-                if !self.allowed.consts {
-                    diag.error(e.span, "literal constants are only allowed in templates");
-                    return;
-                }
-                // An evolved constant of a type below `nt` is printed without the chain
-                // productions above it (`S → R → const`): find them again.
-                let below = self.find(nt, |rhs| matches!(rhs, Rhs::Random(r) if r.admits(v)));
-                if let Some(mut path) = below {
-                    path.pop();
+            SynKind::Name(name) => self.walk_name(e, name, nt, diag, out),
+            SynKind::Const(v) => self.walk_const(e, v, nt, diag, out),
+            SynKind::Hole(name) => self.walk_hole(e, name, nt, diag, out),
+            SynKind::Include { file, part } => self.walk_include(e, file, part, nt, diag, out),
+        }
+    }
+
+    /// The alternatives from `nt` down to the one applying operation `name` with `n_args`
+    /// arguments, or None once the error is reported.
+    fn call_alts(
+        &self,
+        name: &str,
+        name_span: Span,
+        n_args: usize,
+        nt: NtId,
+        diag: &mut Collector<'_>,
+    ) -> Option<Vec<AltId>> {
+        let g = self.grammar;
+        let nt_name = &g.nonterminals[nt];
+        let Some(op) = Operation::from_name(name) else {
+            let hint = if g.input(name).is_some() {
+                format!("`{name}` is an input, not an operation: drop the parentheses")
+            } else {
+                format!("unknown operation `{name}`")
+            };
+            diag.error(name_span, hint);
+            return None;
+        };
+        if op.arity() != n_args {
+            diag.error(
+                name_span,
+                format!(
+                    "`{name}` takes {} argument{}, not {}",
+                    op.arity(),
+                    if op.arity() == 1 { "" } else { "s" },
+                    n_args
+                ),
+            );
+            return None;
+        }
+        let found = self.find(nt, |rhs| matches!(rhs, Rhs::Op { op: o, .. } if *o == op));
+        let Some(path) = found else {
+            diag.error(
+                name_span,
+                format!("no production of `{nt_name}` applies `{name}` here"),
+            );
+            return None;
+        };
+        Some(path)
+    }
+
+    /// An input, with the chain productions from `nt` down to it.
+    fn walk_name(
+        &mut self,
+        e: &SynExpr,
+        name: &str,
+        nt: NtId,
+        diag: &mut Collector<'_>,
+        out: &mut Resolved,
+    ) {
+        let g = self.grammar;
+        let nt_name = &g.nonterminals[nt];
+        let Some(input) = g.input(name) else {
+            let msg = if Operation::from_name(name).is_some() {
+                format!("operation `{name}` needs its arguments: `{name}(...)`")
+            } else {
+                format!("unknown input `{name}`")
+            };
+            diag.error(e.span, msg);
+            return;
+        };
+        match self.find(nt, |rhs| *rhs == Rhs::Input(input)) {
+            Some(path) => out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span))),
+            None => diag.error(
+                e.span,
+                format!("no production of `{nt_name}` gives the input `{name}`"),
+            ),
+        }
+    }
+
+    /// A literal constant (templates only).
+    fn walk_const(
+        &mut self,
+        e: &SynExpr,
+        v: &[f64],
+        nt: NtId,
+        diag: &mut Collector<'_>,
+        out: &mut Resolved,
+    ) {
+        if !self.allowed.consts {
+            diag.error(e.span, "literal constants are only allowed in templates");
+            return;
+        }
+        // An evolved constant of a type below `nt` is printed without the chain
+        // productions above it (`S → R → const`): find them again.
+        let below = self.find(nt, |rhs| matches!(rhs, Rhs::Random(r) if r.admits(v)));
+        if let Some(mut path) = below {
+            path.pop();
+            out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span)));
+        }
+        out.push((TemplateNode::Const(v.to_vec()), e.span));
+    }
+
+    /// A hole `?R` (templates only), below the chain productions that lead to its type.
+    fn walk_hole(
+        &mut self,
+        e: &SynExpr,
+        name: &str,
+        nt: NtId,
+        diag: &mut Collector<'_>,
+        out: &mut Resolved,
+    ) {
+        let g = self.grammar;
+        let nt_name = &g.nonterminals[nt];
+        if !self.allowed.holes {
+            diag.error(e.span, "holes `?R` are only allowed in templates");
+            return;
+        }
+        let Some(hole_nt) = g.nt(name) else {
+            diag.error(e.span, format!("undefined non-terminal `{name}`"));
+            return;
+        };
+        if hole_nt == nt {
+            out.push((TemplateNode::Hole(nt), e.span));
+        } else {
+            match self.find(nt, |rhs| *rhs == Rhs::Chain(hole_nt)) {
+                Some(path) => {
                     out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span)));
+                    out.push((TemplateNode::Hole(hole_nt), e.span));
                 }
-                out.push((TemplateNode::Const(v.clone()), e.span));
+                None => diag.error(
+                    e.span,
+                    format!("a `{name}` cannot stand where a `{nt_name}` is expected"),
+                ),
             }
-            SynKind::Hole(name) => {
-                if !self.allowed.holes {
-                    diag.error(e.span, "holes `?R` are only allowed in templates");
+        }
+    }
+
+    /// `include("file", k)` (templates only): the included tree's nodes.
+    fn walk_include(
+        &mut self,
+        e: &SynExpr,
+        file: &str,
+        part: &Option<(String, Span)>,
+        nt: NtId,
+        diag: &mut Collector<'_>,
+        out: &mut Resolved,
+    ) {
+        if !self.allowed.includes {
+            diag.error(e.span, "include(...) is only allowed in templates");
+            return;
+        }
+        if self.depth > 8 {
+            diag.error(e.span, "includes nested too deeply (a cycle?)");
+            return;
+        }
+        let path = match &self.include_override {
+            Some(p) => p.clone(),
+            None => self.base_dir.join(file),
+        };
+        self.included.push(path.clone());
+        let part = match part {
+            None => None,
+            Some((text, span)) => match text.parse::<usize>() {
+                Ok(k) if k >= 1 => Some(k),
+                _ => {
+                    diag.error(
+                        *span,
+                        format!("`{text}` is not a part number (1 for the first)"),
+                    );
                     return;
                 }
-                let Some(hole_nt) = g.nt(name) else {
-                    diag.error(e.span, format!("undefined non-terminal `{name}`"));
-                    return;
-                };
-                if hole_nt == nt {
-                    out.push((TemplateNode::Hole(nt), e.span));
-                } else {
-                    match self.find(nt, |rhs| *rhs == Rhs::Chain(hole_nt)) {
-                        Some(path) => {
-                            out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span)));
-                            out.push((TemplateNode::Hole(hole_nt), e.span));
-                        }
-                        None => diag.error(
-                            e.span,
-                            format!("a `{name}` cannot stand where a `{nt_name}` is expected"),
-                        ),
-                    }
-                }
+            },
+        };
+        match self.include(&path, part, nt) {
+            Ok(nodes) => out.extend(nodes.into_iter().map(|n| (n, e.span))),
+            Err(IncludeError::Missing(msg)) => {
+                self.missing += 1;
+                diag.error(e.span, msg)
             }
-            SynKind::Include { file, part } => {
-                if !self.allowed.includes {
-                    diag.error(e.span, "include(...) is only allowed in templates");
-                    return;
-                }
-                if self.depth > 8 {
-                    diag.error(e.span, "includes nested too deeply (a cycle?)");
-                    return;
-                }
-                let path = match &self.include_override {
-                    Some(p) => p.clone(),
-                    None => self.base_dir.join(file),
-                };
-                self.included.push(path.clone());
-                let part = match part {
-                    None => None,
-                    Some((text, span)) => match text.parse::<usize>() {
-                        Ok(k) if k >= 1 => Some(k),
-                        _ => {
-                            diag.error(
-                                *span,
-                                format!("`{text}` is not a part number (1 for the first)"),
-                            );
-                            return;
-                        }
-                    },
-                };
-                match self.include(&path, part, nt) {
-                    Ok(nodes) => out.extend(nodes.into_iter().map(|n| (n, e.span))),
-                    Err(IncludeError::Missing(msg)) => {
-                        self.missing += 1;
-                        diag.error(e.span, msg)
-                    }
-                    Err(IncludeError::Invalid(msg)) => diag.error(e.span, msg),
-                }
-            }
+            Err(IncludeError::Invalid(msg)) => diag.error(e.span, msg),
         }
     }
 

@@ -1,9 +1,11 @@
 //! The fitness plot of a run (best and mean per generation, like the thesis's Figs. 7, 8,
 //! 13, 14), as SVG and PNG.
 
+use super::font::{draw_text, text_width};
 use crate::fitness::FitnessFn;
 use crate::gp::ga::GenStats;
 use std::fmt::Write as _;
+use tiny_skia::{Color, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
 
 const W: f64 = 720.0;
 const H: f64 = 420.0;
@@ -217,39 +219,52 @@ fn esc(s: &str) -> String {
 
 /// The plot as PNG, with the same content as the SVG.
 pub fn fitness_png(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Vec<u8> {
-    use super::font::{draw_text, text_width};
-    use tiny_skia::{Color, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
     let f = Frame::of(stats);
     let mut pm = Pixmap::new(W as u32, H as u32).expect("non-zero size");
     pm.fill(Color::WHITE);
-    let line = |pm: &mut Pixmap, pts: &[(f64, f64)], rgb: (u8, u8, u8), width: f32, dash: bool| {
-        if pts.len() < 2 {
-            return;
-        }
-        let mut pb = PathBuilder::new();
-        pb.move_to(pts[0].0 as f32, pts[0].1 as f32);
-        for p in &pts[1..] {
-            pb.line_to(p.0 as f32, p.1 as f32);
-        }
-        let Some(path) = pb.finish() else { return };
-        let mut paint = Paint::default();
-        paint.set_color_rgba8(rgb.0, rgb.1, rgb.2, 255);
-        paint.anti_alias = true;
-        let stroke = Stroke {
-            width,
-            dash: if dash {
-                StrokeDash::new(vec![4.0, 3.0], 0.0)
-            } else {
-                None
-            },
-            ..Stroke::default()
-        };
-        pm.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+    png_grid(&mut pm, &f);
+    for c in &SERIES {
+        png_line(&mut pm, &series(stats, &f, c.pick), c.rgb, 1.8, c.dashed);
+    }
+    let mut ink = Paint::default();
+    ink.set_color_rgba8(40, 40, 40, 255);
+    png_labels(&mut pm, &f, title, fitness, &ink);
+    png_legend(&mut pm, &ink);
+    pm.encode_png().unwrap_or_default()
+}
+
+/// A polyline through `pts`, solid or dashed.
+fn png_line(pm: &mut Pixmap, pts: &[(f64, f64)], rgb: (u8, u8, u8), width: f32, dashed: bool) {
+    if pts.len() < 2 {
+        return;
+    }
+    let mut pb = PathBuilder::new();
+    pb.move_to(pts[0].0 as f32, pts[0].1 as f32);
+    for p in &pts[1..] {
+        pb.line_to(p.0 as f32, p.1 as f32);
+    }
+    let Some(path) = pb.finish() else { return };
+    let mut paint = Paint::default();
+    paint.set_color_rgba8(rgb.0, rgb.1, rgb.2, 255);
+    paint.anti_alias = true;
+    let stroke = Stroke {
+        width,
+        dash: if dashed {
+            StrokeDash::new(vec![4.0, 3.0], 0.0)
+        } else {
+            None
+        },
+        ..Stroke::default()
     };
+    pm.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+}
+
+/// The grid lines at the ticks and the frame around the plot.
+fn png_grid(pm: &mut Pixmap, f: &Frame) {
     for t in ticks(f.y0, f.y1, 6) {
         let y = f.py(t);
-        line(
-            &mut pm,
+        png_line(
+            pm,
             &[(LEFT, y), (W - RIGHT, y)],
             (228, 228, 228),
             1.0,
@@ -258,8 +273,8 @@ pub fn fitness_png(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Vec<u
     }
     for t in ticks(f.x0, f.x1, 8) {
         let x = f.px(t);
-        line(
-            &mut pm,
+        png_line(
+            pm,
             &[(x, TOP), (x, H - BOTTOM)],
             (240, 240, 240),
             1.0,
@@ -273,46 +288,34 @@ pub fn fitness_png(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Vec<u
         (LEFT, H - BOTTOM),
         (LEFT, TOP),
     ];
-    line(&mut pm, &frame, (68, 68, 68), 1.0, false);
-    for c in &SERIES {
-        line(&mut pm, &series(stats, &f, c.pick), c.rgb, 1.8, c.dashed);
-    }
-    let mut ink = Paint::default();
-    ink.set_color_rgba8(40, 40, 40, 255);
+    png_line(pm, &frame, (68, 68, 68), 1.0, false);
+}
+
+/// The title, the tick labels and the x axis's name.
+fn png_labels(pm: &mut Pixmap, f: &Frame, title: &str, fitness: FitnessFn, ink: &Paint) {
     let dir = if fitness.maximise() {
         "maximised"
     } else {
         "minimised"
     };
     let head = format!("{title}: fitness {} ({dir})", fitness.name());
-    draw_text(&mut pm, [LEFT, 24.0], 12.0, &head, &ink);
+    draw_text(pm, [LEFT, 24.0], 12.0, &head, ink);
     for t in ticks(f.y0, f.y1, 6) {
         let label = fmt_tick(t);
-        draw_text(
-            &mut pm,
-            [LEFT - 6.0 - text_width(10.0, &label), f.py(t) + 4.0],
-            10.0,
-            &label,
-            &ink,
-        );
+        let at = [LEFT - 6.0 - text_width(10.0, &label), f.py(t) + 4.0];
+        draw_text(pm, at, 10.0, &label, ink);
     }
     for t in ticks(f.x0, f.x1, 8) {
         let label = fmt_tick(t);
-        draw_text(
-            &mut pm,
-            [f.px(t) - text_width(10.0, &label) / 2.0, H - BOTTOM + 16.0],
-            10.0,
-            &label,
-            &ink,
-        );
+        let at = [f.px(t) - text_width(10.0, &label) / 2.0, H - BOTTOM + 16.0];
+        draw_text(pm, at, 10.0, &label, ink);
     }
-    draw_text(
-        &mut pm,
-        [(LEFT + W - RIGHT) / 2.0 - 30.0, H - 12.0],
-        10.0,
-        "generation",
-        &ink,
-    );
+    let at = [(LEFT + W - RIGHT) / 2.0 - 30.0, H - 12.0];
+    draw_text(pm, at, 10.0, "generation", ink);
+}
+
+/// The series' names on a white box in the top right corner.
+fn png_legend(pm: &mut Pixmap, ink: &Paint) {
     let mut bg = Paint::default();
     bg.set_color_rgba8(255, 255, 255, 230);
     if let Some(r) =
@@ -324,9 +327,8 @@ pub fn fitness_png(stats: &[GenStats], title: &str, fitness: FitnessFn) -> Vec<u
     for c in SERIES.iter().rev() {
         let (rgb, name) = (c.rgb, c.name);
         let lx = W - RIGHT - 160.0;
-        line(&mut pm, &[(lx, ly), (lx + 22.0, ly)], rgb, 2.0, false);
-        draw_text(&mut pm, [lx + 28.0, ly + 4.0], 10.0, name, &ink);
+        png_line(pm, &[(lx, ly), (lx + 22.0, ly)], rgb, 2.0, false);
+        draw_text(pm, [lx + 28.0, ly + 4.0], 10.0, name, ink);
         ly += 16.0;
     }
-    pm.encode_png().unwrap_or_default()
 }

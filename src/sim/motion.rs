@@ -273,23 +273,70 @@ pub fn step(
     } else {
         0.0
     };
-    let path = if straight {
-        let (s, c) = pose.theta.sin_cos();
+    let path = centre_path(pose, v, w, straight);
+    let reach = big_r + dev + v.abs() * dt + CONTACT_EPS + 1e-9;
+    gather_near(geom, p0, big_r + dev, reach, scratch);
+    let t_hit = first_contact(geom, &path, dt, scratch);
+    let hit = t_hit <= dt;
+    let mut t_stop = if hit {
+        (t_hit - BACKOFF / v.abs()).max(0.0)
+    } else {
+        dt
+    };
+    // Safety net: never end a period closer than the effective radius (rounding, tangencies).
+    let safe = |t: f64| -> bool {
+        let (x, _) = path.at(t);
+        let x = if straight {
+            integrate(pose, v, w, t).pos()
+        } else {
+            x
+        };
+        scratch
+            .near_seg
+            .iter()
+            .all(|&(k, r)| point_segment_distance(x, &geom.segments()[k as usize]) >= r - dev)
+            && scratch.near_circ.iter().all(|&(k, r)| {
+                let c = &geom.circles()[k as usize];
+                norm(sub(x, c.c)) >= r - dev
+            })
+    };
+    let mut forced = false;
+    if !safe(t_stop) {
+        forced = true;
+        t_stop = last_safe_time(t_stop, safe);
+    }
+    StepResult {
+        pose: integrate(pose, v, w, t_stop),
+        hit: hit || forced,
+        moved: t_stop,
+        path: v.abs() * t_stop,
+    }
+}
+
+/// The centre's path at body velocity (`v`, `w`) from `pose`: a line when the turn over the
+/// period is below `STRAIGHT_EPS` (its deviation from the arc is then allowed for), else an arc.
+fn centre_path(pose: Pose, v: f64, w: f64, straight: bool) -> Path {
+    let p0 = pose.pos();
+    let (s, c) = pose.theta.sin_cos();
+    if straight {
         Path::Line {
             p0,
             vel: [v * c, v * s],
         }
     } else {
         let rho = v / w;
-        let (s, c) = pose.theta.sin_cos();
         Path::Arc {
             c: [p0[0] - rho * s, p0[1] + rho * c],
             rho,
             w,
             th0: pose.theta,
         }
-    };
-    let reach = big_r + dev + v.abs() * dt + CONTACT_EPS + 1e-9;
+    }
+}
+
+/// Fills `scratch` with the obstacles within `reach` of `p0`, each with the radius the centre
+/// must keep from it (`radius`, or less where the robot already stands closer).
+fn gather_near(geom: &Geometry, p0: P2, radius: f64, reach: f64, scratch: &mut MotionScratch) {
     scratch.near_seg.clear();
     scratch.near_circ.clear();
     // Exact distances only where the cheap lower bound is within reach (the same obstacles).
@@ -300,9 +347,7 @@ pub fn step(
         }
         let d = norm(v);
         if d <= reach {
-            scratch
-                .near_seg
-                .push((k as u32, (big_r + dev).min(d - 1e-10)));
+            scratch.near_seg.push((k as u32, radius.min(d - 1e-10)));
         }
     }
     for (k, c) in geom.circles().iter().enumerate() {
@@ -314,9 +359,14 @@ pub fn step(
         if d <= reach {
             scratch
                 .near_circ
-                .push((k as u32, c.r + (big_r + dev).min(d - 1e-10)));
+                .push((k as u32, c.r + radius.min(d - 1e-10)));
         }
     }
+}
+
+/// The earliest time along `path` at which the centre enters the keep-out region of a gathered
+/// obstacle (a segment's end discs and offset sides, a disc), or infinity.
+fn first_contact(geom: &Geometry, path: &Path, dt: f64, scratch: &MotionScratch) -> f64 {
     let mut t_hit = f64::INFINITY;
     for &(k, r) in &scratch.near_seg {
         let s = &geom.segments()[k as usize];
@@ -345,50 +395,23 @@ pub fn step(
             t_hit = t_hit.min(t);
         }
     }
-    let hit = t_hit <= dt;
-    let mut t_stop = if hit {
-        (t_hit - BACKOFF / v.abs()).max(0.0)
-    } else {
-        dt
-    };
-    // Safety net: never end a period closer than the effective radius (rounding, tangencies).
-    let safe = |t: f64| -> bool {
-        let (x, _) = path.at(t);
-        let x = if straight {
-            integrate(pose, v, w, t).pos()
+    t_hit
+}
+
+/// The latest time in [0, `t_unsafe`) found safe by bisection (60 halvings: below f64's
+/// resolution of any period).
+fn last_safe_time(t_unsafe: f64, safe: impl Fn(f64) -> bool) -> f64 {
+    let mut lo = 0.0;
+    let mut hi = t_unsafe;
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if safe(mid) {
+            lo = mid;
         } else {
-            x
-        };
-        scratch
-            .near_seg
-            .iter()
-            .all(|&(k, r)| point_segment_distance(x, &geom.segments()[k as usize]) >= r - dev)
-            && scratch.near_circ.iter().all(|&(k, r)| {
-                let c = &geom.circles()[k as usize];
-                norm(sub(x, c.c)) >= r - dev
-            })
-    };
-    let mut forced = false;
-    if !safe(t_stop) {
-        forced = true;
-        let mut lo = 0.0;
-        let mut hi = t_stop;
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if safe(mid) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+            hi = mid;
         }
-        t_stop = lo;
     }
-    StepResult {
-        pose: integrate(pose, v, w, t_stop),
-        hit: hit || forced,
-        moved: t_stop,
-        path: v.abs() * t_stop,
-    }
+    lo
 }
 
 #[cfg(test)]

@@ -1,0 +1,169 @@
+//! The end of a run: choosing the final controller on the validation suites, then benching it
+//! on the validation and test suites. The test suites never influence the choice.
+
+use super::Run;
+use crate::bench::report::{summary_table, to_json};
+use crate::bench::{run_suite, BenchConfig, Contender, Suite};
+use crate::evolve::evaluator::load_suite;
+use crate::evolve::experiment::ConfigError;
+use crate::evolve::EvolveError;
+use crate::expr::{self, Expr};
+use crate::files::write_atomic;
+use crate::gp::ga::Individual;
+use std::cmp::Ordering;
+
+impl Run {
+    /// After the last generation. With validation suites, benches the `validate_top` best
+    /// distinct trees of the final population on them and makes the best there (most
+    /// successes, then the higher BARN score, then the earlier rank) the final controller,
+    /// rewriting best.tree. Then benches the final controller on the validation and test
+    /// suites and writes bench.txt and bench.json. Returns bench.txt's text (`None` when the
+    /// experiment names no suites).
+    pub fn finish(&mut self, note: &dyn Fn(&str)) -> Result<Option<String>, EvolveError> {
+        let exp = &self.exp;
+        if exp.validation_suites.is_empty() && exp.test_suites.is_empty() {
+            return Ok(None);
+        }
+        let cfg = BenchConfig {
+            time_limit: exp.t_sim,
+            dt: exp.dt,
+            traces: false,
+        };
+        let val = self.suites("validation_suites", &exp.validation_suites)?;
+        let test = self.suites("test_suites", &exp.test_suites)?;
+        if !val.is_empty() {
+            self.choose_on(&val, &cfg, note)?;
+        }
+        self.bench_final(&val, &test, &cfg, note).map(Some)
+    }
+
+    /// The suites named under `key`, relative to the run's root.
+    fn suites(&self, key: &str, specs: &[String]) -> Result<Vec<Suite>, EvolveError> {
+        let base = self.dir.root();
+        specs
+            .iter()
+            .map(|s| load_suite(s, base).map_err(|m| ConfigError::new(key, m).into()))
+            .collect()
+    }
+
+    /// The `validate_top` best distinct trees of the final population, best first.
+    fn distinct_best(&self) -> Vec<Individual> {
+        let f = self.exp.fitness;
+        let mut ranked: Vec<&Individual> = self.ga.population();
+        ranked.sort_by(|a, b| {
+            if f.better(a.fitness, b.fitness) {
+                Ordering::Less
+            } else if f.better(b.fitness, a.fitness) {
+                Ordering::Greater
+            } else {
+                Ordering::Equal
+            }
+        });
+        let mut candidates: Vec<Individual> = Vec::new();
+        for ind in ranked {
+            if candidates.len() < self.exp.validate_top
+                && !candidates.iter().any(|c| c.tree == ind.tree)
+            {
+                candidates.push(ind.clone());
+            }
+        }
+        candidates
+    }
+
+    /// Benches the candidates on the validation suites and makes the best the final
+    /// controller, rewriting best.tree.
+    fn choose_on(
+        &mut self,
+        val: &[Suite],
+        cfg: &BenchConfig,
+        note: &dyn Fn(&str),
+    ) -> Result<(), EvolveError> {
+        let mut candidates = self.distinct_best();
+        note(&format!(
+            "validating the {} best distinct trees on {}",
+            candidates.len(),
+            self.exp.validation_suites.join(", ")
+        ));
+        let contenders: Vec<Contender> = candidates
+            .iter()
+            .enumerate()
+            .map(|(i, c)| self.contender(&format!("candidate {}", i + 1), &c.tree))
+            .collect();
+        let mut wins = vec![0usize; candidates.len()];
+        let mut score = vec![0.0f64; candidates.len()];
+        for suite in val {
+            let r = run_suite(&contenders, suite, cfg).map_err(bench_err)?;
+            for (i, c) in r.contenders.iter().enumerate() {
+                wins[i] += c.maps.iter().filter(|m| m.outcome.success()).count();
+                score[i] += c.summary.mean_score.unwrap_or(0.0);
+            }
+        }
+        // `max_by` keeps the last of equals: scan in reverse so the best-ranked wins ties.
+        let pick = (0..candidates.len())
+            .rev()
+            .max_by(|&a, &b| {
+                (wins[a], score[a])
+                    .partial_cmp(&(wins[b], score[b]))
+                    .unwrap_or(Ordering::Equal)
+            })
+            .expect("a population is never empty");
+        note(&format!(
+            "chose candidate {} of {}: {} validation successes",
+            pick + 1,
+            candidates.len(),
+            wins[pick]
+        ));
+        self.chosen = Some(candidates.swap_remove(pick));
+        self.save_best()
+    }
+
+    /// Benches the final controller on every suite and writes bench.txt and bench.json;
+    /// returns bench.txt's text.
+    fn bench_final(
+        &self,
+        val: &[Suite],
+        test: &[Suite],
+        cfg: &BenchConfig,
+        note: &dyn Fn(&str),
+    ) -> Result<String, EvolveError> {
+        note("benching the final controller on the validation and test suites");
+        let final_ctl = [self.contender("final", &self.best().tree)];
+        let mut results = Vec::new();
+        let mut text = String::new();
+        for (role, suites) in [("validation", val), ("test", test)] {
+            for suite in suites {
+                let r = run_suite(&final_ctl, suite, cfg).map_err(bench_err)?;
+                // The table's first line names the suite: "validation suite barn-val (...)".
+                text.push_str(&format!("{role} "));
+                text.push_str(&summary_table(&r));
+                text.push('\n');
+                results.push(r);
+            }
+        }
+        let files = [
+            (self.dir.bench_txt(), text.clone().into_bytes()),
+            (
+                self.dir.bench_json(),
+                format!("{:#}\n", to_json(&results)).into_bytes(),
+            ),
+        ];
+        for (p, bytes) in files {
+            write_atomic(&p, &bytes).map_err(crate::evolve::io_err(&p))?;
+        }
+        Ok(text)
+    }
+
+    fn contender(&self, name: &str, tree: &crate::tree::Tree) -> Contender {
+        let e = Expr::from_tree(&self.grammar, tree);
+        Contender::Tree {
+            name: name.to_string(),
+            program: expr::lower(&e),
+            expr: Box::new(e),
+            engine: self.exp.engine,
+        }
+    }
+}
+
+fn bench_err(e: crate::bench::BenchError) -> EvolveError {
+    EvolveError::Bench(e.to_string())
+}
