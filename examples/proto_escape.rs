@@ -113,7 +113,7 @@ fn main() {
     println!("{p:?}");
     for s in &suites {
         let suite = Suite::parse(s).expect("suite");
-        let ots = gpc::bench::run::optimal_times(&suite);
+        let ots = gpc::bench::runner::optimal_times(&suite);
         let outs: Vec<(String, Outcome)> = suite
             .maps
             .par_iter()

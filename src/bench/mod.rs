@@ -9,12 +9,12 @@ pub mod contender;
 pub mod pipe;
 pub mod planner;
 pub mod report;
-pub mod run;
+pub mod runner;
 pub mod stats;
 pub mod suite;
 
 pub use contender::Contender;
-pub use run::{run_suite, BenchConfig, ContenderResult, MapResult, SuiteResult};
+pub use runner::{run_suite, BenchConfig, ContenderResult, MapResult, SuiteResult};
 pub use suite::Suite;
 
 #[derive(Debug, thiserror::Error)]

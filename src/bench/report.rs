@@ -1,7 +1,7 @@
 //! Benchmark results for people and programs: the summary table (one row per contender), the
 //! per-map table, JSON, and the contact sheet (small trajectory panels, failures first).
 
-use super::run::{ContenderResult, SuiteResult};
+use super::runner::{ContenderResult, SuiteResult};
 use super::stats::{OutcomeKind, Rate};
 use super::BenchError;
 use crate::render::{self, Layout, Panel};

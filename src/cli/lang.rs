@@ -85,7 +85,7 @@ pub fn show(a: ShowArgs) -> Result<()> {
         if a.svg.is_none() && a.png.is_none() {
             anyhow::bail!("--map draws pictures: give --svg FILE and/or --png FILE");
         }
-        return super::run::pictures(
+        return super::sim_cmd::pictures(
             &a.file,
             &a.grammar,
             &a.maps,

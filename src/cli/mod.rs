@@ -4,10 +4,11 @@
 mod bench_cmd;
 pub mod common;
 mod compile_cmd;
+mod evolve_cmd;
 mod lang;
+mod map_cmd;
 mod mpi;
-mod run;
-mod sim_cmds;
+mod sim_cmd;
 mod view_cmd;
 
 use anyhow::Result;
@@ -36,15 +37,15 @@ enum Command {
     /// Evaluate a tree on inputs from JSON: one step, or a JSONL sequence.
     Eval(lang::EvalArgs),
     /// Evolve controllers: `gpc evolve grammars/nav.cfg` runs the embedded default.
-    Evolve(Box<run::EvolveArgs>),
+    Evolve(Box<evolve_cmd::EvolveArgs>),
     /// Run a tree on maps and report each episode.
-    Sim(run::SimArgs),
+    Sim(sim_cmd::SimArgs),
     /// Summarise one or more runs.
-    Report(run::ReportArgs),
+    Report(evolve_cmd::ReportArgs),
     /// Generate or draw maps.
-    Map(sim_cmds::MapCmd),
+    Map(map_cmd::MapCmd),
     /// Print the 680 laser ranges at a pose.
-    Scan(sim_cmds::ScanArgs),
+    Scan(map_cmd::ScanArgs),
     /// Compile a tree to a standalone controller binary or an object file
     Compile(compile_cmd::CompileArgs),
     /// Benchmark controllers on suites of maps (success, collisions, BARN score)
@@ -61,9 +62,9 @@ pub fn run() -> Result<ExitCode> {
         Command::Check(a) => done(lang::check(a)),
         Command::Show(a) => done(lang::show(a)),
         Command::Eval(a) => done(lang::eval(a)),
-        Command::Evolve(a) => run::evolve(*a),
-        Command::Sim(a) => run::sim(a),
-        Command::Report(a) => run::report(a),
+        Command::Evolve(a) => evolve_cmd::evolve(*a),
+        Command::Sim(a) => sim_cmd::sim(a),
+        Command::Report(a) => evolve_cmd::report(a),
         Command::Map(a) => done(a.run()),
         Command::Scan(a) => done(a.run()),
         Command::Compile(a) => done(a.run()),

@@ -54,7 +54,7 @@ pub fn view(a: ViewArgs) -> Result<()> {
             bail!("a tree is viewed on maps: give them with --map");
         }
         let (g, tf) = load_tree(&a.target, &a.grammar)?;
-        let exp = super::run::scenario(&a.target, &a.maps, a.time, None)?;
+        let exp = super::sim_cmd::scenario(&a.target, &a.maps, a.time, None)?;
         let eval = SimEvaluator::new(g, &exp, Path::new(""))?;
         let name = a.target.display().to_string();
         let rec = view::record_tree(&eval, &name, &tf.tree, "give a shorter --time")?;
