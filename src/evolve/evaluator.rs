@@ -3,8 +3,8 @@
 //! built one way only, from an [`Experiment`], so `gpc evolve`, `sim`, `report` and `show
 //! --map` simulate exactly the same set-up.
 
+use super::error::EvolveError;
 use super::experiment::{relative_to, Experiment, Proximity, EMBEDDED_MAPS};
-use super::EvolveError;
 use crate::backend::{self, Engine};
 use crate::bench::suite::Suite;
 use crate::expr::{self, Expr};

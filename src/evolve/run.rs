@@ -4,11 +4,11 @@
 
 use super::checkpoint::Checkpoint;
 use super::distrib::Farm;
+use super::error::EvolveError;
 use super::evaluator::{load_experiment_map, load_suite, suite_spec, SimEvaluator};
 use super::experiment::{relative_to, ConfigError, Experiment};
 use super::history::History;
 use super::run_dir::RunDir;
-use super::EvolveError;
 use crate::files::tree_file::{self, TreeMeta};
 use crate::files::write_atomic;
 use crate::gp::ga::Individual;
@@ -147,11 +147,12 @@ impl Run {
             });
         }
         let mut exp = Experiment::load(&cfg_path)?;
-        crate::files::atomic::remove_stale_temporaries(dir).map_err(super::io_err(dir))?;
+        crate::files::atomic::remove_stale_temporaries(dir).map_err(super::error::io_err(dir))?;
         if let Some(n) = generations {
             exp.generations = n;
             exp.validate().map_err(|e| exp.locate(e))?;
-            write_atomic(&cfg_path, exp.to_toml().as_bytes()).map_err(super::io_err(&cfg_path))?;
+            write_atomic(&cfg_path, exp.to_toml().as_bytes())
+                .map_err(super::error::io_err(&cfg_path))?;
         }
         let cp_path = run_dir.checkpoint();
         let cp = if cp_path.exists() {
@@ -297,12 +298,12 @@ impl Run {
         self.save_best()?;
         self.save_stats()?;
         let h = self.dir.history();
-        self.history.write(&h).map_err(super::io_err(&h))?;
+        self.history.write(&h).map_err(super::error::io_err(&h))?;
         if let Some(archive_add) = self.exp.selection.archive_add() {
             let archives: Vec<&[_]> = self.ga.islands().iter().map(|g| g.archive()).collect();
             let p = self.dir.archive_csv();
             let csv = crate::gp::novelty::archive_csv(&archives, archive_add);
-            write_atomic(&p, csv.as_bytes()).map_err(super::io_err(&p))?;
+            write_atomic(&p, csv.as_bytes()).map_err(super::error::io_err(&p))?;
         }
         let checkpoint = Checkpoint::new(
             &self.ga.snapshot(),
@@ -312,7 +313,7 @@ impl Run {
             self.exp.template.as_deref(),
         );
         let p = self.dir.checkpoint();
-        write_atomic(&p, checkpoint.to_json().as_bytes()).map_err(super::io_err(&p))
+        write_atomic(&p, checkpoint.to_json().as_bytes()).map_err(super::error::io_err(&p))
     }
 
     /// The final controller: the one chosen on the validation suites, else the GA's best.
@@ -331,7 +332,7 @@ impl Run {
             ..TreeMeta::new(g)
         };
         let path = self.dir.best_tree();
-        tree_file::save(&path, g, &best.tree, &meta).map_err(super::io_err(&path))
+        tree_file::save(&path, g, &best.tree, &meta).map_err(super::error::io_err(&path))
     }
 
     fn save_stats(&self) -> Result<(), EvolveError> {
@@ -353,7 +354,7 @@ impl Run {
             ),
         ];
         for (p, bytes) in files {
-            write_atomic(&p, &bytes).map_err(super::io_err(&p))?;
+            write_atomic(&p, &bytes).map_err(super::error::io_err(&p))?;
         }
         Ok(())
     }
@@ -563,14 +564,14 @@ fn check_out_dir(dir: &Path, existing: Existing) -> Result<(), EvolveError> {
     }
     if RunDir::is_unstarted(dir) {
         // A run killed before it wrote its config: its copies are made again from scratch.
-        for e in std::fs::read_dir(dir).map_err(super::io_err(dir))? {
-            let p = e.map_err(super::io_err(dir))?.path();
+        for e in std::fs::read_dir(dir).map_err(super::error::io_err(dir))? {
+            let p = e.map_err(super::error::io_err(dir))?.path();
             let gone = if p.is_dir() {
                 std::fs::remove_dir_all(&p)
             } else {
                 std::fs::remove_file(&p)
             };
-            gone.map_err(super::io_err(&p))?;
+            gone.map_err(super::error::io_err(&p))?;
         }
         return Ok(());
     }
@@ -612,21 +613,21 @@ fn copy_inputs(
         });
     }
     let root = dir.root();
-    std::fs::create_dir_all(root).map_err(super::io_err(root))?;
+    std::fs::create_dir_all(root).map_err(super::error::io_err(root))?;
     let gsrc = crate::syntax::read_text(gpath)?;
     let gcopy = dir.grammar();
-    write_atomic(&gcopy, gsrc.as_bytes()).map_err(super::io_err(&gcopy))?;
+    write_atomic(&gcopy, gsrc.as_bytes()).map_err(super::error::io_err(&gcopy))?;
     let mut effective = exp.clone();
     effective.origin = None;
     effective.grammar = Some("grammar.cfg".into());
     if let Some(inc) = included.first() {
         let text = crate::syntax::read_text(inc)?;
         let p = dir.include();
-        write_atomic(&p, text.as_bytes()).map_err(super::io_err(&p))?;
+        write_atomic(&p, text.as_bytes()).map_err(super::error::io_err(&p))?;
         effective.include = Some("include.tree".into());
     }
     let map_dir = dir.maps();
-    std::fs::create_dir_all(&map_dir).map_err(super::io_err(&map_dir))?;
+    std::fs::create_dir_all(&map_dir).map_err(super::error::io_err(&map_dir))?;
     effective.maps.clear();
     for (i, m) in maps.iter().enumerate() {
         let name = format!("{i}-{}.toml", sanitize(&m.name));
@@ -634,7 +635,7 @@ fn copy_inputs(
         effective.maps.push(PathBuf::from("maps").join(name));
     }
     let cfg = dir.config();
-    write_atomic(&cfg, effective.to_toml().as_bytes()).map_err(super::io_err(&cfg))?;
+    write_atomic(&cfg, effective.to_toml().as_bytes()).map_err(super::error::io_err(&cfg))?;
     Ok(effective)
 }
 

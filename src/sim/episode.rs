@@ -6,7 +6,7 @@ use super::geom::{Geometry, P2};
 use super::laser::{sensor_position, Laser};
 use super::map::{write_atomic, Map, MapError};
 use super::motion::{centre_distance, step, MotionScratch, Pose, CONTACT_EPS};
-use super::{wheels_from_output, RobotParams};
+use super::robot::{wheels_from_output, RobotParams};
 use crate::inputs::{self, INPUT_LEN, LASER_RANGE, SCAN, SCAN_BEAMS, WHEELS};
 use crate::syntax::fmt_num;
 use serde::{Deserialize, Serialize};

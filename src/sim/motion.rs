@@ -4,7 +4,7 @@
 use super::geom::{
     cross, dot, norm, norm_lower_bound, point_segment_distance, segment_offset, sub, Geometry, P2,
 };
-use super::RobotParams;
+use super::robot::RobotParams;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 

@@ -4,9 +4,9 @@
 use super::Run;
 use crate::bench::report::{summary_table, to_json};
 use crate::bench::{run_suite, BenchConfig, Contender, Suite};
+use crate::evolve::error::EvolveError;
 use crate::evolve::evaluator::load_suite;
 use crate::evolve::experiment::ConfigError;
-use crate::evolve::EvolveError;
 use crate::expr::{self, Expr};
 use crate::files::write_atomic;
 use crate::gp::ga::Individual;
@@ -148,7 +148,7 @@ impl Run {
             ),
         ];
         for (p, bytes) in files {
-            write_atomic(&p, &bytes).map_err(crate::evolve::io_err(&p))?;
+            write_atomic(&p, &bytes).map_err(crate::evolve::error::io_err(&p))?;
         }
         Ok(text)
     }

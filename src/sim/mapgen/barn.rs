@@ -22,7 +22,7 @@
 
 use super::super::map::{CircleObs, Map};
 use super::super::motion::Pose;
-use super::super::RobotParams;
+use crate::sim::robot::RobotParams;
 use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
 

@@ -17,7 +17,7 @@
 use crate::sim::geom::P2;
 use crate::sim::map::{BoxObs, Map};
 use crate::sim::motion::Pose;
-use crate::sim::RobotParams;
+use crate::sim::robot::RobotParams;
 use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
 
