@@ -6,7 +6,6 @@ use super::motion::{centre_distance, Pose};
 use super::RobotParams;
 use crate::syntax::{read_text, Diagnostic, SourceError, Span};
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
@@ -199,28 +198,63 @@ struct MapFile {
     walls: Vec<Spanned<PointsFile>>,
 }
 
-#[derive(Deserialize)]
+/// A map as [`Map::to_toml`] writes it: [`MapFile`]'s tables in the file's order, every
+/// obstacle list left out when empty.
+#[derive(Serialize)]
+struct MapOut<'a> {
+    name: &'a str,
+    world: WorldFile,
+    robot: RobotSection,
+    goal: GoalFile,
+    #[serde(rename = "box", skip_serializing_if = "<[_]>::is_empty")]
+    boxes: &'a [BoxObs],
+    #[serde(rename = "circle", skip_serializing_if = "<[_]>::is_empty")]
+    circles: &'a [CircleObs],
+    #[serde(rename = "polygon", skip_serializing_if = "Vec::is_empty")]
+    polygons: Vec<PointsFile>,
+    #[serde(rename = "wall", skip_serializing_if = "Vec::is_empty")]
+    walls: Vec<PointsFile>,
+}
+
+#[derive(Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct WorldFile {
-    #[serde(default, deserialize_with = "exact_opt")]
+    #[serde(
+        default,
+        deserialize_with = "exact_opt",
+        skip_serializing_if = "Option::is_none"
+    )]
     size: Option<[f64; 2]>,
-    #[serde(default, deserialize_with = "exact_opt")]
+    #[serde(
+        default,
+        deserialize_with = "exact_opt",
+        skip_serializing_if = "Option::is_none"
+    )]
     bounds: Option<[f64; 4]>,
     #[serde(default)]
     walls: bool,
 }
 
-/// The `[robot]` table of a map or side file: the start pose plus any `RobotParams` field.
-#[derive(Deserialize, Default)]
+/// The `[robot]` table of a map or side file: the start pose plus any `RobotParams` field
+/// (written only where it differs from the default).
+#[derive(Deserialize, Serialize, Default)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RobotSection {
     #[serde(default, deserialize_with = "exact_opt")]
     pub start: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     wheel_radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     axle_length: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     body_radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     max_wheel_speed: Option<f64>,
-    #[serde(default, deserialize_with = "exact_opt")]
+    #[serde(
+        default,
+        deserialize_with = "exact_opt",
+        skip_serializing_if = "Option::is_none"
+    )]
     laser_offset: Option<[f64; 2]>,
 }
 
@@ -233,6 +267,20 @@ impl RobotSection {
             body_radius: self.body_radius.unwrap_or(d.body_radius),
             max_wheel_speed: self.max_wheel_speed.unwrap_or(d.max_wheel_speed),
             laser_offset: self.laser_offset.unwrap_or(d.laser_offset),
+        }
+    }
+
+    /// The table of a robot at `start`: the parameters that differ from the default.
+    fn of(start: Pose, r: &RobotParams) -> RobotSection {
+        let d = RobotParams::default();
+        let differs = |v: f64, dv: f64| (v != dv).then_some(v);
+        RobotSection {
+            start: Some([start.x, start.y, start.theta]),
+            wheel_radius: differs(r.wheel_radius, d.wheel_radius),
+            axle_length: differs(r.axle_length, d.axle_length),
+            body_radius: differs(r.body_radius, d.body_radius),
+            max_wheel_speed: differs(r.max_wheel_speed, d.max_wheel_speed),
+            laser_offset: (r.laser_offset != d.laser_offset).then_some(r.laser_offset),
         }
     }
 }
@@ -288,7 +336,7 @@ pub fn load_robot_params(path: &Path) -> Result<RobotParams, MapError> {
     robot_params_from_toml_str(&src, &path.display().to_string())
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct GoalFile {
     #[serde(deserialize_with = "exact")]
@@ -296,7 +344,7 @@ pub(crate) struct GoalFile {
     pub radius: Option<f64>,
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct PointsFile {
     #[serde(deserialize_with = "exact_points")]
@@ -321,6 +369,111 @@ pub(crate) struct RosSide {
     pub unknown: Option<String>,
 }
 
+/// Errors in the text of one TOML map, at the table they are about; the steps of
+/// [`Map::from_toml_str`] that check a table.
+struct Located<'a> {
+    src: &'a str,
+    path: &'a str,
+}
+
+impl Located<'_> {
+    fn at(&self, span: std::ops::Range<usize>, field: &str, msg: String) -> MapError {
+        MapError::at(self.path, self.src, span.start, field, msg)
+    }
+
+    /// At the table `span` if there is one, else without a place.
+    fn in_table(&self, span: Option<std::ops::Range<usize>>, field: &str, msg: String) -> MapError {
+        match span {
+            Some(s) => self.at(s, field, msg),
+            None => MapError::Invalid {
+                path: self.path.into(),
+                field: field.into(),
+                message: msg,
+            },
+        }
+    }
+
+    /// The `[world]` table's bounds, from its `size` or its `bounds`.
+    fn bounds(
+        &self,
+        world: &WorldFile,
+        span: std::ops::Range<usize>,
+    ) -> Result<[f64; 4], MapError> {
+        let bounds = match (world.size, world.bounds) {
+            (Some(s), None) => [0.0, 0.0, s[0], s[1]],
+            (None, Some(b)) => b,
+            (Some(_), Some(_)) => {
+                let msg = "give either `size` or `bounds`, not both".into();
+                return Err(self.at(span, "world", msg));
+            }
+            (None, None) => {
+                let msg = "missing `size = [w, h]` or `bounds = [xmin, ymin, xmax, ymax]`".into();
+                return Err(self.at(span, "world", msg));
+            }
+        };
+        if !finite(&bounds) || bounds[2] <= bounds[0] || bounds[3] <= bounds[1] {
+            let msg = format!("the world must have positive finite size, got bounds {bounds:?}");
+            return Err(self.at(span, "world", msg));
+        }
+        Ok(bounds)
+    }
+
+    /// The `[[box]]` and `[[circle]]` tables, checked and added to `m`.
+    fn obstacles(
+        &self,
+        boxes: &[Spanned<BoxObs>],
+        circles: &[Spanned<CircleObs>],
+        m: &mut Map,
+    ) -> Result<(), MapError> {
+        for (i, b) in boxes.iter().enumerate() {
+            let v = b.get_ref();
+            if !finite(&v.center) || !finite(&v.size) || !v.angle.is_finite() {
+                let msg = "non-finite value".into();
+                return Err(self.at(b.span(), &format!("box[{i}]"), msg));
+            }
+            if v.size[0] <= 0.0 || v.size[1] <= 0.0 {
+                let msg = format!("sizes must be > 0, got {:?}", v.size);
+                return Err(self.at(b.span(), &format!("box[{i}].size"), msg));
+            }
+            m.boxes.push(*v);
+        }
+        for (i, c) in circles.iter().enumerate() {
+            let v = c.get_ref();
+            if !(finite(&v.center) && v.radius.is_finite() && v.radius > 0.0) {
+                let msg = format!("radius must be finite and > 0, got {}", v.radius);
+                return Err(self.at(c.span(), &format!("circle[{i}].radius"), msg));
+            }
+            m.circles.push(*v);
+        }
+        Ok(())
+    }
+
+    /// The `[[polygon]]` and `[[wall]]` tables, checked and added to `m`.
+    fn lines(
+        &self,
+        polygons: &[Spanned<PointsFile>],
+        walls: &[Spanned<PointsFile>],
+        m: &mut Map,
+    ) -> Result<(), MapError> {
+        for (i, p) in polygons.iter().enumerate() {
+            let pts = &p.get_ref().points;
+            if let Some(msg) = polygon_problem(pts) {
+                return Err(self.at(p.span(), &format!("polygon[{i}]"), msg));
+            }
+            m.polygons.push(pts.clone());
+        }
+        for (i, w) in walls.iter().enumerate() {
+            let pts = &w.get_ref().points;
+            if pts.len() < 2 || !pts.iter().all(|p| finite(p)) {
+                let msg = "a wall needs at least 2 finite points".into();
+                return Err(self.at(w.span(), &format!("wall[{i}].points"), msg));
+            }
+            m.wall_lines.push(pts.clone());
+        }
+        Ok(())
+    }
+}
+
 fn finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -340,49 +493,16 @@ impl Map {
             let at = e.span().map_or(0, |s| s.start);
             MapError::at(path, src, at, "", e.message().trim().to_string())
         })?;
-        let err = |span: std::ops::Range<usize>, field: &str, msg: String| {
-            MapError::at(path, src, span.start, field, msg)
-        };
+        let at = Located { src, path };
         let wspan = f.world.span();
         let world = f.world.into_inner();
-        let bounds = match (world.size, world.bounds) {
-            (Some(s), None) => [0.0, 0.0, s[0], s[1]],
-            (None, Some(b)) => b,
-            (Some(_), Some(_)) => {
-                return Err(err(
-                    wspan,
-                    "world",
-                    "give either `size` or `bounds`, not both".into(),
-                ))
-            }
-            (None, None) => {
-                return Err(err(
-                    wspan,
-                    "world",
-                    "missing `size = [w, h]` or `bounds = [xmin, ymin, xmax, ymax]`".into(),
-                ))
-            }
-        };
-        if !finite(&bounds) || bounds[2] <= bounds[0] || bounds[3] <= bounds[1] {
-            return Err(err(
-                wspan,
-                "world",
-                format!("the world must have positive finite size, got bounds {bounds:?}"),
-            ));
-        }
+        let bounds = at.bounds(&world, wspan.clone())?;
         let (rspan, robot) = match f.robot {
             Some(r) => (Some(r.span()), r.into_inner()),
             None => (None, RobotSection::default()),
         };
         let params = robot.params();
-        let rerr = |field: &str, msg: String| match &rspan {
-            Some(s) => err(s.clone(), field, msg),
-            None => MapError::Invalid {
-                path: path.into(),
-                field: field.into(),
-                message: msg,
-            },
-        };
+        let rerr = |field: &str, msg: String| at.in_table(rspan.clone(), field, msg);
         if let (Err((key, msg)), Some(span)) = (params.check(), &rspan) {
             return Err(robot_error(src, path, span.clone(), key, msg));
         }
@@ -410,54 +530,9 @@ impl Map {
             wall_lines: Vec::new(),
             source: None,
         };
-        for (i, b) in f.boxes.iter().enumerate() {
-            let v = b.get_ref();
-            if !finite(&v.center) || !finite(&v.size) || !v.angle.is_finite() {
-                return Err(err(
-                    b.span(),
-                    &format!("box[{i}]"),
-                    "non-finite value".into(),
-                ));
-            }
-            if v.size[0] <= 0.0 || v.size[1] <= 0.0 {
-                return Err(err(
-                    b.span(),
-                    &format!("box[{i}].size"),
-                    format!("sizes must be > 0, got {:?}", v.size),
-                ));
-            }
-            m.boxes.push(*v);
-        }
-        for (i, c) in f.circles.iter().enumerate() {
-            let v = c.get_ref();
-            if !(finite(&v.center) && v.radius.is_finite() && v.radius > 0.0) {
-                return Err(err(
-                    c.span(),
-                    &format!("circle[{i}].radius"),
-                    format!("radius must be finite and > 0, got {}", v.radius),
-                ));
-            }
-            m.circles.push(*v);
-        }
-        for (i, p) in f.polygons.iter().enumerate() {
-            let pts = &p.get_ref().points;
-            if let Some(msg) = polygon_problem(pts) {
-                return Err(err(p.span(), &format!("polygon[{i}]"), msg));
-            }
-            m.polygons.push(pts.clone());
-        }
-        for (i, w) in f.walls.iter().enumerate() {
-            let pts = &w.get_ref().points;
-            if pts.len() < 2 || !pts.iter().all(|p| finite(p)) {
-                return Err(err(
-                    w.span(),
-                    &format!("wall[{i}].points"),
-                    "a wall needs at least 2 finite points".into(),
-                ));
-            }
-            m.wall_lines.push(pts.clone());
-        }
-        // Semantic checks with positions.
+        at.obstacles(&f.boxes, &f.circles, &mut m)?;
+        at.lines(&f.polygons, &f.walls, &mut m)?;
+        // Semantic checks, at the table they are about.
         m.check_semantics().map_err(|(field, msg)| {
             let span = if field.starts_with("goal") {
                 Some(gspan.clone())
@@ -468,14 +543,7 @@ impl Map {
             } else {
                 None
             };
-            match span {
-                Some(s) => err(s, &field, msg),
-                None => MapError::Invalid {
-                    path: path.into(),
-                    field,
-                    message: msg,
-                },
-            }
+            at.in_table(span, &field, msg)
         })?;
         Ok(m)
     }
@@ -496,6 +564,14 @@ impl Map {
 
     /// The first semantic problem: `(field, message)`.
     pub(crate) fn check_semantics(&self) -> Result<(), (String, String)> {
+        self.check_limits()?;
+        self.check_start_and_goal()?;
+        self.check_obstacles()?;
+        self.check_clearance()
+    }
+
+    /// Robot parameters, the world's size and the number of obstacles and points.
+    fn check_limits(&self) -> Result<(), (String, String)> {
         let b = self.bounds;
         self.robot
             .validate()
@@ -529,6 +605,12 @@ impl Map {
                 format!("{} points is more than {MAX_POINTS}", p.len()),
             ));
         }
+        Ok(())
+    }
+
+    /// Goal radius, and start and goal inside the world.
+    fn check_start_and_goal(&self) -> Result<(), (String, String)> {
+        let b = self.bounds;
         let inside = |p: P2| p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3];
         if !(self.goal_radius.is_finite() && self.goal_radius > 0.0) {
             return Err((
@@ -549,6 +631,11 @@ impl Map {
                 format!("start {:?} is outside the world {:?}", s, b),
             ));
         }
+        Ok(())
+    }
+
+    /// Every obstacle well formed.
+    fn check_obstacles(&self) -> Result<(), (String, String)> {
         for (i, c) in self.circles.iter().enumerate() {
             if !(c.radius.is_finite() && c.radius > 0.0) {
                 return Err((format!("circle[{i}].radius"), "must be > 0".into()));
@@ -573,6 +660,11 @@ impl Map {
                 return Err((format!("polygon[{i}]"), msg));
             }
         }
+        Ok(())
+    }
+
+    /// Start and goal clear of the obstacles, the start by the robot's body.
+    fn check_clearance(&self) -> Result<(), (String, String)> {
         let g = self.geometry();
         let r = self.robot.body_radius;
         if g.inside_solid(self.start.pos()) {
@@ -644,69 +736,35 @@ impl Map {
         ]
     }
 
-    /// The map in the TOML map format (round-trips through [`Map::from_toml_str`]).
+    /// The map in the TOML map format (round-trips through [`Map::from_toml_str`]): the
+    /// world's `size` when it starts at the origin, else its `bounds`; robot parameters only
+    /// where they differ from the default.
     pub fn to_toml(&self) -> String {
-        let mut s = String::new();
-        let f = |x: f64| format!("{x:?}");
-        let p2 = |p: P2| format!("[{}, {}]", f(p[0]), f(p[1]));
-        let _ = writeln!(s, "name = {}", toml_str(&self.name));
         let [x0, y0, x1, y1] = self.bounds;
-        let _ = writeln!(s, "\n[world]");
-        if x0 == 0.0 && y0 == 0.0 {
-            let _ = writeln!(s, "size = [{}, {}]", f(x1), f(y1));
-        } else {
-            let _ = writeln!(s, "bounds = [{}, {}, {}, {}]", f(x0), f(y0), f(x1), f(y1));
-        }
-        let _ = writeln!(s, "walls = {}", self.walls);
-        let _ = writeln!(s, "\n[robot]");
-        let _ = writeln!(
-            s,
-            "start = [{}, {}, {}]",
-            f(self.start.x),
-            f(self.start.y),
-            f(self.start.theta)
-        );
-        let d = RobotParams::default();
-        let r = &self.robot;
-        for (name, v, dv) in [
-            ("wheel_radius", r.wheel_radius, d.wheel_radius),
-            ("axle_length", r.axle_length, d.axle_length),
-            ("body_radius", r.body_radius, d.body_radius),
-            ("max_wheel_speed", r.max_wheel_speed, d.max_wheel_speed),
-        ] {
-            if v != dv {
-                let _ = writeln!(s, "{name} = {}", f(v));
-            }
-        }
-        if r.laser_offset != d.laser_offset {
-            let _ = writeln!(s, "laser_offset = {}", p2(r.laser_offset));
-        }
-        let _ = writeln!(s, "\n[goal]\nat = {}", p2(self.goal));
-        let _ = writeln!(s, "radius = {}", f(self.goal_radius));
-        for b in &self.boxes {
-            let _ = writeln!(
-                s,
-                "\n[[box]]\ncenter = {}\nsize = {}\nangle = {}",
-                p2(b.center),
-                p2(b.size),
-                f(b.angle)
-            );
-        }
-        for c in &self.circles {
-            let _ = writeln!(
-                s,
-                "\n[[circle]]\ncenter = {}\nradius = {}",
-                p2(c.center),
-                f(c.radius)
-            );
-        }
-        for (kind, list) in [("polygon", &self.polygons), ("wall", &self.wall_lines)] {
-            for p in list {
-                let pts: Vec<String> = p.iter().map(|q| p2(*q)).collect();
-                let _ = writeln!(s, "\n[[{kind}]]\npoints = [{}]", pts.join(", "));
-            }
-        }
-        s
+        let at_origin = x0 == 0.0 && y0 == 0.0;
+        let points = |list: &[Vec<P2>]| {
+            let points = |p: &Vec<P2>| PointsFile { points: p.clone() };
+            list.iter().map(points).collect()
+        };
+        let out = MapOut {
+            name: &self.name,
+            world: WorldFile {
+                size: at_origin.then_some([x1, y1]),
+                bounds: (!at_origin).then_some(self.bounds),
+                walls: self.walls,
+            },
+            robot: RobotSection::of(self.start, &self.robot),
+            goal: GoalFile {
+                at: self.goal,
+                radius: Some(self.goal_radius),
+            },
+            boxes: &self.boxes,
+            circles: &self.circles,
+            polygons: points(&self.polygons),
+            walls: points(&self.wall_lines),
+        };
+        // Not `to_string_pretty`: it writes every array one element a line.
+        toml::to_string(&out).expect("a map is plain TOML data")
     }
 
     /// Writes [`Map::to_toml`] to `path` atomically (temporary file, then rename).
@@ -817,10 +875,6 @@ fn segments_cross(a: P2, b: P2, c: P2, d: P2) -> bool {
     (d1 > 0.0) != (d2 > 0.0) && (d3 > 0.0) != (d4 > 0.0) && d1 != 0.0 && d2 != 0.0
 }
 
-fn toml_str(s: &str) -> String {
-    toml::Value::String(s.to_string()).to_string()
-}
-
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MapError> {
     crate::files::write_atomic(path, bytes).map_err(|e| MapError::io(path, e))
@@ -860,6 +914,53 @@ points = [[3.0, 4.0], [3.0, 5.0]]
         let back = Map::from_toml_str(&m.to_toml(), "t2.toml").unwrap();
         assert_eq!(back, m);
         assert!((m.d_max() - (5.5f64.hypot(5.5))).abs() < 1e-12);
+    }
+
+    /// What `to_toml` writes, byte for byte: every table and list, robot parameters only
+    /// where they differ from the default, `bounds` for a world away from the origin, a name
+    /// with quotes as a literal string.
+    const WRITTEN: &str = r#"name = 't "q"'
+
+[world]
+bounds = [-1.0, 0.5, 6.0, 6.0]
+walls = true
+
+[robot]
+start = [1.0, 1.0, -0.0]
+wheel_radius = 0.07
+laser_offset = [0.05, 0.01]
+
+[goal]
+at = [5.0, 5.0]
+radius = 0.3
+
+[[box]]
+center = [3.0, 3.0]
+size = [0.5, 1.0]
+angle = 0.25
+
+[[circle]]
+center = [2.0, 4.5]
+radius = 0.2
+
+[[polygon]]
+points = [[4.0, 1.0], [5.0, 1.0], [5.0, 2.0]]
+
+[[wall]]
+points = [[0.0, 5.5], [1.0, 5.5]]
+"#;
+
+    #[test]
+    fn to_toml_writes_the_documented_layout() {
+        let m = Map::from_toml_str(WRITTEN, "w.toml").unwrap();
+        assert_eq!(m.to_toml(), WRITTEN);
+        // A number below 1e-5 is written positionally (the toml crate's notation), the same
+        // value read back.
+        let mut tiny = m.clone();
+        tiny.boxes[0].center[1] = 5.551115123125783e-17;
+        let text = tiny.to_toml();
+        assert!(text.contains("center = [3.0, 0.00000000000000005551115123125783]"));
+        assert_eq!(Map::from_toml_str(&text, "w.toml").unwrap(), tiny);
     }
 
     #[test]
