@@ -5,7 +5,7 @@
 use super::geom::{Geometry, P2};
 use super::laser::{sensor_position, Laser};
 use super::map::{write_atomic, Map, MapError};
-use super::motion::{centre_distance, step, MotionScratch, Pose, CONTACT_EPS};
+use super::motion::{centre_distance, step, MotionScratch, Pose, StepResult, CONTACT_EPS};
 use super::robot::{wheels_from_output, RobotParams};
 use crate::inputs::{self, INPUT_LEN, LASER_RANGE, SCAN, SCAN_BEAMS, WHEELS};
 use crate::syntax::fmt_num;
@@ -107,6 +107,30 @@ pub struct TraceRow {
     pub goal_dist: f64,
     /// Whether this step's motion ended in contact.
     pub contact: bool,
+}
+
+impl TraceRow {
+    /// The row at time `t` of a robot at `pose` with wheel speeds `wheels`.
+    fn of(
+        t: f64,
+        pose: Pose,
+        wheels: [f64; 2],
+        laser_min: f64,
+        goal_dist: f64,
+        contact: bool,
+    ) -> Self {
+        TraceRow {
+            t,
+            x: pose.x,
+            y: pose.y,
+            theta: pose.theta,
+            wheel_l: wheels[0],
+            wheel_r: wheels[1],
+            laser_min,
+            goal_dist,
+            contact,
+        }
+    }
 }
 
 /// The result of one episode; see `docs/semantics.md` for each metric's definition.
@@ -216,6 +240,22 @@ impl Sim {
         )
     }
 
+    /// Sets the beam mask to the beams `controller` reads; whether the scan should use it
+    /// (not when the episode scans everything, nor when every beam is read: the unmasked scan
+    /// casts the same beams, faster).
+    fn set_mask(&mut self, controller: &dyn Controller, cfg: &EpisodeConfig) -> bool {
+        if cfg.scan_all {
+            return false;
+        }
+        let Some(need) = controller.beams_needed() else {
+            return false;
+        };
+        for (i, m) in self.mask.iter_mut().enumerate() {
+            *m = need.get(i).copied().unwrap_or(false);
+        }
+        !self.mask.iter().all(|&m| m)
+    }
+
     /// Runs one episode from the map's start.
     ///
     /// A stateless controller (`Controller::stateless`) whose step left the pose and the wheel
@@ -225,15 +265,7 @@ impl Sim {
     /// one simulated step by step) without sensing, calling the controller or moving.
     pub fn run(&mut self, controller: &mut dyn Controller, cfg: &EpisodeConfig) -> Episode {
         controller.reset();
-        let mut use_mask = !cfg.scan_all && controller.beams_needed().is_some();
-        if use_mask {
-            let need = controller.beams_needed().unwrap_or(&[]);
-            for (i, m) in self.mask.iter_mut().enumerate() {
-                *m = need.get(i).copied().unwrap_or(false);
-            }
-            // Every beam read: the unmasked scan casts the same beams, faster.
-            use_mask = !self.mask.iter().all(|&m| m);
-        }
+        let use_mask = self.set_mask(controller, cfg);
         let n_steps = cfg.steps();
         let mut trace = cfg.trace.then(|| Vec::with_capacity(n_steps + 1));
         let may_freeze = !cfg.trace && controller.stateless();
@@ -270,13 +302,7 @@ impl Sim {
                 };
             }
             laser_sum += lmin;
-            ep.laser_min_min = ep.laser_min_min.min(lmin);
-            ep.laser_under_020 += (lmin < 0.2) as u32;
-            ep.laser_under_030 += (lmin < 0.3) as u32;
-            ep.laser_under_045 += (lmin < 0.45) as u32;
-            ep.clearance_under_020 += (clearance < 0.2) as u32;
-            ep.clearance_under_030 += (clearance < 0.3) as u32;
-            ep.clearance_under_045 += (clearance < 0.45) as u32;
+            ep.count_sensing(lmin, clearance);
             let row_pose = pose;
             let res = match last.filter(|_| frozen) {
                 Some(r) => r,
@@ -292,37 +318,14 @@ impl Sim {
                 }
             };
             pose = res.pose;
-            ep.path_length += res.path;
-            ep.min_clearance = ep.min_clearance.min(clearance);
             let contact = res.hit || clearance <= CONTACT_EPS;
-            if contact {
-                ep.contact_steps += 1;
-                if !in_contact {
-                    ep.collisions += 1;
-                    ep.collision_points.push(pose.pos());
-                }
-            }
+            ep.count_move(&res, clearance, contact, in_contact);
             in_contact = contact;
             let d = gdist(pose);
-            let ds = d - d_prev;
-            ep.sum_ds += ds;
-            if ds < 0.0 {
-                ep.progress -= ds;
-            } else {
-                ep.regress += ds;
-            }
+            ep.count_goal_change(d - d_prev);
             if let Some(t) = trace.as_mut() {
-                t.push(TraceRow {
-                    t: k as f64 * cfg.dt,
-                    x: row_pose.x,
-                    y: row_pose.y,
-                    theta: row_pose.theta,
-                    wheel_l: wheels[0],
-                    wheel_r: wheels[1],
-                    laser_min: lmin,
-                    goal_dist: d_prev,
-                    contact,
-                });
+                let at = k as f64 * cfg.dt;
+                t.push(TraceRow::of(at, row_pose, wheels, lmin, d_prev, contact));
             }
             d_prev = d;
             k += 1;
@@ -337,17 +340,8 @@ impl Sim {
         if let Some(t) = trace.as_mut() {
             // Final state row.
             let lmin = self.sense(pose, wheels, None, &mut buf);
-            t.push(TraceRow {
-                t: k as f64 * cfg.dt,
-                x: pose.x,
-                y: pose.y,
-                theta: pose.theta,
-                wheel_l: wheels[0],
-                wheel_r: wheels[1],
-                laser_min: lmin,
-                goal_dist: d_prev,
-                contact: in_contact,
-            });
+            let at = k as f64 * cfg.dt;
+            t.push(TraceRow::of(at, pose, wheels, lmin, d_prev, in_contact));
         }
         self.buf = buf;
         ep.steps = k as u32;
@@ -373,6 +367,41 @@ fn same_bits(poses: &[Pose; 2], wheels: &[[f64; 2]; 2]) -> bool {
 }
 
 impl Episode {
+    /// Counts a step's laser minimum and the clearance it was sensed at.
+    fn count_sensing(&mut self, lmin: f64, clearance: f64) {
+        self.laser_min_min = self.laser_min_min.min(lmin);
+        self.laser_under_020 += (lmin < 0.2) as u32;
+        self.laser_under_030 += (lmin < 0.3) as u32;
+        self.laser_under_045 += (lmin < 0.45) as u32;
+        self.clearance_under_020 += (clearance < 0.2) as u32;
+        self.clearance_under_030 += (clearance < 0.3) as u32;
+        self.clearance_under_045 += (clearance < 0.45) as u32;
+    }
+
+    /// Counts a step's motion: its path, the clearance after it, and a contact (a collision
+    /// when the step before was free).
+    fn count_move(&mut self, res: &StepResult, clearance: f64, contact: bool, in_contact: bool) {
+        self.path_length += res.path;
+        self.min_clearance = self.min_clearance.min(clearance);
+        if contact {
+            self.contact_steps += 1;
+            if !in_contact {
+                self.collisions += 1;
+                self.collision_points.push(res.pose.pos());
+            }
+        }
+    }
+
+    /// Counts a step's change `ds` of the goal distance as progress or regress.
+    fn count_goal_change(&mut self, ds: f64) {
+        self.sum_ds += ds;
+        if ds < 0.0 {
+            self.progress -= ds;
+        } else {
+            self.regress += ds;
+        }
+    }
+
     /// The metrics before the first step, `d` from the goal at `pose`.
     fn start(d: f64, d_max: f64, pose: Pose) -> Episode {
         Episode {

@@ -1,6 +1,6 @@
 //! The layering ARCHITECTURE.md promises, checked on the source: lib.rs lists the modules in
 //! pipeline order and no module imports one listed after it (so there are no cycles either);
-//! no two files import each other; no function is longer than 160 lines; the README stays a short user's guide and the docs'
+//! no two files import each other; no function is longer than 100 lines; `sim/mod.rs` and `evolve/mod.rs` only re-export; the README stays a short user's guide and the docs'
 //! relative links lead to files.
 
 use std::path::{Path, PathBuf};
@@ -170,7 +170,7 @@ fn no_two_files_import_each_other() {
 }
 
 #[test]
-fn no_function_is_longer_than_160_lines() {
+fn no_function_is_longer_than_100_lines() {
     let mut files = Vec::new();
     rust_files(Path::new("src"), &mut files);
     let mut long = Vec::new();
@@ -179,11 +179,11 @@ fn no_function_is_longer_than_160_lines() {
         let lines: Vec<&str> = text.lines().collect();
         for (i, l) in lines.iter().enumerate() {
             let t = l.trim_start();
-            let is_fn = t.starts_with("fn ")
-                || t.starts_with("pub fn ")
-                || t.starts_with("pub(crate) fn ")
-                || t.starts_with("pub(super) fn ");
-            if !is_fn {
+            let mut rest = t;
+            for prefix in ["pub(crate) ", "pub(super) ", "pub ", "const ", "unsafe "] {
+                rest = rest.strip_prefix(prefix).unwrap_or(rest);
+            }
+            if !rest.starts_with("fn ") {
                 continue;
             }
             let indent = l.len() - t.len();
@@ -197,7 +197,7 @@ fn no_function_is_longer_than_160_lines() {
                 })
                 .map(|k| i + k);
             if let Some(end) = end {
-                if end - i + 1 > 160 {
+                if end - i + 1 > 100 {
                     long.push(format!("{}:{} ({} lines)", f.display(), i + 1, end - i + 1));
                 }
             }
@@ -205,9 +205,31 @@ fn no_function_is_longer_than_160_lines() {
     }
     assert!(
         long.is_empty(),
-        "functions over 160 lines:\n{}",
+        "functions over 100 lines:\n{}",
         long.join("\n")
     );
+}
+
+/// The simulator's and the runs' `mod.rs` declare and re-export their files; what the children
+/// share lives in a file of its own (`sim/robot.rs`, `evolve/error.rs`).
+#[test]
+fn sim_and_evolve_mod_files_only_re_export() {
+    for f in ["src/sim/mod.rs", "src/evolve/mod.rs"] {
+        let text = code(&std::fs::read_to_string(f).unwrap());
+        let defs: Vec<&str> = text
+            .lines()
+            .filter(|l| {
+                let t = l.trim_start();
+                let t = t.strip_prefix("pub ").unwrap_or(t);
+                [
+                    "struct ", "enum ", "fn ", "trait ", "impl", "const ", "static ", "type ",
+                ]
+                .iter()
+                .any(|k| t.starts_with(k))
+            })
+            .collect();
+        assert!(defs.is_empty(), "{f} defines {defs:?}");
+    }
 }
 
 /// Words of 7 to 40 hex digits with a digit and a letter among them: how commit hashes look.
