@@ -1,18 +1,26 @@
 //! The laser's hot loops written with AVX2 intrinsics, four lanes of f64: the per-primitive
-//! fill (which, where no minimum search follows, also sweeps the discs) and the per-chunk sweep.
-//! Each mirrors its portable twin in `laser.rs` operation for
-//! operation (the same IEEE operations on the same operands in the same order; min, max, floor
-//! and ceil are exact, so only their semantics must match), so both give the same bits. Only
-//! called after AVX2 was detected at run time.
+//! fill (which, where no minimum search follows, also sweeps the discs) here, and the per-chunk
+//! sweep (`avx2/sweep.rs`). Each mirrors its portable twin (`prims.rs`, `setup.rs`, `sweep.rs`)
+//! operation for operation (the same IEEE operations on the same operands in the same order;
+//! min, max, floor and ceil are exact, so only their semantics must match), so both give the
+//! same bits. Only called after AVX2 was detected at run time.
 
-use super::cache::{Bounds, GeomCache, Sector, SegGroup};
-use super::{
-    Beams, Direct, Frame, Group, Prims, Queue, ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE,
-    BUCKET_SCALE, DIST_SLACK, HALF_FOV, INV_STEP, LANES, LASER_RANGE, NBUCKETS, NO_SPANS,
-    SCAN_BEAMS, WELL_CONDITIONED,
-};
+mod sweep;
+
+pub(super) use sweep::sweep_all;
+
+use super::cache::{Bounds, DiscGroup, GeomCache, Sector, SegGroup};
+use super::maths::{Frame, BUCKET_SCALE, INV_STEP, NBUCKETS};
+use super::prims::{Group, Prims, NO_SPANS};
+use super::prims::{ANGLE_MARGIN, BLIND_MARGIN, BLIND_SLOPE, DIST_SLACK, WELL_CONDITIONED};
+use super::queue::{Kind, Queue};
+use super::setup::Setup;
+use super::sweep::Beams;
+use super::{HALF_FOV, LANES};
+use crate::inputs::{LASER_RANGE, SCAN_BEAMS};
 use std::arch::x86_64::*;
 use std::f64::consts::PI;
+use sweep::{in_front, sweep_disc, Disc};
 
 type V = __m256d;
 
@@ -253,13 +261,13 @@ fn cull(groups: &mut [Group], b: &[Bounds], f: &Frame, s: &Sector, on: bool, liv
     live.truncate(n);
 }
 
-/// The angles of a segment group's start and end points (`gr.g[0..2]` and `gr.tmp[2..4]`),
+/// The angles of a segment group's start and end points (`gr.point` and `gr.tmp[2..4]`),
 /// into `l` and `h`. A point's angle is the same bits wherever it is computed, so a closed
 /// group's end points take their start points' angles, permuted.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn seg_angles(gr: &mut Group, sgc: &SegGroup) {
-    let l = atan2(ld(&gr.g[1]), ld(&gr.g[0]));
+    let l = atan2(ld(&gr.point[1]), ld(&gr.point[0]));
     st(&mut gr.l, l);
     let h = if sgc.closed {
         // SAFETY: `perm` is a valid, readable [i32; 8] (32 bytes); the load is unaligned.
@@ -276,7 +284,7 @@ fn seg_angles(gr: &mut Group, sgc: &SegGroup) {
 #[inline]
 #[target_feature(enable = "avx2")]
 fn back_faces(gr: &Group, sgc: &SegGroup) -> V {
-    let sc = mul(ld(&gr.g[4]), ld(&sgc.side));
+    let sc = mul(ld(&gr.cpe), ld(&sgc.side));
     let well = gt(ld(&gr.well), zero());
     let outside = _mm256_movemask_pd(and(well, lt(sc, zero()))) != 0;
     let all = _mm256_castsi256_pd(_mm256_set1_epi64x(-i64::from(outside)));
@@ -284,334 +292,203 @@ fn back_faces(gr: &Group, sgc: &SegGroup) -> V {
 }
 
 /// `Prims::fill`: every group of four that passes the bounds test (a last partial group repeats
-/// its last primitive in the spare lanes, which nothing reads). Three passes with short
-/// dependency chains each, so the processor overlaps groups (one pass doing everything is too
-/// long for its reorder window).
+/// its last primitive in the spare lanes, which nothing reads). Three passes over the segment
+/// groups and three over the disc groups, with short dependency chains each, so the processor
+/// overlaps groups (one pass doing everything is too long for its reorder window).
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-pub(super) fn fill(
-    p: &mut Prims,
-    q: &mut Queue,
-    c: &GeomCache,
-    f: &Frame,
-    s: &Sector,
-    on: bool,
-    from: f64,
-    to: f64,
-    direct: Option<Direct>,
-    beams: &Beams,
-) -> bool {
-    let (from, to) = (k(from), k(to));
-    let (sg, dg) = (p.ds / LANES, (p.ds + p.nc).div_ceil(LANES));
+pub(super) fn fill(p: &mut Prims, q: &mut Queue, c: &GeomCache, s: Setup, beams: &Beams) -> bool {
+    let (from, to) = (k(s.from), k(s.to));
+    let f = &s.frame;
+    let sg = p.disc_start / LANES;
+    let dg = (p.disc_start + p.n_discs).div_ceil(LANES);
     let (sgroups, dgroups) = p.groups[..dg].split_at_mut(sg);
-    let [slive, dlive] = &mut p.live;
-    cull(sgroups, &c.sb, f, s, on, slive);
-    cull(dgroups, &c.db, f, s, on, dlive);
+    let (slive, dlive) = (&mut p.live_segs, &mut p.live_discs);
+    cull(sgroups, &c.seg_bounds, f, &s.sector, s.cull, slive);
+    cull(dgroups, &c.disc_bounds, f, &s.sector, s.cull, dlive);
     for &gi in slive.iter() {
-        let (gr, sgc) = (&mut sgroups[gi as usize], &c.sg[gi as usize]);
-        let (p0, p1) = local(f, ld(&sgc.a[0]), ld(&sgc.a[1]));
-        let (q0, q1) = local(f, ld(&sgc.b[0]), ld(&sgc.b[1]));
-        let e0 = sub(q0, p0);
-        let e1 = sub(q1, p1);
-        let ee = add(mul(e0, e0), mul(e1, e1));
-        let pe = add(mul(p0, e0), mul(p1, e1));
-        let t = min(
-            max(div(neg(pe), max(ee, k(f64::MIN_POSITIVE))), zero()),
-            k(1.0),
-        );
-        let f0 = add(p0, mul(t, e0));
-        let f1 = add(p1, mul(t, e1));
-        let dmin = _mm256_sqrt_pd(add(mul(f0, f0), mul(f1, f1)));
-        let cpe = sub(mul(p0, e1), mul(p1, e0));
-        let pp = max(add(mul(p0, p0), mul(p1, p1)), add(mul(q0, q0), mul(q1, q1)));
-        let near = le(dmin, k(1e-9));
-        let cond = le(mul(k(2.0), add(pp, ee)), mul(k(WELL_CONDITIONED), abs(cpe)));
-        let ok = _mm256_andnot_pd(near, cond);
-        let lbr = mul(dmin, k(1.0 - DIST_SLACK));
-        for (a, v) in gr.g.iter_mut().zip([p0, p1, e0, e1, cpe]) {
-            st(a, v);
-        }
-        st(&mut gr.foot[0], f0);
-        st(&mut gr.foot[1], f1);
-        st(&mut gr.lb, sel(ok, lbr, zero()));
-        st(&mut gr.well, sel(ok, k(1.0), zero()));
-        for (a, v) in gr.tmp.iter_mut().zip([lbr, near, q0, q1]) {
-            st(a, v);
-        }
+        seg_distances(&mut sgroups[gi as usize], &c.seg_groups[gi as usize], f);
     }
     for &gi in slive.iter() {
-        seg_angles(&mut sgroups[gi as usize], &c.sg[gi as usize]);
+        seg_angles(&mut sgroups[gi as usize], &c.seg_groups[gi as usize]);
     }
     for &gi in slive.iter() {
         let (gi, gr) = (gi as usize, &mut sgroups[gi as usize]);
-        let back = back_faces(gr, &c.sg[gi]);
-        let (a0, a1) = (ld(&gr.l), ld(&gr.h));
-        let (lbr, near) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]));
-        let d = sub(a1, a0);
-        let wrapped = sel(le(d, k(-PI)), add(d, k(2.0 * PI)), d);
-        let d = sel(gt(d, k(PI)), sub(d, k(2.0 * PI)), wrapped);
-        let lo = add(a0, min(d, zero()));
-        let l = sel(near, k(-PI), sub(lo, k(ANGLE_MARGIN)));
-        let h = sel(near, k(PI), add(add(lo, abs(d)), k(ANGLE_MARGIN)));
-        st(&mut gr.l, l);
-        st(&mut gr.h, h);
-        let live = _mm256_andnot_pd(back, lt(lbr, k(LASER_RANGE)));
-        store_spans(gr, l, h, live, ld(&gr.lb), from, to);
-        q.push_group(gr, LANES * gi, (p.ns - LANES * gi).min(LANES), 0);
+        seg_spans(gr, &c.seg_groups[gi], from, to);
+        let lanes = (p.n_segs - LANES * gi).min(LANES);
+        q.push_group(gr, LANES * gi, lanes, Kind::Segments);
     }
     let mut inside = zero();
     for &gi in dlive.iter() {
-        let (gr, dgc) = (&mut dgroups[gi as usize], &c.dg[gi as usize]);
-        let r = ld(&dgc.r);
-        let (w0, w1) = local(f, ld(&dgc.c[0]), ld(&dgc.c[1]));
-        let dd = add(mul(w0, w0), mul(w1, w1));
-        let cc = sub(dd, mul(r, r));
-        let ok = le(dd, mul(k(WELL_CONDITIONED), cc));
-        let lim = add(k(LASER_RANGE), r);
-        let behind = sub(mul(k(-BLIND_SLOPE), w0), mul(k(0.5), abs(w1)));
-        let live = _mm256_andnot_pd(ge(behind, add(r, k(BLIND_MARGIN))), lt(dd, mul(lim, lim)));
-        inside = _mm256_or_pd(inside, le(cc, zero()));
-        st(&mut gr.g[0], w0);
-        st(&mut gr.g[1], w1);
-        st(&mut gr.g[2], cc);
-        st(&mut gr.well, sel(ok, k(1.0), zero()));
-        st(&mut gr.tmp[0], live);
-        st(&mut gr.tmp[1], r);
-        st(&mut gr.tmp[3], dd);
+        let (gr, dgc) = (&mut dgroups[gi as usize], &c.disc_groups[gi as usize]);
+        inside = _mm256_or_pd(inside, disc_distances(gr, dgc, f));
     }
-    // Groups of discs all out of range or behind need no interval (nor the root and quotient
-    // below, the fill's slowest operations).
-    let dead = |gr: &Group| _mm256_movemask_pd(ld(&gr.tmp[0])) == 0;
     for &gi in dlive.iter() {
         let gr = &mut dgroups[gi as usize];
-        if dead(gr) {
-            continue;
+        if !dead(gr) {
+            disc_angles(gr);
         }
-        let (r, dd) = (ld(&gr.tmp[1]), ld(&gr.tmp[3]));
-        let d = _mm256_sqrt_pd(dd);
-        let lbr = mul(sub(d, r), k(1.0 - DIST_SLACK));
-        st(&mut gr.lb, sel(gt(ld(&gr.well), zero()), lbr, zero()));
-        st(&mut gr.tmp[1], div(r, d));
-        st(&mut gr.tmp[2], atan2(ld(&gr.g[1]), ld(&gr.g[0])));
     }
     // Inside a disc nothing is swept (every cast beam reads 0), and a disc holding the sensor
     // would give negative ranges.
-    let mut direct = direct.filter(|_| _mm256_movemask_pd(inside) == 0);
+    let mut direct = s.direct.filter(|_| _mm256_movemask_pd(inside) == 0);
     for &gi in dlive.iter() {
         let (gi, gr) = (gi as usize, &mut dgroups[gi as usize]);
         if dead(gr) {
             gr.span = NO_SPANS;
             continue;
         }
-        let (live, x, ac) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]), ld(&gr.tmp[2]));
-        let poly = mul(x, add(k(1.0), mul(mul(k(0.19), x), x)));
-        let half = add(sel(le(x, k(0.5)), poly, k(PI / 2.0)), k(ANGLE_MARGIN));
-        let (l, h) = (sub(ac, half), add(ac, half));
-        st(&mut gr.l, l);
-        st(&mut gr.h, h);
-        store_spans(gr, l, h, live, ld(&gr.lb), from, to);
+        disc_spans(gr, from, to);
         let i = LANES * gi;
-        let lanes = (p.nc - i).min(LANES);
-        let Some(d) = &mut direct else {
-            q.push_group(gr, p.ds + i, lanes, 1);
-            continue;
-        };
-        let ahead = in_front(x, ld(&gr.tmp[3]));
-        for j in 0..lanes {
-            let (w0, w1, cc) = (k(gr.g[0][j]), k(gr.g[1][j]), k(gr.g[2][j]));
-            let ahead = ahead >> j & 1 != 0;
-            for part in [0, 2] {
-                let (lo, hi) = (gr.span[part][j], gr.span[part + 1][j]);
-                if lo <= hi {
-                    let (c0, c1) = (lo as usize / LANES, hi as usize / LANES);
-                    if ahead {
-                        sweep_disc::<false, false>(w0, w1, cc, zero(), c0, c1, d.out, beams);
-                    } else {
-                        sweep_disc::<false, true>(w0, w1, cc, zero(), c0, c1, d.out, beams);
-                    }
-                }
-            }
+        let lanes = (p.n_discs - i).min(LANES);
+        match &mut direct {
+            Some(d) => sweep_discs(gr, lanes, d.out, beams),
+            None => q.push_group(gr, p.disc_start + i, lanes, Kind::Discs),
         }
     }
     _mm256_movemask_pd(inside) != 0
 }
 
-/// The sweep of every queued span (`Laser::scan_impl`'s loop).
-#[target_feature(enable = "avx2")]
-pub(super) fn sweep_all(p: &Prims, q: &Queue, out: &mut [[f64; LANES]], b: &Beams) {
-    for it in q.order() {
-        sweep(
-            p,
-            it.idx as usize,
-            it.lb,
-            it.lo as usize,
-            it.hi as usize,
-            out,
-            b,
-        );
-    }
-}
-
-/// `Prims::sweep` of primitive `i` over beams `lo..=hi` (whole chunks), but a chunk is passed
-/// over when none of its beams holds more than `lb` (then no range of this primitive can be
-/// below them) by testing the beams themselves, which keeps no per-chunk maximum to update.
-/// (Only the minimum search's scans queue discs: there most chunks of a span are not cast, and
-/// the test passes over them.)
-///
-/// A well-conditioned segment's chunks between the span's first and last are cast without
-/// `seg_t`'s tests, which all pass there. Every beam of such a chunk is a beam or more inside
-/// the span `lo..=hi`, which holds the beams whose angles lie in `[l, h]`: the angles of the
-/// segment's end points, widened by `ANGLE_MARGIN` (more than `fast_atan2`'s error). So the beam
-/// is at least a beam step less 2·`ANGLE_MARGIN` (6e-3 rad) inside the angle the segment
-/// subtends, and crosses it between its ends, in front: the exact `u` is at least
-/// `|p|·sin(6e-3)/|e|` from 0, and as far (with `|q|`) from 1. Well conditioned
-/// (`2·(|p|² + |e|²) ≤ 1e5·|p × e|`, so `p × e` is exact in sign), the beam meets the segment
-/// at an angle whose sine is at least 4e-5: `d × e` and `p × d` carry relative errors of a few
-/// ulp over that, about 1e-11, so the computed `u` is inside `[0, 1]` and `t = (p × e)/(d × e)`
-/// positive, by margins of millions of ulp.
+/// The segment fill's first pass over group `gr` (`sgc` seen from `f`): the shape in the sensor
+/// frame, the nearest point, the lower bound and the conditioning; the end points and the
+/// unconditioned bound go to `tmp` for the next passes.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn sweep(p: &Prims, i: usize, lb: f64, lo: usize, hi: usize, out: &mut [[f64; LANES]], b: &Beams) {
-    let (c0, c1) = (lo / LANES, hi / LANES);
-    let (gr, j) = p.at(i);
-    let g = &gr.g;
-    let lbv = k(lb);
-    let (w0, w1, g2) = (k(g[0][j]), k(g[1][j]), k(g[2][j]));
-    if i >= p.ds {
-        sweep_disc::<true, true>(w0, w1, g2, lbv, c0, c1, out, b);
-        return;
-    }
-    let seg = Seg {
-        w: [w0, w1],
-        e: [g2, k(g[3][j])],
-        cpe: k(g[4][j]),
-    };
-    let inner = if gr.well[j] > 0.0 && c1 > c0 + 1 {
-        c0 + 1..c1
-    } else {
-        c1 + 1..c1 + 1
-    };
-    for (oc, x, y) in chunks(out, b, c0..inner.start) {
-        seg_chunk::<true>(&seg, lbv, oc, x, y);
-    }
-    for (oc, x, y) in chunks(out, b, inner.clone()) {
-        seg_chunk::<false>(&seg, lbv, oc, x, y);
-    }
-    for (oc, x, y) in chunks(out, b, inner.end..c1 + 1) {
-        seg_chunk::<true>(&seg, lbv, oc, x, y);
+fn seg_distances(gr: &mut Group, sgc: &SegGroup, f: &Frame) {
+    let (p0, p1) = local(f, ld(&sgc.a[0]), ld(&sgc.a[1]));
+    let (q0, q1) = local(f, ld(&sgc.b[0]), ld(&sgc.b[1]));
+    let e0 = sub(q0, p0);
+    let e1 = sub(q1, p1);
+    let ee = add(mul(e0, e0), mul(e1, e1));
+    let pe = add(mul(p0, e0), mul(p1, e1));
+    let t = min(
+        max(div(neg(pe), max(ee, k(f64::MIN_POSITIVE))), zero()),
+        k(1.0),
+    );
+    let f0 = add(p0, mul(t, e0));
+    let f1 = add(p1, mul(t, e1));
+    let dmin = _mm256_sqrt_pd(add(mul(f0, f0), mul(f1, f1)));
+    let cpe = sub(mul(p0, e1), mul(p1, e0));
+    let pp = max(add(mul(p0, p0), mul(p1, p1)), add(mul(q0, q0), mul(q1, q1)));
+    let near = le(dmin, k(1e-9));
+    let cond = le(mul(k(2.0), add(pp, ee)), mul(k(WELL_CONDITIONED), abs(cpe)));
+    let ok = _mm256_andnot_pd(near, cond);
+    let lbr = mul(dmin, k(1.0 - DIST_SLACK));
+    st(&mut gr.point[0], p0);
+    st(&mut gr.point[1], p1);
+    st(&mut gr.edge[0], e0);
+    st(&mut gr.edge[1], e1);
+    st(&mut gr.cpe, cpe);
+    st(&mut gr.foot[0], f0);
+    st(&mut gr.foot[1], f1);
+    st(&mut gr.lb, sel(ok, lbr, zero()));
+    st(&mut gr.well, sel(ok, k(1.0), zero()));
+    for (a, v) in gr.tmp.iter_mut().zip([lbr, near, q0, q1]) {
+        st(a, v);
     }
 }
 
-/// A segment in the sensor frame, broadcast: `p`, `e` and `p × e` (`Group::g`).
-struct Seg {
-    w: [V; 2],
-    e: [V; 2],
-    cpe: V,
-}
-
-/// One chunk of a segment's sweep: `seg_t` against the chunk's beams, lane-wise, unless none of
-/// them holds more than `lbv`; without `TESTS` (only where `sweep` shows every test passes),
-/// the hit tests are left out.
+/// The segment fill's last pass over group `gr`: the angular interval from the end points'
+/// angles, then the spans (empty for a back face) and the bucket.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn seg_chunk<const TESTS: bool>(
-    s: &Seg,
-    lbv: V,
-    oc: &mut [f64; LANES],
-    x: &[f64; LANES],
-    y: &[f64; LANES],
-) {
-    let o = ld(oc);
-    if _mm256_movemask_pd(gt(o, lbv)) == 0 {
-        return;
-    }
-    let (x, y) = (ld(x), ld(y));
-    let ([w0, w1], [e0, e1]) = (s.w, s.e);
-    let den = sub(mul(x, e1), mul(y, e0));
-    let inv = div(k(1.0), den);
-    if !TESTS {
-        // Every test passes and `t > 0`, so this is `seg_t`'s `t`, `+ 0` and all.
-        st(oc, min(mul(s.cpe, inv), o));
-        return;
-    }
-    let nu = sub(mul(w0, y), mul(w1, x));
-    let t = add(mul(s.cpe, inv), zero());
-    let u = mul(nu, inv);
-    // `seg_t`'s test by sign bits: `t ≥ 0`, `u ≥ 0` and `u ≤ 1` are `t`, `u + 0` and `1 − u`
-    // having theirs clear (`+ 0` turns a −0 into +0, `1 − u` is never −0). A NaN may pass, and
-    // then loses the `min` to the range held, as +∞ does.
-    let miss = _mm256_or_pd(t, _mm256_or_pd(add(u, zero()), sub(k(1.0), u)));
-    let t = _mm256_blendv_pd(t, k(f64::INFINITY), miss);
-    // `vminpd` is `t < o ? t : o`, and opaque enough that the store is not turned into a
-    // masked one (slow on some CPUs).
-    st(oc, min(t, o));
+fn seg_spans(gr: &mut Group, sgc: &SegGroup, from: V, to: V) {
+    let back = back_faces(gr, sgc);
+    let (a0, a1) = (ld(&gr.l), ld(&gr.h));
+    let (lbr, near) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]));
+    let d = sub(a1, a0);
+    let wrapped = sel(le(d, k(-PI)), add(d, k(2.0 * PI)), d);
+    let d = sel(gt(d, k(PI)), sub(d, k(2.0 * PI)), wrapped);
+    let lo = add(a0, min(d, zero()));
+    let l = sel(near, k(-PI), sub(lo, k(ANGLE_MARGIN)));
+    let h = sel(near, k(PI), add(add(lo, abs(d)), k(ANGLE_MARGIN)));
+    st(&mut gr.l, l);
+    st(&mut gr.h, h);
+    let live = _mm256_andnot_pd(back, lt(lbr, k(LASER_RANGE)));
+    store_spans(gr, l, h, live, ld(&gr.lb), from, to);
 }
 
-/// Chunks `r` of `out` with their beams' directions (as slices zipped: one bounds check a
-/// range, none a chunk).
-#[inline(always)]
-fn chunks<'a>(
-    out: &'a mut [[f64; LANES]],
-    b: &'a Beams,
-    r: std::ops::Range<usize>,
-) -> impl Iterator<Item = (&'a mut [f64; LANES], &'a [f64; LANES], &'a [f64; LANES])> {
-    out[r.clone()]
-        .iter_mut()
-        .zip(&b.dx[r.clone()])
-        .zip(&b.dy[r])
-        .map(|((o, x), y)| (o, x, y))
-}
-
-/// Bit `j` set where every beam disc `j`'s sweep casts (whole chunks) meets it ahead of the
-/// sensor, from `x = r/d` and `dd = d²` (the fill's): then each such beam's `b = w·dir` is
-/// positive, so `circ_t`'s `t = b − √(b² − cc)` is never negative (see `sweep_disc`).
-///
-/// With `x ≤ 0.5` the span's half-width is at most `0.5·(1 + 0.19·0.25) + ANGLE_MARGIN`, under
-/// 0.525 rad; a chunk adds at most three beam steps beyond it and `fast_atan2` errs by under
-/// 1e-5, so every beam cast is within 0.55 rad (32°) of the centre's true direction, where
-/// `b ≥ 0.85·d`, far above its rounding. `dd ≥ 1e-100` keeps `b²` a normal number.
+/// The disc fill's first pass over group `gr` (`dgc` seen from `f`): the centre in the sensor
+/// frame, `cc`, the conditioning and whether the disc is in range and not behind (in `tmp`,
+/// with the radius and `|w|²`). Returns the lanes whose disc holds the sensor.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn in_front(x: V, dd: V) -> i32 {
-    _mm256_movemask_pd(and(le(x, k(0.5)), ge(dd, k(1e-100))))
+fn disc_distances(gr: &mut Group, dgc: &DiscGroup, f: &Frame) -> V {
+    let r = ld(&dgc.r);
+    let (w0, w1) = local(f, ld(&dgc.c[0]), ld(&dgc.c[1]));
+    let dd = add(mul(w0, w0), mul(w1, w1));
+    let cc = sub(dd, mul(r, r));
+    let ok = le(dd, mul(k(WELL_CONDITIONED), cc));
+    let lim = add(k(LASER_RANGE), r);
+    let behind = sub(mul(k(-BLIND_SLOPE), w0), mul(k(0.5), abs(w1)));
+    let live = _mm256_andnot_pd(ge(behind, add(r, k(BLIND_MARGIN))), lt(dd, mul(lim, lim)));
+    st(&mut gr.point[0], w0);
+    st(&mut gr.point[1], w1);
+    st(&mut gr.cc, cc);
+    st(&mut gr.well, sel(ok, k(1.0), zero()));
+    st(&mut gr.tmp[0], live);
+    st(&mut gr.tmp[1], r);
+    st(&mut gr.tmp[3], dd);
+    le(cc, zero())
 }
 
-/// The sweep of disc `(w, cc)` (`circ_t`, lane-wise) over chunks `c0..=c1` of `out`; with
-/// `SKIP`, passing over chunks no beam of which holds more than `lbv`. Without it every chunk is
-/// cast, which is faster where most are cast: a disc's span is a chunk or three, and whether a
-/// chunk is already nearer is close to a coin toss, so the branch costs more than the root it
-/// saves (casting a pair that cannot lower a range leaves it as it is: `min(t, o)` is `o`).
-///
-/// Without `SIGN`, a negative `t` is not masked: only for a disc [`in_front`] of the sensor
-/// outside it (`cc > 0`), where no `t` is negative. There `b > 0` and `b²` is normal, so
-/// `b² − cc` rounds to at most `fl(b²)`, whose root rounds to `b` exactly; so `√(b² − cc) ≤ b`
-/// and `t ≥ +0`. A miss (`b² < cc`) gives a NaN root and `t`, and `vminpd` then keeps `o`,
-/// as the masked `+∞` would.
+/// Whether every disc of group `gr` is out of range or behind (after `disc_distances`): then it
+/// needs no interval (nor the root and quotient of `disc_angles`, the fill's slowest
+/// operations).
 #[inline]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-fn sweep_disc<const SKIP: bool, const SIGN: bool>(
-    w0: V,
-    w1: V,
-    cc: V,
-    lbv: V,
-    c0: usize,
-    c1: usize,
-    out: &mut [[f64; LANES]],
-    b: &Beams,
-) {
-    let inf = k(f64::INFINITY);
-    for (oc, x, y) in chunks(out, b, c0..c1 + 1) {
-        let o = ld(oc);
-        if SKIP && _mm256_movemask_pd(gt(o, lbv)) == 0 {
-            continue;
+fn dead(gr: &Group) -> bool {
+    _mm256_movemask_pd(ld(&gr.tmp[0])) == 0
+}
+
+/// The disc fill's second pass over group `gr`: the lower bound, `r/d` and the centre's angle
+/// (the last two in `tmp`).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn disc_angles(gr: &mut Group) {
+    let (r, dd) = (ld(&gr.tmp[1]), ld(&gr.tmp[3]));
+    let d = _mm256_sqrt_pd(dd);
+    let lbr = mul(sub(d, r), k(1.0 - DIST_SLACK));
+    st(&mut gr.lb, sel(gt(ld(&gr.well), zero()), lbr, zero()));
+    st(&mut gr.tmp[1], div(r, d));
+    st(&mut gr.tmp[2], atan2(ld(&gr.point[1]), ld(&gr.point[0])));
+}
+
+/// The disc fill's last pass over group `gr`: the angular interval from the half-width, then
+/// the spans and the bucket.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn disc_spans(gr: &mut Group, from: V, to: V) {
+    let (live, x, ac) = (ld(&gr.tmp[0]), ld(&gr.tmp[1]), ld(&gr.tmp[2]));
+    let poly = mul(x, add(k(1.0), mul(mul(k(0.19), x), x)));
+    let half = add(sel(le(x, k(0.5)), poly, k(PI / 2.0)), k(ANGLE_MARGIN));
+    let (l, h) = (sub(ac, half), add(ac, half));
+    st(&mut gr.l, l);
+    st(&mut gr.h, h);
+    store_spans(gr, l, h, live, ld(&gr.lb), from, to);
+}
+
+/// The direct sweep of the first `lanes` discs of group `gr` (after `disc_spans`) into `out`,
+/// without a sign test for those [`in_front`] of the sensor.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn sweep_discs(gr: &Group, lanes: usize, out: &mut [[f64; LANES]], beams: &Beams) {
+    let ahead = in_front(ld(&gr.tmp[1]), ld(&gr.tmp[3]));
+    for j in 0..lanes {
+        let disc = Disc {
+            w: [k(gr.point[0][j]), k(gr.point[1][j])],
+            cc: k(gr.cc[j]),
+        };
+        let ahead = ahead >> j & 1 != 0;
+        for part in [0, 2] {
+            let (lo, hi) = (gr.span[part][j], gr.span[part + 1][j]);
+            if lo <= hi {
+                let chunks = lo as usize / LANES..hi as usize / LANES + 1;
+                if ahead {
+                    sweep_disc::<false, false>(&disc, zero(), chunks, out, beams);
+                } else {
+                    sweep_disc::<false, true>(&disc, zero(), chunks, out, beams);
+                }
+            }
         }
-        let (x, y) = (ld(x), ld(y));
-        let bb = add(mul(w0, x), mul(w1, y));
-        let disc = sub(mul(bb, bb), cc);
-        // `circ_t`: a negative `t` or a negative root's NaN has its sign bit set.
-        let t = sub(bb, _mm256_sqrt_pd(disc));
-        let t = if SIGN { _mm256_blendv_pd(t, inf, t) } else { t };
-        st(oc, min(t, o));
     }
 }

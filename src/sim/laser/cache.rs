@@ -8,7 +8,8 @@
 //! compared at every scan). The order of the primitives never changes a range (every range is
 //! a minimum over primitives), only the work.
 
-use super::{Frame, LANES};
+use super::maths::Frame;
+use super::LANES;
 use crate::inputs::LASER_RANGE;
 use crate::sim::geom::{Circle, Geometry, Segment, P2};
 
@@ -91,7 +92,7 @@ impl Sector {
 }
 
 /// See the module documentation.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub(super) struct GeomCache {
     /// The revision of the geometry copied (`None` before the first).
     revision: Option<u64>,
@@ -99,18 +100,35 @@ pub(super) struct GeomCache {
     segs: Vec<Segment>,
     /// The discs in group order.
     pub discs: Vec<Circle>,
-    pub sg: Vec<SegGroup>,
-    pub dg: Vec<DiscGroup>,
-    /// Bounds of the segment groups and of the disc groups, four groups an entry.
-    pub sb: Vec<Bounds>,
-    pub db: Vec<Bounds>,
-    /// Mark no group a convex quadrilateral, so no back face is dropped (the tests' scans
-    /// that keep them; set before the first sync).
-    #[cfg(test)]
-    pub keep_back_faces: bool,
+    /// The segments by coordinate, four to a group.
+    pub seg_groups: Vec<SegGroup>,
+    /// The discs by coordinate, four to a group.
+    pub disc_groups: Vec<DiscGroup>,
+    /// Bounds of the segment groups, four groups an entry.
+    pub seg_bounds: Vec<Bounds>,
+    /// Bounds of the disc groups, four groups an entry.
+    pub disc_bounds: Vec<Bounds>,
+    /// Whether convex quadrilaterals are marked (`SegGroup::side`), so scans drop their back
+    /// faces; without it every face is cast (`Culling::back_faces`).
+    back_faces: bool,
 }
 
 impl GeomCache {
+    /// An empty copy, built at the first [`GeomCache::sync`]; `back_faces` as
+    /// [`GeomCache`]'s field says.
+    pub fn new(back_faces: bool) -> Self {
+        GeomCache {
+            revision: None,
+            segs: Vec::new(),
+            discs: Vec::new(),
+            seg_groups: Vec::new(),
+            disc_groups: Vec::new(),
+            seg_bounds: Vec::new(),
+            disc_bounds: Vec::new(),
+            back_faces,
+        }
+    }
+
     /// Makes the copy match `geom`: rebuilt unless it was built from this very revision (see
     /// [`Geometry::revision`]: equal revisions mean equal primitives).
     #[inline]
@@ -130,7 +148,7 @@ impl GeomCache {
     fn build(&mut self, geom: &Geometry) {
         self.segs = geom.segments().to_vec();
         self.discs = morton_order(geom.circles());
-        self.sg = self
+        self.seg_groups = self
             .segs
             .chunks(LANES)
             .map(|ch| {
@@ -138,9 +156,11 @@ impl GeomCache {
                 let bits = |p: P2| p.map(f64::to_bits);
                 let from: [Option<usize>; LANES] =
                     std::array::from_fn(|j| (0..LANES).find(|&m| bits(s(m).a) == bits(s(j).b)));
-                let side = convex_side(ch, &from);
-                #[cfg(test)]
-                let side = if self.keep_back_faces { 0.0 } else { side };
+                let side = if self.back_faces {
+                    convex_side(ch, &from)
+                } else {
+                    0.0
+                };
                 let mut perm = [0; 2 * LANES];
                 for (j, m) in from.iter().enumerate() {
                     let m = m.unwrap_or(0) as i32;
@@ -156,7 +176,7 @@ impl GeomCache {
                 }
             })
             .collect();
-        self.dg = self
+        self.disc_groups = self
             .discs
             .chunks(LANES)
             .map(|ch| {
@@ -170,8 +190,8 @@ impl GeomCache {
         let seg_discs = |ch: &[Segment]| -> Vec<(P2, f64)> {
             ch.iter().flat_map(|s| [(s.a, 0.0), (s.b, 0.0)]).collect()
         };
-        self.sb = bounds(self.segs.chunks(LANES).map(seg_discs));
-        self.db = bounds(
+        self.seg_bounds = bounds(self.segs.chunks(LANES).map(seg_discs));
+        self.disc_bounds = bounds(
             self.discs
                 .chunks(LANES)
                 .map(|ch| ch.iter().map(|c| (c.c, c.r)).collect()),
@@ -299,9 +319,9 @@ mod tests {
     fn sides(segs: Vec<Segment>) -> Vec<f64> {
         let mut geom = Geometry::default();
         *geom.segments_mut() = segs;
-        let mut c = GeomCache::default();
+        let mut c = GeomCache::new(true);
         c.sync(&geom);
-        c.sg.iter().map(|g| g.side[0]).collect()
+        c.seg_groups.iter().map(|g| g.side[0]).collect()
     }
 
     fn polygon(pts: &[P2]) -> Vec<Segment> {
