@@ -1,6 +1,6 @@
 //! The layering ARCHITECTURE.md promises, checked on the source: lib.rs lists the modules in
 //! pipeline order and no module imports one listed after it (so there are no cycles either);
-//! no two files import each other; no function is longer than 100 lines; `sim/mod.rs` and `evolve/mod.rs` only re-export; the README stays a short user's guide and the docs'
+//! no two files import each other; ARCHITECTURE.md names every source file; no function is longer than 100 lines; `sim/mod.rs` and `evolve/mod.rs` only re-export; the README stays a short user's guide and the docs'
 //! relative links lead to files.
 
 use std::path::{Path, PathBuf};
@@ -207,6 +207,24 @@ fn no_function_is_longer_than_100_lines() {
         long.is_empty(),
         "functions over 100 lines:\n{}",
         long.join("\n")
+    );
+}
+
+/// ARCHITECTURE.md's code map names every source file (a new file gets its line there).
+#[test]
+fn architecture_md_names_every_source_file() {
+    let map = std::fs::read_to_string("ARCHITECTURE.md").unwrap();
+    let mut files = Vec::new();
+    rust_files(Path::new("src"), &mut files);
+    let missing: Vec<String> = files
+        .iter()
+        .filter_map(|f| f.file_name()?.to_str().map(str::to_string))
+        .filter(|name| !["mod.rs", "lib.rs", "main.rs"].contains(&name.as_str()))
+        .filter(|name| !map.contains(&format!("`{name}`")) && !map.contains(&format!("/{name}`")))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "ARCHITECTURE.md does not name {missing:?}"
     );
 }
 
