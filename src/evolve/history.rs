@@ -93,8 +93,9 @@ impl History {
     }
 }
 
-/// f64 as a JSON number, or a string for the values JSON has no number for.
-mod json_f64 {
+/// f64 as a JSON number, or a string for the values JSON has no number for (also the
+/// viewer's history records).
+pub mod json_f64 {
     use serde::{Deserialize, Deserializer, Serializer};
 
     pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {

@@ -4,16 +4,16 @@
 //! recording interpreter, so that a thumbnail opens its episode.
 
 use super::budget;
-use super::data::{controller_json, episode_json, map_json, num, EpisodeData, Laser};
+use super::data::{num, ControllerRecord, EpisodeData, EpisodeRecord, Laser, MapRecord};
 use super::page::{Kind, Page};
 use super::record::{finish, ControllerView, Recorder, Recording};
 use super::run::same_path;
+use super::sections::{BenchRecord, ContenderRecord, SuiteRecord, ThumbOutcome, ThumbRecord};
 use super::ViewError;
 use crate::bench::stats::{OutcomeKind, Rate};
 use crate::bench::{BenchConfig, Contender, ContenderResult, Suite, SuiteResult};
 use crate::sim::{Episode, EpisodeConfig, Sim, TraceRow};
 use rayon::prelude::*;
-use serde_json::{json, Value};
 
 /// Failures of each contender on each suite whose episodes are embedded in full.
 pub const FULL_FAILURES: usize = 5;
@@ -100,7 +100,7 @@ fn replay(
 
 /// A trajectory thinned to at most [`THUMB_POINTS`] points (the last always kept), as flat
 /// `[x0, y0, x1, y1, ...]` in centimetres' precision.
-fn thumb_path(trace: &[TraceRow]) -> Vec<Value> {
+fn thumb_path(trace: &[TraceRow]) -> Vec<Option<f64>> {
     let step = trace.len().div_ceil(THUMB_POINTS).max(1);
     let mut out = Vec::new();
     for (i, r) in trace.iter().enumerate() {
@@ -247,13 +247,13 @@ pub fn bench_page(
 ) -> Result<Page, ViewError> {
     let mut page = Page::new(Kind::Bench, "gpc bench");
     let views: Vec<ControllerView> = contenders.iter().map(view_of).collect();
-    page.controllers = views.iter().map(controller_json).collect();
+    page.controllers = views.iter().map(ControllerRecord::of).collect();
     let (jobs, left_out) = plan(results, &views);
     let full = replay_planned(&jobs, results, suites, contenders)?;
     let mut map0 = Vec::new();
     for suite in suites {
         map0.push(page.maps.len());
-        page.maps.extend(suite.maps.iter().map(map_json));
+        page.maps.extend(suite.maps.iter().map(MapRecord::of));
     }
     // embedded[suite][contender][map]: the episode's index in the page.
     let mut embedded: Vec<Vec<Vec<Option<usize>>>> = results
@@ -275,7 +275,7 @@ pub fn bench_page(
         }
         without_scan += usize::from(f.laser == Laser::LeftOut);
         embedded[f.suite][f.contender][f.map] = Some(page.episodes.len());
-        page.episodes.push(episode_json(&EpisodeData {
+        page.episodes.push(EpisodeRecord::of(&EpisodeData {
             title: format!("{} on {}", res.name, m.map),
             map: map0[f.suite] + f.map,
             controller: f.contender,
@@ -286,11 +286,11 @@ pub fn bench_page(
             conditionals: views[f.contender].conditionals.len(),
         }));
     }
-    let out_suites: Vec<Value> = results
+    let out_suites: Vec<SuiteRecord> = results
         .iter()
         .zip(suites)
         .enumerate()
-        .map(|(si, (r, suite))| suite_json(r, suite, map0[si], &embedded[si]))
+        .map(|(si, (r, suite))| suite_record(r, suite, map0[si], &embedded[si]))
         .collect();
     page.notes.push(format!(
         "{} suite(s), {} controller(s); episodes end at the first contact. Embedded episodes \
@@ -321,45 +321,46 @@ pub fn bench_page(
             disagree.join(", ")
         ));
     }
-    page.bench = Some(json!({ "suites": out_suites }));
+    page.bench = Some(BenchRecord { suites: out_suites });
     Ok(page)
 }
 
 /// A suite's section: per contender its summary and thumbnails, failures first.
-fn suite_json(
+fn suite_record(
     r: &SuiteResult,
     suite: &Suite,
     map0: usize,
     embedded: &[Vec<Option<usize>>],
-) -> Value {
-    let contenders: Vec<Value> = r
+) -> SuiteRecord {
+    let contenders = r
         .contenders
         .iter()
         .zip(embedded)
-        .map(|(res, emb)| {
-            let items: Vec<Value> = order(res)
+        .map(|(res, emb)| ContenderRecord {
+            items: order(res)
                 .into_iter()
                 .map(|i| thumb(res, i, map0 + i, emb[i]))
-                .collect();
-            json!({ "name": res.name, "summary": summary(res), "items": items })
+                .collect(),
+            name: res.name.clone(),
+            summary: summary(res),
         })
         .collect();
-    json!({
-        "name": r.suite,
-        "maps": suite.maps.len(),
-        "time_limit": r.config.time_limit,
-        "note": format!(
+    SuiteRecord {
+        contenders,
+        maps: suite.maps.len(),
+        name: r.suite.clone(),
+        note: format!(
             "Thumbnails: failures first (red: collision, orange: timeout, green: success). \
              Embedded in full (framed: per-step data, laser and branches): up to \
              {FULL_FAILURES} failures and {FULL_SUCCESSES} success(es) per controller; the \
              others open as their trajectory only."
         ),
-        "contenders": contenders,
-    })
+        time_limit: r.config.time_limit,
+    }
 }
 
 /// One thumbnail: outcome, caption, the thinned trajectory, the embedded episode if any.
-fn thumb(c: &ContenderResult, i: usize, map: usize, episode: Option<usize>) -> Value {
+fn thumb(c: &ContenderResult, i: usize, map: usize, episode: Option<usize>) -> ThumbRecord {
     let m = &c.maps[i];
     let o = &m.outcome;
     let label = match o.kind() {
@@ -368,19 +369,19 @@ fn thumb(c: &ContenderResult, i: usize, map: usize, episode: Option<usize>) -> V
         OutcomeKind::Timeout => format!("{}: timeout, {:.2} m", m.map, m.final_distance),
     };
     let trace = m.trace.as_deref().unwrap_or(&[]);
-    json!({
-        "map": map,
-        "kind": kind_name(o.kind()),
-        "label": label,
-        "time": o.time,
-        "path": thumb_path(trace),
-        "episode": episode,
-        "outcome": {
-            "reached": o.reached,
-            "time_to_goal": if o.reached { Some(o.time) } else { None },
-            "collisions": u32::from(o.collided),
-            "final_distance": num(m.final_distance, 4),
-            "collision_points": [],
+    ThumbRecord {
+        episode,
+        kind: kind_name(o.kind()),
+        label,
+        map,
+        outcome: ThumbOutcome {
+            collision_points: Vec::new(),
+            collisions: u32::from(o.collided),
+            final_distance: num(m.final_distance, 4),
+            reached: o.reached,
+            time_to_goal: o.reached.then_some(o.time),
         },
-    })
+        path: thumb_path(trace),
+        time: o.time,
+    }
 }

@@ -11,6 +11,7 @@ pub mod data;
 pub mod page;
 pub mod record;
 pub mod run;
+pub mod sections;
 
 pub use bench::bench_page;
 pub use page::Page;

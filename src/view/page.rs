@@ -2,14 +2,17 @@
 //! the HTML template with its CSS and JS (`viewer.html`, `viewer.css`, `viewer.js`, embedded
 //! in the binary), as one self-contained file.
 
-use serde_json::{json, Value};
+use super::data::{ControllerRecord, EpisodeRecord, MapRecord};
+use super::sections::{BenchRecord, RunRecord};
+use serde::Serialize;
 
 const TEMPLATE: &str = include_str!("viewer.html");
 const CSS: &str = include_str!("viewer.css");
 const JS: &str = include_str!("viewer.js");
 
-/// What a page shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What a page shows (`kind` in its data: `"episodes"`, `"run"` or `"bench"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Kind {
     /// Episodes of one controller (`gpc view TREE --map ...`).
     Episodes,
@@ -19,16 +22,6 @@ pub enum Kind {
     Bench,
 }
 
-impl Kind {
-    fn name(self) -> &'static str {
-        match self {
-            Kind::Episodes => "episodes",
-            Kind::Run => "run",
-            Kind::Bench => "bench",
-        }
-    }
-}
-
 /// A page's content; [`Page::html`] is the file.
 #[derive(Clone, Debug)]
 pub struct Page {
@@ -36,12 +29,32 @@ pub struct Page {
     pub title: String,
     /// Lines shown under the title (what was run, what is embedded).
     pub notes: Vec<String>,
-    pub maps: Vec<Value>,
-    pub controllers: Vec<Value>,
-    pub episodes: Vec<Value>,
-    pub run: Option<Value>,
-    pub bench: Option<Value>,
+    pub maps: Vec<MapRecord>,
+    pub controllers: Vec<ControllerRecord>,
+    pub episodes: Vec<EpisodeRecord>,
+    /// A run page's section (`null` on the others).
+    pub run: Option<RunRecord>,
+    /// A bench page's section (`null` on the others).
+    pub bench: Option<BenchRecord>,
 }
+
+/// The embedded data: a [`Page`] and the format's version, keys in sorted order.
+#[derive(Serialize)]
+struct PageData<'a> {
+    bench: Option<&'a BenchRecord>,
+    controllers: &'a [ControllerRecord],
+    episodes: &'a [EpisodeRecord],
+    /// The version of the data format (docs/viewer.md).
+    format: u32,
+    kind: Kind,
+    maps: &'a [MapRecord],
+    notes: &'a [String],
+    run: Option<&'a RunRecord>,
+    title: &'a str,
+}
+
+/// The data format a page is written in.
+const FORMAT: u32 = 1;
 
 impl Page {
     pub fn new(kind: Kind, title: impl Into<String>) -> Page {
@@ -59,17 +72,17 @@ impl Page {
 
     /// The embedded data as JSON text.
     pub fn data(&self) -> String {
-        let v = json!({
-            "format": 1,
-            "kind": self.kind.name(),
-            "title": self.title,
-            "notes": self.notes,
-            "maps": self.maps,
-            "controllers": self.controllers,
-            "episodes": self.episodes,
-            "run": self.run,
-            "bench": self.bench,
-        });
+        let v = PageData {
+            bench: self.bench.as_ref(),
+            controllers: &self.controllers,
+            episodes: &self.episodes,
+            format: FORMAT,
+            kind: self.kind,
+            maps: &self.maps,
+            notes: &self.notes,
+            run: self.run.as_ref(),
+            title: &self.title,
+        };
         serde_json::to_string(&v).expect("page data is JSON")
     }
 
@@ -142,7 +155,7 @@ mod tests {
         assert!(html.contains("<title>a &lt;/script&gt;&lt;b&gt; &amp; {{JS}}</title>"));
         let start = html.find(r#"id="gpc-data">"#).unwrap() + 14;
         let end = start + html[start..].find("</script>").unwrap();
-        let v: Value = serde_json::from_str(&html[start..end]).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&html[start..end]).unwrap();
         assert_eq!(v["notes"][0], "</script><!-- {{DATA}}");
         assert_eq!(v["kind"], "episodes");
     }

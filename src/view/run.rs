@@ -3,16 +3,16 @@
 //! (`stats.csv`) and the best of each generation (`history.jsonl`) (`gpc view RUN_DIR`).
 
 use super::budget;
-use super::data::{controller_json, episode_json, map_json, num, EpisodeData, Laser};
+use super::data::{num, ControllerRecord, EpisodeData, EpisodeRecord, Laser, MapRecord};
 use super::page::{Kind, Page};
 use super::record::{finish, ControllerView, Recorder, Recording};
+use super::sections::{HistoryRecord, RunRecord, StatsRecord};
 use super::ViewError;
 use crate::evolve::{episode_title, Experiment, History, RunDir, SimEvaluator};
 use crate::expr::Expr;
 use crate::files::tree_file;
 use crate::sim::{Episode, Map, TraceRow};
 use crate::tree::Tree;
-use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
 /// A tree's episodes as the viewer replays them.
@@ -84,10 +84,10 @@ pub fn episodes_page(title: &str, r: &Recorded) -> Page {
 
 fn add_recorded(page: &mut Page, r: &Recorded) {
     let c = page.controllers.len();
-    page.controllers.push(controller_json(&r.view));
+    page.controllers.push(ControllerRecord::of(&r.view));
     for ((m, ep), rec) in r.maps.iter().zip(&r.episodes).zip(&r.recordings) {
-        page.maps.push(map_json(m));
-        page.episodes.push(episode_json(&EpisodeData {
+        page.maps.push(MapRecord::of(m));
+        page.episodes.push(EpisodeRecord::of(&EpisodeData {
             title: m.name.clone(),
             map: page.maps.len() - 1,
             controller: c,
@@ -169,18 +169,18 @@ pub fn run_page(dir: &Path, maps: &[PathBuf], time: Option<f64>) -> Result<Page,
         format!("best fitness {fitness}{found}; {}", run.root().display()),
     );
     let history = read_history(&run.history())?;
-    page.run = Some(json!({
-        "name": name,
-        "fitness": exp.fitness.name(),
-        "maximise": exp.fitness.maximise(),
-        "stats": read_stats(&run.stats_csv())?,
-        "history": history,
-    }));
+    page.run = Some(RunRecord {
+        fitness: exp.fitness.name(),
+        history,
+        maximise: exp.fitness.maximise(),
+        name,
+        stats: read_stats(&run.stats_csv())?,
+    });
     Ok(page)
 }
 
 /// The fitness columns of `stats.csv`: generation, best, mean, best_so_far.
-fn read_stats(path: &Path) -> Result<Value, ViewError> {
+fn read_stats(path: &Path) -> Result<StatsRecord, ViewError> {
     let text = std::fs::read_to_string(path).map_err(|source| ViewError::Io {
         path: path.to_path_buf(),
         source,
@@ -201,7 +201,7 @@ fn read_stats(path: &Path) -> Result<Value, ViewError> {
             })?;
         cols.push(at);
     }
-    let mut out: Vec<Vec<Value>> = vec![Vec::new(); want.len()];
+    let mut out: [Vec<Option<f64>>; 4] = Default::default();
     for (i, line) in lines.enumerate() {
         let cells: Vec<&str> = line.split(',').collect();
         for (k, &c) in cols.iter().enumerate() {
@@ -219,18 +219,20 @@ fn read_stats(path: &Path) -> Result<Value, ViewError> {
             out[k].push(num(x, 12));
         }
     }
-    let mut v = json!({});
-    for (k, w) in want.iter().enumerate() {
-        v[*w] = Value::Array(std::mem::take(&mut out[k]));
-    }
-    Ok(v)
+    let [generation, best, mean, best_so_far] = out;
+    Ok(StatsRecord {
+        best,
+        best_so_far,
+        generation,
+        mean,
+    })
 }
 
 /// The run's history, empty for a run written before `history.jsonl` existed.
-fn read_history(path: &Path) -> Result<Value, ViewError> {
+fn read_history(path: &Path) -> Result<Vec<HistoryRecord>, ViewError> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(json!([])),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
         Err(source) => {
             return Err(ViewError::Io {
                 path: path.to_path_buf(),
@@ -239,18 +241,5 @@ fn read_history(path: &Path) -> Result<Value, ViewError> {
         }
     };
     let entries = History::parse(&text, path).map_err(ViewError::Located)?;
-    Ok(Value::Array(
-        entries
-            .iter()
-            .map(|e| {
-                json!({
-                    "generation": e.generation,
-                    "fitness": if e.fitness.is_finite() { json!(e.fitness) }
-                               else { json!(crate::syntax::fmt_num(e.fitness)) },
-                    "size": e.size,
-                    "tree": e.tree,
-                })
-            })
-            .collect(),
-    ))
+    Ok(entries.into_iter().map(HistoryRecord::of).collect())
 }

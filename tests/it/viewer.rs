@@ -26,7 +26,13 @@ fn data(html: &str) -> Value {
         .unwrap();
     let start = start + html[start..].find('>').unwrap() + 1;
     let end = start + html[start..].find("</script>").unwrap();
-    serde_json::from_str(&html[start..end]).unwrap()
+    let text = &html[start..end];
+    let v: Value = serde_json::from_str(text).unwrap();
+    // The records declare their fields in the sorted order of their keys (docs/viewer.md):
+    // the data reads the same as when it is written again from a `Value`, which sorts them.
+    let again = serde_json::to_string(&v).unwrap().replace('<', "\\u003c");
+    assert!(again == text, "the page's data is not in sorted key order");
+    v
 }
 
 fn unbase64(s: &str) -> Vec<u8> {
