@@ -3,7 +3,7 @@
 //! The modules are listed in pipeline order, and each imports only modules listed above it:
 //! text (`syntax`) → the input layout and the operations (`inputs`, `ir`) → the language
 //! (`grammar`, `tree`, `expr`) → file formats (`files`) → engines (`interp`, `jit`) → the
-//! simulator (`sim`) and the controllers that drive it (`backend`, `compile`) → scoring and
+//! simulator (`sim`) and the controllers that drive it (`engine`, `compile`) → scoring and
 //! search (`fitness`, `gp`) → pictures (`render`) → benchmarks (`bench`) → experiments and
 //! runs (`evolve`) → HTML viewers of episodes, runs and benches (`view`). See
 //! ARCHITECTURE.md for the map and the invariants.
@@ -64,7 +64,7 @@ pub mod sim;
 
 pub mod baseline;
 
-pub mod backend;
+pub mod engine;
 
 pub mod compile;
 

@@ -3,7 +3,7 @@
 //! driven through its JSON-lines interface so that the compiled path is measured too.
 
 use super::BenchError;
-use crate::backend::{self, Engine};
+use crate::engine::{self, Engine};
 use crate::baseline::{DwaController, ReactiveController};
 use crate::expr::{self, Expr};
 use crate::files::tree_file;
@@ -109,7 +109,7 @@ impl Contender {
         Ok(match self {
             Contender::Tree {
                 program, engine, ..
-            } => backend::controller(program, *engine, steps, &|m: &str| {
+            } => engine::controller(program, *engine, steps, &|m: &str| {
                 crate::note!("warning: {m}")
             }),
             Contender::Reactive => Box::new(ReactiveController::new(robot)),

@@ -2,7 +2,7 @@
 
 use super::common::{check_out, outln, print, written_size};
 use anyhow::{bail, Result};
-use gpc::backend::Engine;
+use gpc::engine::Engine;
 use gpc::bench::{report, run_suite, BenchConfig, Contender, Suite};
 use std::path::PathBuf;
 

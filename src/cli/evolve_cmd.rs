@@ -3,7 +3,7 @@
 
 use super::common::{load_tree, out, outln, GrammarArg};
 use anyhow::{bail, Context, Result};
-use gpc::backend::Engine;
+use gpc::engine::Engine;
 use gpc::evolve::distrib::Farm;
 use gpc::evolve::{episode_title, Existing, Experiment, Run, RunDir, SimEvaluator};
 use gpc::fitness::FitnessFn;

@@ -4,7 +4,7 @@
 
 use super::common::{load_tree, outln, GrammarArg};
 use anyhow::{bail, Result};
-use gpc::backend::Engine;
+use gpc::engine::Engine;
 use gpc::evolve::{episode_title, Experiment, RunDir, SimEvaluator};
 use gpc::grammar::Grammar;
 use gpc::render::{self, Panel};

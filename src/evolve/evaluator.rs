@@ -5,7 +5,7 @@
 
 use super::error::EvolveError;
 use super::experiment::{relative_to, Experiment, Proximity, EMBEDDED_MAPS};
-use crate::backend::{self, Engine};
+use crate::engine::{self, Engine};
 use crate::bench::suite::Suite;
 use crate::expr::{self, Expr};
 use crate::fitness::EpisodeSummary;
@@ -166,7 +166,7 @@ impl SimEvaluator {
             }
         };
         let steps = self.episode.steps() * episodes;
-        backend::controller(program, self.engine, steps, &warn)
+        engine::controller(program, self.engine, steps, &warn)
     }
 
     /// The episode settings of scoring: a fitness that reads no proximity scores the same

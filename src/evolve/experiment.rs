@@ -2,7 +2,7 @@
 //! engine and selection, parsed once by serde), validated in one place, with every error
 //! located at the key that caused it.
 
-use crate::backend::Engine;
+use crate::engine::Engine;
 use crate::fitness::FitnessFn;
 use crate::gp::ga::{EliteRescore, GaConfig, SelectionMethod};
 use crate::gp::islands::IslandConfig;

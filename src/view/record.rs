@@ -3,7 +3,7 @@
 //! [`interp::Observer`](crate::interp::Observer)) or with any other controller, and keeps, per
 //! control step, the laser scan the controller was given and the branch each conditional took.
 
-use crate::backend::beam_mask;
+use crate::engine::beam_mask;
 use crate::expr::{self, Expr};
 use crate::inputs::{SCAN, SCAN_BEAMS};
 use crate::interp::{Branch, Interpreter, Observer};
@@ -220,7 +220,7 @@ pub fn finish(map: &Map, ep: &Episode, rec: &mut Recording) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::backend::JitController;
+    use crate::engine::JitController;
     use crate::grammar::Grammar;
     use crate::sim::EpisodeConfig;
     use std::path::Path;

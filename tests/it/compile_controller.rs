@@ -435,7 +435,7 @@ fn if_gr_delay_holds_across_lines_and_resets() {
 
 /// The interpreter as a simulator controller that records what it saw and said.
 struct Recorder {
-    inner: gpc::backend::InterpController,
+    inner: gpc::engine::InterpController,
     steps: Vec<(Vec<f64>, f64, Vec<f64>)>,
     resets: usize,
 }
@@ -465,7 +465,7 @@ fn recorded_episode_replays_exactly() {
     ];
     for (n, ctl) in ctls.iter().enumerate() {
         let mut rec = Recorder {
-            inner: gpc::backend::InterpController::new(ctl.program.clone()),
+            inner: gpc::engine::InterpController::new(ctl.program.clone()),
             steps: Vec::new(),
             resets: 0,
         };

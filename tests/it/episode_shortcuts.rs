@@ -3,7 +3,7 @@
 //! episode at a fixed point without running it, give bit for bit the episode of the full scan
 //! simulated step by step, on random nav.cfg trees in a Fig. 5 map and BARN worlds.
 
-use gpc::backend::InterpController;
+use gpc::engine::InterpController;
 use gpc::expr::{self, Expr};
 use gpc::gp::{self, InitMethod};
 use gpc::grammar::{Grammar, Language, Selection};

@@ -5,7 +5,7 @@
 
 use crate::jit_support;
 
-use gpc::backend::{InterpController, JitController};
+use gpc::engine::{InterpController, JitController};
 use gpc::expr::{self, Expr};
 use gpc::gp::{self, InitMethod};
 use gpc::grammar::{Grammar, Language, Selection};
