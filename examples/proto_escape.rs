@@ -109,6 +109,7 @@ fn main() {
         scan_all: false,
         end_on_contact: true,
         min_all: false,
+        noise: None,
     };
     println!("{p:?}");
     for s in &suites {

@@ -3,8 +3,8 @@
 //! driven through its JSON-lines interface so that the compiled path is measured too.
 
 use super::BenchError;
-use crate::engine::{self, Engine};
 use crate::baseline::{DwaController, ReactiveController};
+use crate::engine::{self, Engine};
 use crate::expr::{self, Expr};
 use crate::files::tree_file;
 use crate::ir::Program;

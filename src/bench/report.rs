@@ -166,7 +166,7 @@ pub fn to_json(results: &[SuiteResult]) -> serde_json::Value {
     let suites: Vec<serde_json::Value> = results
         .iter()
         .map(|r| {
-            json!({
+            let mut suite = json!({
                 "suite": r.suite,
                 "time_limit": r.config.time_limit,
                 "dt": r.config.dt,
@@ -174,7 +174,12 @@ pub fn to_json(results: &[SuiteResult]) -> serde_json::Value {
                 "controllers": r.contenders.iter()
                     .map(|c| contender_json(c, &r.optimal_times))
                     .collect::<Vec<_>>(),
-            })
+            });
+            // Only noisy benches say so: an exact bench's JSON is what it always was.
+            if let Some(n) = &r.config.noise {
+                suite["noise"] = serde_json::to_value(n).unwrap_or_default();
+            }
+            suite
         })
         .collect();
     json!({ "written_by": crate::files::tree_file::gpc_version(), "suites": suites })

@@ -7,7 +7,9 @@ use super::planner::{optimal_time, shortest_path, PlannerParams};
 use super::stats::{Outcome, Summary};
 use super::suite::Suite;
 use super::BenchError;
-use crate::sim::{EpisodeConfig, Sim, TraceRow};
+use crate::sim::noise::episode_seed;
+use crate::sim::{EpisodeConfig, Map, Noise, NoiseDraw, Sim, TraceRow};
+use crate::syntax::source::fnv1a;
 use rayon::prelude::*;
 
 /// How episodes are run.
@@ -19,6 +21,9 @@ pub struct BenchConfig {
     pub dt: f64,
     /// Keep every episode's trace (for pictures).
     pub traces: bool,
+    /// The noise every episode runs under (`None`: the exact simulator), each map's drawn
+    /// from a seed of the map's name ([`BenchConfig::episode_on`]).
+    pub noise: Option<Noise>,
 }
 
 impl BenchConfig {
@@ -33,6 +38,20 @@ impl BenchConfig {
             end_on_contact: true,
             // A bench reads no laser metric.
             min_all: false,
+            noise: None,
+        }
+    }
+
+    /// The settings of the episode on `map`: [`BenchConfig::episode`] with the noise drawn
+    /// from a seed of the map's name, so the same map has the same noise in any suite, and
+    /// the copies of [`Suite::under_noise`] (named apart) have different noise.
+    pub fn episode_on(&self, map: &Map) -> EpisodeConfig {
+        EpisodeConfig {
+            noise: self.noise.map(|model| NoiseDraw {
+                model,
+                seed: episode_seed(fnv1a(map.name.as_bytes()), 0, 0),
+            }),
+            ..self.episode()
         }
     }
 }
@@ -43,6 +62,7 @@ impl Default for BenchConfig {
             time_limit: 100.0,
             dt: 0.1,
             traces: false,
+            noise: None,
         }
     }
 }
@@ -130,6 +150,7 @@ pub fn run_suite(
             .zip(&ots)
             .map(|(m, ot)| {
                 let mut ctl = c.controller(&m.robot, episode.steps())?;
+                let episode = cfg.episode_on(m);
                 let ep = Sim::new(m, &m.robot).run(ctl.as_mut(), &episode);
                 let mut outcome = Outcome::from_episode(&ep, &episode).with_optimal_time(*ot);
                 // A controller that failed (stopped answering, answered garbage) had the

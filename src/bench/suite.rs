@@ -193,6 +193,31 @@ fn barn_part(spec: &str) -> Option<Option<BarnSplit>> {
 }
 
 impl Suite {
+    /// Every map `seeds` times, the k-th copy named `NAME~k` (k from 1): benched under noise,
+    /// each copy draws its own noise ([`super::BenchConfig::episode_on`]), so a map's success
+    /// counts over its noise seeds. The suite's name says so.
+    pub fn under_noise(self, noise: &str, seeds: u32) -> Suite {
+        let maps = self
+            .maps
+            .iter()
+            .flat_map(|m| {
+                (1..=seeds).map(move |k| Map {
+                    name: format!("{}~{k}", m.name),
+                    ..m.clone()
+                })
+            })
+            .collect();
+        Suite {
+            name: format!(
+                "{} under noise {noise}, {seeds} seed{} a map",
+                self.name,
+                if seeds == 1 { "" } else { "s" }
+            ),
+            maps,
+            episode_time: self.episode_time,
+        }
+    }
+
     /// Whether `spec` names a built-in suite (a BARN part or `gen:...`) rather than a path.
     pub fn is_named(spec: &str) -> bool {
         spec.starts_with("gen:") || barn_part(spec).is_some()

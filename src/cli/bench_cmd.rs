@@ -2,8 +2,10 @@
 
 use super::common::{check_out, outln, print, written_size};
 use anyhow::{bail, Result};
-use gpc::engine::Engine;
 use gpc::bench::{report, run_suite, BenchConfig, Contender, Suite};
+use gpc::engine::Engine;
+use gpc::sim::noise::PRESETS;
+use gpc::sim::Noise;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -60,6 +62,31 @@ pub struct BenchArgs {
     /// interp, jit or auto, for trees.
     #[arg(long, default_value = "jit")]
     pub engine: Engine,
+    /// Run every episode under noise: a preset (none; mild; real = σ 2 cm + 1% range noise,
+    /// 5% dropouts, 1 cm quantum, 1 cm bias, 10% wheel noise, 2% geometry error, one step of
+    /// latency, 5 cm / 5° start jitter) or a TOML file of a noise model (docs/semantics.md,
+    /// "Noise").
+    #[arg(long, value_name = "PRESET|FILE")]
+    pub noise: Option<String>,
+    /// Noise seeds per map under --noise: each map is run this many times, named MAP~k, and
+    /// success counts over maps × seeds.
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    pub noise_seeds: u32,
+}
+
+/// The noise model `--noise` names: a preset, else a TOML file of one.
+fn noise_model(arg: &str) -> Result<Noise> {
+    if let Some(n) = Noise::preset(arg) {
+        return Ok(n);
+    }
+    let path = std::path::Path::new(arg);
+    if !path.exists() {
+        bail!(
+            "--noise {arg}: neither a preset ({}) nor a file",
+            PRESETS.join(", ")
+        );
+    }
+    Ok(gpc::sim::noise::load(path)?)
 }
 
 /// `out.png` for the only suite, `out-2.png` for the third of several.
@@ -76,7 +103,8 @@ fn numbered(p: &std::path::Path, i: usize, n: usize) -> PathBuf {
     p.with_file_name(format!("{stem}-{i}{ext}"))
 }
 
-pub fn bench(a: BenchArgs) -> Result<()> {
+/// The flags' values and outputs, checked before anything runs.
+fn check_args(a: &BenchArgs) -> Result<()> {
     if let Some(t) = a
         .time
         .filter(|&t| !(t > 0.0 && t.is_finite() && t / 0.1 <= 1e7))
@@ -94,7 +122,6 @@ pub fn bench(a: BenchArgs) -> Result<()> {
             a.answer_timeout
         );
     }
-    let limit = std::time::Duration::from_secs_f64(a.answer_timeout);
     let n = a.suite.len();
     for (flag, p) in [("--png", &a.png), ("--svg", &a.svg)] {
         if let Some(p) = p
@@ -111,19 +138,38 @@ pub fn bench(a: BenchArgs) -> Result<()> {
     for p in [&a.png, &a.svg, &a.html].into_iter().flatten() {
         check_out(p)?;
     }
+    Ok(())
+}
+
+pub fn bench(a: BenchArgs) -> Result<()> {
+    check_args(&a)?;
+    let n = a.suite.len();
+    let limit = std::time::Duration::from_secs_f64(a.answer_timeout);
     let contenders = a
         .controllers
         .iter()
         .map(|c| Contender::parse(c, a.engine).map(|c| c.with_answer_timeout(limit)))
         .collect::<Result<Vec<_>, _>>()?;
+    let noise = a.noise.as_deref().map(noise_model).transpose()?;
+    let noise = noise.filter(|n| !n.is_none());
+    if noise.is_some() && !(1..=1000).contains(&a.noise_seeds) {
+        bail!(
+            "--noise-seeds must be between 1 and 1000, got {}",
+            a.noise_seeds
+        );
+    }
     let base = BenchConfig {
         traces: a.png.is_some() || a.svg.is_some() || a.html.is_some(),
+        noise,
         ..BenchConfig::default()
     };
     let mut results = Vec::new();
     let mut suites = Vec::new();
     for (i, spec) in a.suite.iter().enumerate() {
-        let suite = Suite::parse(spec)?;
+        let mut suite = Suite::parse(spec)?;
+        if let (Some(_), Some(label)) = (noise, a.noise.as_deref()) {
+            suite = suite.under_noise(label, a.noise_seeds);
+        }
         let cfg = BenchConfig {
             time_limit: a.time.unwrap_or(suite.episode_time),
             ..base

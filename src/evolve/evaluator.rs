@@ -5,14 +5,15 @@
 
 use super::error::EvolveError;
 use super::experiment::{relative_to, Experiment, Proximity, EMBEDDED_MAPS};
-use crate::engine::{self, Engine};
 use crate::bench::suite::Suite;
+use crate::engine::{self, Engine};
 use crate::expr::{self, Expr};
 use crate::fitness::EpisodeSummary;
 use crate::gp::ga::Evaluator;
 use crate::grammar::Grammar;
 use crate::ir::Program;
-use crate::sim::{Controller, Episode, EpisodeConfig, Map, MapError, Sim};
+use crate::sim::noise::episode_seed;
+use crate::sim::{Controller, Episode, EpisodeConfig, Map, MapError, Noise, NoiseDraw, Sim};
 use crate::tree::Tree;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -63,6 +64,9 @@ pub struct SimEvaluator {
     maps: Vec<Map>,
     pool: Option<MapPool>,
     episode: EpisodeConfig,
+    /// The noise of training episodes, drawn per generation and map from `seed`.
+    noise: Option<Noise>,
+    seed: u64,
     engine: Engine,
     proximity: Proximity,
     /// The fitness reads the steps near obstacles, so scoring needs the laser minimum.
@@ -117,6 +121,8 @@ impl SimEvaluator {
                 end_on_contact: exp.end_on_contact,
                 ..EpisodeConfig::default()
             },
+            noise: exp.noise_model(),
+            seed: exp.seed,
             engine: exp.engine,
             proximity: exp.proximity,
             fitness_reads_proximity: exp.fitness.reads_proximity(),
@@ -188,8 +194,21 @@ impl SimEvaluator {
         let maps = self.training_maps(generation);
         let m = maps[k];
         let mut ctl = self.controller(program, maps.len());
-        let e = Sim::new(m, &m.robot).run(ctl.as_mut(), &self.scoring_episode());
+        let cfg = self.training_episode(generation, k);
+        let e = Sim::new(m, &m.robot).run(ctl.as_mut(), &cfg);
         self.summarize(&e, m)
+    }
+
+    /// The scoring settings of training map `k` of `generation`, with its noise (a pure
+    /// function of the seed, the generation and `k`: the same for every thread and rank).
+    fn training_episode(&self, generation: u64, k: usize) -> EpisodeConfig {
+        EpisodeConfig {
+            noise: self.noise.map(|model| NoiseDraw {
+                model,
+                seed: episode_seed(self.seed, generation, k as u64),
+            }),
+            ..self.scoring_episode()
+        }
     }
 
     /// A hash of everything that decides an episode's outcome (maps, pool, robots, episode
@@ -212,7 +231,7 @@ impl SimEvaluator {
         let text = format!(
             "{:?}|{pool:?}|{:?}|{:?}|{:?}|{:016x}",
             strip(&self.maps),
-            self.scoring_episode(),
+            (self.scoring_episode(), self.noise, self.seed),
             self.engine,
             self.proximity,
             self.grammar.hash
@@ -282,15 +301,18 @@ impl SimEvaluator {
 impl Evaluator for SimEvaluator {
     fn evaluate(&self, tree: &Tree, generation: u64) -> Vec<EpisodeSummary> {
         let maps = self.training_maps(generation);
-        self.episodes_on(tree, &maps, &self.scoring_episode())
-            .iter()
-            .zip(maps)
-            .map(|(e, m)| self.summarize(e, m))
+        let mut ctl = self.controller(&self.program(tree), maps.len());
+        maps.iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let cfg = self.training_episode(generation, k);
+                self.summarize(&Sim::new(m, &m.robot).run(ctl.as_mut(), &cfg), m)
+            })
             .collect()
     }
 
     fn varies_by_generation(&self) -> bool {
-        self.pool.is_some()
+        self.pool.is_some() || self.noise.is_some()
     }
 }
 

@@ -7,6 +7,8 @@ use crate::fitness::FitnessFn;
 use crate::gp::ga::{EliteRescore, GaConfig, SelectionMethod};
 use crate::gp::islands::IslandConfig;
 use crate::gp::{ConstantMutation, InitConfig, OperatorConfig};
+use crate::sim::noise::PRESETS;
+use crate::sim::Noise;
 use crate::syntax::keys::toml_key;
 use crate::syntax::{Diagnostic, SourceError, Span};
 use serde::{Deserialize, Serialize};
@@ -80,12 +82,47 @@ pub struct Experiment {
     pub validate_top: usize,
     /// Test suites: the final controller is benched on them (never used to choose it).
     pub test_suites: Vec<String>,
+    /// Noise in evaluation (domain randomisation): a preset name (`none`, `mild`, `real`) or
+    /// a `[noise]` table (docs/semantics.md, "Noise"). Every training episode draws its noise
+    /// anew from the seed, the generation and the map; validation and test suites are benched
+    /// under it, [`NOISE_SEEDS`] noise seeds a map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseSpec>,
     /// The island model: `count` populations of `population` each, exchanging `migrants`
     /// every `migration_interval` generations along a ring (one island: the plain GA).
     pub islands: IslandConfig,
     /// The file this experiment was read from, to locate later errors at their keys.
     #[serde(skip)]
     pub origin: Option<Origin>,
+}
+
+/// Noise seeds per map of the validation and test benches of a run under noise.
+pub const NOISE_SEEDS: u32 = 3;
+
+/// An experiment's `noise`: a preset's name or a model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum NoiseSpec {
+    Preset(String),
+    Model(Noise),
+}
+
+impl NoiseSpec {
+    /// The model (`None` for an unknown preset).
+    pub fn model(&self) -> Option<Noise> {
+        match self {
+            NoiseSpec::Preset(name) => Noise::preset(name),
+            NoiseSpec::Model(n) => Some(*n),
+        }
+    }
+
+    /// How benches name it: the preset, or `custom`.
+    pub fn label(&self) -> &str {
+        match self {
+            NoiseSpec::Preset(name) => name,
+            NoiseSpec::Model(_) => "custom",
+        }
+    }
 }
 
 /// A path written in an experiment: as written when absolute (or when there is no base
@@ -169,6 +206,7 @@ impl Default for Experiment {
             engine: Engine::Jit,
             seed: 1,
             robot: None,
+            noise: None,
             end_on_contact: false,
             train_suites: Vec::new(),
             maps_per_generation: 16,
@@ -324,6 +362,7 @@ impl Experiment {
         self.validate_run()?;
         self.validate_islands()?;
         self.validate_operators()?;
+        self.validate_noise()?;
         self.validate_selection()
     }
 
@@ -428,6 +467,29 @@ impl Experiment {
             }
         }
         Ok(())
+    }
+
+    /// The noise: a known preset, values in range.
+    fn validate_noise(&self) -> Result<(), ConfigError> {
+        let Some(spec) = &self.noise else {
+            return Ok(());
+        };
+        let Some(model) = spec.model() else {
+            let msg = format!("is a preset ({}) or a [noise] table", PRESETS.join(", "));
+            return Err(ConfigError::new("noise", msg));
+        };
+        match model.check() {
+            Some((key, msg)) => Err(ConfigError::new(&format!("noise.{key}"), msg)),
+            None => Ok(()),
+        }
+    }
+
+    /// The noise model of evaluation, `None` when there is none.
+    pub fn noise_model(&self) -> Option<Noise> {
+        self.noise
+            .as_ref()
+            .and_then(NoiseSpec::model)
+            .filter(|n| !n.is_none())
     }
 
     /// The selection method's parameters.

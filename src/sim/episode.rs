@@ -6,6 +6,7 @@ use super::geom::{Geometry, P2};
 use super::laser::{sensor_position, Laser};
 use super::map::{write_atomic, Map, MapError};
 use super::motion::{centre_distance, step, MotionScratch, Pose, StepResult, CONTACT_EPS};
+use super::noise::{EpisodeNoise, NoiseDraw};
 use super::robot::{wheels_from_output, RobotParams};
 use crate::inputs::{self, INPUT_LEN, LASER_RANGE, SCAN, SCAN_BEAMS, WHEELS};
 use crate::syntax::fmt_num;
@@ -58,6 +59,10 @@ pub struct EpisodeConfig {
     /// computed exactly (`Laser::scan_masked_min`) while only the controller's beams are cast,
     /// so the episode is bit for bit the one `scan_all` gives.
     pub min_all: bool,
+    /// Sensor and motion noise, latency and start jitter, with this episode's seed; `None`
+    /// is the exact simulator.
+    #[serde(skip)]
+    pub noise: Option<NoiseDraw>,
 }
 
 impl EpisodeConfig {
@@ -81,6 +86,7 @@ impl Default for EpisodeConfig {
             scan_all: true,
             end_on_contact: false,
             min_all: false,
+            noise: None,
         }
     }
 }
@@ -200,6 +206,8 @@ pub struct Sim {
     buf: Vec<f64>,
     motion: MotionScratch,
     mask: Vec<bool>,
+    /// Whether this episode casts only the beams in `mask`.
+    masked: bool,
 }
 
 impl Sim {
@@ -216,6 +224,7 @@ impl Sim {
             buf: inputs::new_buffer(),
             motion: MotionScratch::default(),
             mask: vec![true; SCAN_BEAMS],
+            masked: false,
         }
     }
 
@@ -256,6 +265,32 @@ impl Sim {
         !self.mask.iter().all(|&m| m)
     }
 
+    /// Fills `buf` with the inputs at `pose` (the goal, `wheels`, the scan of the masked
+    /// beams under noise, if any); returns the exact laser minimum the metrics read.
+    fn sense_scan(
+        &mut self,
+        pose: Pose,
+        wheels: [f64; 2],
+        cfg: &EpisodeConfig,
+        buf: &mut [f64],
+        noise: Option<&mut EpisodeNoise>,
+    ) -> f64 {
+        let mask = self.masked.then_some(&self.mask[..]);
+        let o = sensor_position(pose.x, pose.y, pose.theta, self.params.laser_offset);
+        fill_goal_inputs(buf, self.goal, pose, wheels);
+        let scan = &mut buf[SCAN..SCAN + SCAN_BEAMS];
+        let lmin = match mask {
+            Some(m) if cfg.min_all => self
+                .laser
+                .scan_masked_min(&self.geom, o, pose.theta, m, scan),
+            _ => self.laser.scan(&self.geom, o, pose.theta, mask, scan),
+        };
+        if let Some(n) = noise {
+            n.perturb_scan(scan);
+        }
+        lmin
+    }
+
     /// Runs one episode from the map's start.
     ///
     /// A stateless controller (`Controller::stateless`) whose step left the pose and the wheel
@@ -265,14 +300,20 @@ impl Sim {
     /// one simulated step by step) without sensing, calling the controller or moving.
     pub fn run(&mut self, controller: &mut dyn Controller, cfg: &EpisodeConfig) -> Episode {
         controller.reset();
-        let use_mask = self.set_mask(controller, cfg);
+        self.masked = self.set_mask(controller, cfg);
         let n_steps = cfg.steps();
         let mut trace = cfg.trace.then(|| Vec::with_capacity(n_steps + 1));
-        let may_freeze = !cfg.trace && controller.stateless();
+        // The robot as it really is (noise may make its geometry differ from the nominal one)
+        // and where it really starts.
+        let (mut params, mut pose) = (self.params, self.start);
+        let mut noise = cfg
+            .noise
+            .map(|d| EpisodeNoise::new(&d, &mut params, &mut pose, &self.geom));
+        // Under noise no two steps sense the same: nothing repeats.
+        let may_freeze = !cfg.trace && controller.stateless() && noise.is_none();
         let r_body = self.params.body_radius;
         let goal = self.goal;
         let gdist = |p: Pose| (goal[0] - p.x).hypot(goal[1] - p.y);
-        let mut pose = self.start;
         let mut wheels = [0.0; 2];
         let mut d_prev = gdist(pose);
         let mut ep = Episode::start(d_prev, self.d_max, pose);
@@ -290,16 +331,7 @@ impl Sim {
         let (mut lmin, mut last, mut frozen) = (LASER_RANGE, None, false);
         while !ep.reached && k < n_steps {
             if !frozen {
-                let mask = use_mask.then_some(&self.mask[..]);
-                let o = sensor_position(pose.x, pose.y, pose.theta, self.params.laser_offset);
-                fill_goal_inputs(&mut buf, self.goal, pose, wheels);
-                let scan = &mut buf[SCAN..SCAN + SCAN_BEAMS];
-                lmin = match mask {
-                    Some(m) if cfg.min_all => self
-                        .laser
-                        .scan_masked_min(&self.geom, o, pose.theta, m, scan),
-                    _ => self.laser.scan(&self.geom, o, pose.theta, mask, scan),
-                };
+                lmin = self.sense_scan(pose, wheels, cfg, &mut buf, noise.as_mut());
             }
             laser_sum += lmin;
             ep.count_sensing(lmin, clearance);
@@ -308,8 +340,12 @@ impl Sim {
                 Some(r) => r,
                 None => {
                     let out = controller.step(&buf, cfg.dt);
-                    let w = wheels_from_output(out, self.params.max_wheel_speed);
-                    let r = step(&self.geom, &self.params, pose, w, cfg.dt, &mut self.motion);
+                    let max = self.params.max_wheel_speed;
+                    let mut w = wheels_from_output(out, max);
+                    if let Some(n) = noise.as_mut() {
+                        w = n.execute(w, max);
+                    }
+                    let r = step(&self.geom, &params, pose, w, cfg.dt, &mut self.motion);
                     frozen = may_freeze && same_bits(&[pose, r.pose], &[wheels, w]);
                     wheels = w;
                     last = Some(r);

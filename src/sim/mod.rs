@@ -11,6 +11,7 @@ mod load;
 pub mod map;
 pub mod mapgen;
 pub mod motion;
+pub mod noise;
 pub mod robot;
 pub mod ros;
 
@@ -22,5 +23,6 @@ pub use geom::Geometry;
 pub use laser::{beam_angle, Laser};
 pub use map::{Map, MapError};
 pub use motion::{Pose, StepResult};
+pub use noise::{Noise, NoiseDraw};
 pub use robot::{wheels_from_output, RobotParams};
 pub use ros::{load_ros_map, RosStartGoal};

@@ -216,7 +216,9 @@ fn replay_planned(
             let episode = EpisodeConfig {
                 trace: true,
                 scan_all: true,
-                ..results[j.suite].config.episode()
+                ..results[j.suite]
+                    .config
+                    .episode_on(&suites[j.suite].maps[j.map])
             };
             let (ep, rec) = replay(
                 &contenders[j.contender],

@@ -25,6 +25,7 @@ mod jit_differential;
 mod jit_memory;
 mod jit_ops;
 mod jit_trees;
+mod noise;
 mod sim_episode;
 mod sim_laser;
 mod sim_maperr;

@@ -6,7 +6,7 @@ use crate::bench::report::{summary_table, to_json};
 use crate::bench::{run_suite, BenchConfig, Contender, Suite};
 use crate::evolve::error::EvolveError;
 use crate::evolve::evaluator::load_suite;
-use crate::evolve::experiment::ConfigError;
+use crate::evolve::experiment::{ConfigError, NOISE_SEEDS};
 use crate::expr::{self, Expr};
 use crate::files::write_atomic;
 use crate::gp::ga::Individual;
@@ -28,6 +28,7 @@ impl Run {
             time_limit: exp.t_sim,
             dt: exp.dt,
             traces: false,
+            noise: exp.noise_model(),
         };
         let val = self.suites("validation_suites", &exp.validation_suites)?;
         let test = self.suites("test_suites", &exp.test_suites)?;
@@ -37,12 +38,24 @@ impl Run {
         self.bench_final(&val, &test, &cfg, note).map(Some)
     }
 
-    /// The suites named under `key`, relative to the run's root.
+    /// The suites named under `key`, relative to the run's root; under the run's noise, each
+    /// map [`NOISE_SEEDS`] times.
     fn suites(&self, key: &str, specs: &[String]) -> Result<Vec<Suite>, EvolveError> {
         let base = self.dir.root();
+        let noisy = self
+            .exp
+            .noise
+            .as_ref()
+            .filter(|_| self.exp.noise_model().is_some());
         specs
             .iter()
-            .map(|s| load_suite(s, base).map_err(|m| ConfigError::new(key, m).into()))
+            .map(|s| {
+                let suite = load_suite(s, base).map_err(|m| ConfigError::new(key, m))?;
+                Ok(match noisy {
+                    Some(n) => suite.under_noise(n.label(), NOISE_SEEDS),
+                    None => suite,
+                })
+            })
             .collect()
     }
 

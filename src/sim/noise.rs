@@ -1,0 +1,405 @@
+//! Sensor and motion noise, latency and start-pose jitter: the ways a real robot differs from
+//! the exact simulator (docs/semantics.md, "Noise"). A [`Noise`] is a model; an episode draws
+//! from it with one seeded stream ([`NoiseDraw`]), so a noisy episode is a pure function of
+//! the model, the seed and the controller, whatever the thread or rank count.
+//!
+//! With no noise (`EpisodeConfig::noise` is `None`) nothing here runs, and every episode is
+//! bit for bit the exact one.
+
+use super::motion::{centre_distance, Pose, CONTACT_EPS};
+use super::robot::RobotParams;
+use super::Geometry;
+use crate::inputs::LASER_RANGE;
+use crate::syntax::keys::toml_key;
+use crate::syntax::{read_text, Diagnostic, SourceError, Span};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::path::Path;
+
+/// A noise model. Every field defaults to none; `Noise::preset` names three.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Noise {
+    pub laser: LaserNoise,
+    pub motion: MotionNoise,
+    /// Control steps between a scan and the application of the command that answers it (0:
+    /// applied in the same step, as in the exact simulator).
+    pub latency_steps: u32,
+    pub start: StartNoise,
+}
+
+/// Range noise of the laser, applied to every beam that hits something (a beam with no
+/// return reads the maximum range, noise or not, unless it drops out).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LaserNoise {
+    /// Standard deviation of Gaussian range noise (m), per beam and step.
+    pub sigma: f64,
+    /// Standard deviation proportional to the range (m per m), added to `sigma`.
+    pub sigma_per_metre: f64,
+    /// Share of beams (per beam and step) that return no range.
+    pub dropout: f64,
+    /// What a dropped beam reads.
+    pub dropout_reads: Dropout,
+    /// Ranges are rounded to a multiple of this (m); 0 keeps them exact.
+    pub resolution: f64,
+    /// Standard deviation of a range bias drawn once per episode (m).
+    pub bias_sigma: f64,
+}
+
+/// The reading of a beam that dropped out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Dropout {
+    /// The maximum range, as for no return.
+    #[default]
+    Max,
+    /// Zero, as some drivers report an invalid beam.
+    Zero,
+}
+
+/// Wheel noise: what the wheels do differs from what was commanded.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MotionNoise {
+    /// Standard deviation of each wheel's speed error per step, proportional to its speed.
+    pub wheel_sigma: f64,
+    /// Standard deviation of the per-episode error of wheel radius and axle length (each drawn
+    /// once, proportional): a robot whose real geometry is not its nominal one.
+    pub scale_sigma: f64,
+}
+
+/// Jitter of the start pose, drawn once per episode.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartNoise {
+    /// Standard deviation of each coordinate of the start position (m).
+    pub position_sigma: f64,
+    /// Standard deviation of the start heading (rad).
+    pub heading_sigma: f64,
+}
+
+/// The presets' names, as `gpc bench --noise` and an experiment's `noise` key take them.
+pub const PRESETS: [&str; 3] = ["none", "mild", "real"];
+
+impl Noise {
+    /// A named model: `none`; `mild` (σ 1 cm range noise, 1% dropouts, 5% wheel noise, 2 cm
+    /// and 2° start jitter); `real` (σ 2 cm + 1% of the range, 5% dropouts, a 1 cm quantum, a
+    /// per-episode bias of σ 1 cm, 10% wheel noise, 2% geometry error, one step of latency,
+    /// 5 cm and 5° start jitter).
+    pub fn preset(name: &str) -> Option<Noise> {
+        let deg = std::f64::consts::PI / 180.0;
+        match name {
+            "none" => Some(Noise::default()),
+            "mild" => Some(Noise {
+                laser: LaserNoise {
+                    sigma: 0.01,
+                    dropout: 0.01,
+                    ..LaserNoise::default()
+                },
+                motion: MotionNoise {
+                    wheel_sigma: 0.05,
+                    scale_sigma: 0.0,
+                },
+                latency_steps: 0,
+                start: StartNoise {
+                    position_sigma: 0.02,
+                    heading_sigma: 2.0 * deg,
+                },
+            }),
+            "real" => Some(Noise {
+                laser: LaserNoise {
+                    sigma: 0.02,
+                    sigma_per_metre: 0.01,
+                    dropout: 0.05,
+                    dropout_reads: Dropout::Max,
+                    resolution: 0.01,
+                    bias_sigma: 0.01,
+                },
+                motion: MotionNoise {
+                    wheel_sigma: 0.10,
+                    scale_sigma: 0.02,
+                },
+                latency_steps: 1,
+                start: StartNoise {
+                    position_sigma: 0.05,
+                    heading_sigma: 5.0 * deg,
+                },
+            }),
+            _ => None,
+        }
+    }
+
+    /// Whether the model changes nothing.
+    pub fn is_none(&self) -> bool {
+        *self == Noise::default()
+    }
+
+    /// The first bad value, named by its key, or `None`.
+    pub fn check(&self) -> Option<(&'static str, &'static str)> {
+        let l = &self.laser;
+        let m = &self.motion;
+        let within = |x: f64, hi: f64| (0.0..=hi).contains(&x);
+        let checks: [(bool, &str, &str); 10] = [
+            (
+                within(l.sigma, 10.0),
+                "laser.sigma",
+                "must be between 0 and 10 m",
+            ),
+            (
+                within(l.sigma_per_metre, 10.0),
+                "laser.sigma_per_metre",
+                "must be between 0 and 10",
+            ),
+            (
+                within(l.dropout, 1.0),
+                "laser.dropout",
+                "is a share in [0, 1]",
+            ),
+            (
+                within(l.resolution, 10.0),
+                "laser.resolution",
+                "must be between 0 and 10 m",
+            ),
+            (
+                within(l.bias_sigma, 10.0),
+                "laser.bias_sigma",
+                "must be between 0 and 10 m",
+            ),
+            (
+                within(m.wheel_sigma, 1.0),
+                "motion.wheel_sigma",
+                "must be between 0 and 1",
+            ),
+            (
+                within(m.scale_sigma, 0.5),
+                "motion.scale_sigma",
+                "must be between 0 and 0.5",
+            ),
+            (
+                self.latency_steps <= 100,
+                "latency_steps",
+                "must be at most 100",
+            ),
+            (
+                within(self.start.position_sigma, 10.0),
+                "start.position_sigma",
+                "must be between 0 and 10 m",
+            ),
+            (
+                within(self.start.heading_sigma, 10.0),
+                "start.heading_sigma",
+                "must be between 0 and 10 rad",
+            ),
+        ];
+        checks
+            .iter()
+            .find(|(ok, _, _)| !ok)
+            .map(|&(_, key, msg)| (key, msg))
+    }
+}
+
+/// Why a noise file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum NoiseError {
+    #[error(transparent)]
+    Source(#[from] SourceError),
+    #[error("{0}")]
+    Invalid(Box<Diagnostic>),
+}
+
+/// Reads a noise model from a TOML file of [`Noise`]'s keys (`latency_steps`, `[laser]`,
+/// `[motion]`, `[start]`); a bad key or value is located in the file.
+pub fn load(path: &Path) -> Result<Noise, NoiseError> {
+    let src = read_text(path)?;
+    let located = |span: Span, msg: String| {
+        NoiseError::Invalid(Box::new(Diagnostic::new(&src, path, span, msg)))
+    };
+    let model: Noise = toml::from_str(&src).map_err(|e| {
+        let at = e.span().map_or(0, |s| s.start);
+        located(Span::at(at), e.message().trim().to_string())
+    })?;
+    if let Some((key, msg)) = model.check() {
+        let at = toml_key(&src, key).unwrap_or(Span::at(0));
+        return Err(located(at, format!("`{key}` {msg}")));
+    }
+    Ok(model)
+}
+
+/// A model and the seed of one episode's draws.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NoiseDraw {
+    pub model: Noise,
+    pub seed: u64,
+}
+
+/// The seed of the noise of episode `index` (a noise seed, a generation and a map) under
+/// `base`: a mix of the three, so neighbouring episodes draw unrelated streams.
+pub fn episode_seed(base: u64, a: u64, b: u64) -> u64 {
+    let mut x = base ^ 0x9e37_79b9_7f4a_7c15;
+    for v in [a, b] {
+        x = splitmix(x ^ splitmix(v));
+    }
+    x
+}
+
+fn splitmix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// One episode's noise: the stream, the per-episode draws and the commands in flight.
+pub(super) struct EpisodeNoise {
+    model: Noise,
+    rng: ChaCha8Rng,
+    bias: f64,
+    in_flight: VecDeque<[f64; 2]>,
+}
+
+impl EpisodeNoise {
+    /// Draws the per-episode values in a fixed order: range bias, wheel-radius and axle
+    /// errors (giving the robot's real `params`), then the start pose's jitter.
+    pub(super) fn new(
+        draw: &NoiseDraw,
+        params: &mut RobotParams,
+        start: &mut Pose,
+        geom: &Geometry,
+    ) -> EpisodeNoise {
+        let m = draw.model;
+        let mut rng = ChaCha8Rng::seed_from_u64(draw.seed);
+        let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
+        let bias = m.laser.bias_sigma * normal();
+        params.wheel_radius *= 1.0 + m.motion.scale_sigma * normal();
+        params.axle_length *= 1.0 + m.motion.scale_sigma * normal();
+        let body = params.body_radius;
+        let jitter = [normal(), normal(), normal()];
+        let moved = Pose {
+            x: start.x + m.start.position_sigma * jitter[0],
+            y: start.y + m.start.position_sigma * jitter[1],
+            theta: start.theta + m.start.heading_sigma * jitter[2],
+        };
+        // A jittered start inside or touching an obstacle keeps the exact position (the
+        // heading still turns): the episode must start free.
+        if centre_distance(geom, moved.pos()) - body > CONTACT_EPS {
+            *start = moved;
+        } else {
+            start.theta = moved.theta;
+        }
+        EpisodeNoise {
+            model: m,
+            rng,
+            bias,
+            in_flight: VecDeque::from(vec![[0.0; 2]; m.latency_steps as usize]),
+        }
+    }
+
+    /// Perturbs a scan in place, beam by beam in order, drawing the same numbers for every
+    /// beam whether or not the controller reads it.
+    pub(super) fn perturb_scan(&mut self, scan: &mut [f64]) {
+        let l = self.model.laser;
+        for r in scan.iter_mut() {
+            let gauss: f64 = StandardNormal.sample(&mut self.rng);
+            let drop = self.rng.random::<f64>() < l.dropout;
+            if drop {
+                *r = match l.dropout_reads {
+                    Dropout::Max => LASER_RANGE,
+                    Dropout::Zero => 0.0,
+                };
+                continue;
+            }
+            if *r >= LASER_RANGE {
+                continue;
+            }
+            let mut x = *r + self.bias + (l.sigma + l.sigma_per_metre * *r) * gauss;
+            if l.resolution > 0.0 {
+                x = (x / l.resolution).round() * l.resolution;
+            }
+            *r = x.clamp(0.0, LASER_RANGE);
+        }
+    }
+
+    /// The wheel speeds executed this step for `command`: the command `latency_steps` old,
+    /// each wheel off by its proportional noise and kept within the wheels' limit.
+    pub(super) fn execute(&mut self, command: [f64; 2], max_speed: f64) -> [f64; 2] {
+        self.in_flight.push_back(command);
+        let applied = self.in_flight.pop_front().unwrap_or(command);
+        let s = self.model.motion.wheel_sigma;
+        let mut out = applied;
+        for w in &mut out {
+            let e: f64 = StandardNormal.sample(&mut self.rng);
+            *w = (*w * (1.0 + s * e)).clamp(-max_speed, max_speed);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_check_and_none_is_none() {
+        for p in PRESETS {
+            let n = Noise::preset(p).unwrap();
+            assert_eq!(n.check(), None, "{p}");
+            assert_eq!(n.is_none(), p == "none");
+        }
+        assert!(Noise::preset("loud").is_none());
+    }
+
+    #[test]
+    fn seeds_differ_by_each_part() {
+        let s = episode_seed(1, 2, 3);
+        assert_ne!(s, episode_seed(1, 3, 2));
+        assert_ne!(s, episode_seed(0, 2, 3));
+        assert_eq!(s, episode_seed(1, 2, 3));
+    }
+
+    #[test]
+    fn latency_delays_commands_by_its_steps() {
+        let model = Noise {
+            latency_steps: 2,
+            ..Noise::default()
+        };
+        let draw = NoiseDraw { model, seed: 7 };
+        let mut p = RobotParams::default();
+        let mut start = Pose {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        };
+        let mut n = EpisodeNoise::new(&draw, &mut p, &mut start, &Geometry::default());
+        let got: Vec<[f64; 2]> = (1..=4).map(|k| n.execute([k as f64; 2], 10.0)).collect();
+        assert_eq!(got, vec![[0.0; 2], [0.0; 2], [1.0; 2], [2.0; 2]]);
+    }
+
+    #[test]
+    fn scan_noise_keeps_ranges_in_bounds_and_quantised() {
+        let model = Noise::preset("real").unwrap();
+        let draw = NoiseDraw { model, seed: 3 };
+        let mut p = RobotParams::default();
+        let mut start = Pose {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        };
+        let mut n = EpisodeNoise::new(&draw, &mut p, &mut start, &Geometry::default());
+        let mut scan = vec![1.0; 680];
+        n.perturb_scan(&mut scan);
+        assert!(scan.iter().all(|&r| (0.0..=LASER_RANGE).contains(&r)));
+        assert!(scan.iter().any(|&r| r != 1.0));
+        let dropped = scan.iter().filter(|&&r| r == LASER_RANGE).count();
+        assert!(
+            (10..=70).contains(&dropped),
+            "{dropped} of 680 dropped at 5%"
+        );
+        assert!(scan
+            .iter()
+            .all(|&r| r == LASER_RANGE || ((r / 0.01).round() * 0.01 - r).abs() < 1e-12));
+    }
+}

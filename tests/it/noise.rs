@@ -1,0 +1,130 @@
+//! Noise through the binary: `gpc bench --noise` off is the exact bench, on is the same for
+//! any thread count and changes outcomes; bad noise files and experiment keys are located;
+//! evolution under noise is the same on one thread and two, and resumes exactly.
+
+use crate::common::gpc;
+use crate::runs::{assert_same_run, evolve_into, on_one_and_two_threads, resume_to, tiny_config};
+use serde_json::Value;
+
+fn bench_json(extra: &[&str]) -> Value {
+    let mut args = vec![
+        "bench",
+        "controllers/recipe.tree",
+        "--suite",
+        "gen:kind=boxes,n=6,seed=77",
+        "--time",
+        "40",
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let (code, out, err) = gpc(&args);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+#[test]
+fn no_noise_is_the_exact_bench_and_noise_is_the_same_on_any_thread_count() {
+    let exact = bench_json(&[]);
+    assert_eq!(bench_json(&["--noise", "none"]), exact);
+    let one = bench_json(&["--noise", "real", "--noise-seeds", "3", "--threads", "1"]);
+    let two = bench_json(&["--noise", "real", "--noise-seeds", "3", "--threads", "2"]);
+    assert_eq!(one, two);
+    let suite = &one["suites"][0];
+    assert_eq!(suite["maps"], 18, "6 maps × 3 noise seeds");
+    assert_eq!(suite["noise"]["latency_steps"], 1);
+    assert!(exact["suites"][0].get("noise").is_none());
+    let maps = suite["controllers"][0]["maps"].as_array().unwrap();
+    assert!(maps[0]["map"].as_str().unwrap().ends_with("~1"));
+    assert!(maps[2]["map"].as_str().unwrap().ends_with("~3"));
+    // The copies of a map draw different noise: their paths differ.
+    let path = |i: usize| maps[i]["path_length"].as_f64().unwrap();
+    assert!(path(0) != path(1) || path(1) != path(2), "{maps:?}");
+}
+
+#[test]
+fn a_noise_file_is_read_and_its_errors_are_located() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("noise.toml");
+    std::fs::write(&good, "latency_steps = 2\n[laser]\nsigma = 0.03\n").unwrap();
+    let n = bench_json(&["--noise", good.to_str().unwrap(), "--noise-seeds", "1"]);
+    assert_eq!(n["suites"][0]["noise"]["laser"]["sigma"], 0.03);
+    assert_eq!(n["suites"][0]["noise"]["latency_steps"], 2);
+
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[laser]\nsigma = 0.01\ndropout = 1.5\n").unwrap();
+    let (code, _, err) = gpc(&[
+        "bench",
+        "reactive",
+        "--suite",
+        "barn-test",
+        "--noise",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bad.toml:3:1") && err.contains("laser.dropout"),
+        "{err}"
+    );
+
+    std::fs::write(&bad, "[laser]\nsgima = 0.01\n").unwrap();
+    let (code, _, err) = gpc(&[
+        "bench",
+        "reactive",
+        "--suite",
+        "barn-test",
+        "--noise",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bad.toml:2:1") && err.contains("sgima"),
+        "{err}"
+    );
+
+    let (code, _, err) = gpc(&[
+        "bench",
+        "reactive",
+        "--suite",
+        "barn-test",
+        "--noise",
+        "loud",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("none, mild, real"), "{err}");
+}
+
+#[test]
+fn evolution_under_noise_is_deterministic_and_resumes_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(dir.path());
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    std::fs::write(&cfg, format!("noise = \"real\"\n{text}")).unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    on_one_and_two_threads(&cfg, &a, &b);
+    assert_same_run(&a, &b);
+    let c = dir.path().join("c");
+    evolve_into(&cfg, &c, &["--generations", "3"]);
+    resume_to(&c, "6");
+    assert_same_run(&a, &c);
+    // The same run in the exact world is another run.
+    let exact_cfg = dir.path().join("exact.toml");
+    std::fs::write(&exact_cfg, text).unwrap();
+    let d = dir.path().join("d");
+    evolve_into(exact_cfg.to_str().unwrap(), &d, &[]);
+    let stats = |p: &std::path::Path| std::fs::read_to_string(p.join("stats.csv")).unwrap();
+    assert_ne!(stats(&a).lines().nth(3), stats(&d).lines().nth(3));
+}
+
+#[test]
+fn an_unknown_noise_preset_in_an_experiment_names_its_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(dir.path());
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    std::fs::write(&cfg, format!("noise = \"loud\"\n{text}")).unwrap();
+    let (code, _, err) = gpc(&["evolve", "--config", &cfg, "--dry-run"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("noise") && err.contains("tiny.toml:1:"),
+        "{err}"
+    );
+}
