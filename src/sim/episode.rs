@@ -286,7 +286,7 @@ impl Sim {
             _ => self.laser.scan(&self.geom, o, pose.theta, mask, scan),
         };
         if let Some(n) = noise {
-            n.perturb_scan(scan);
+            n.perturb_scan(scan, mask);
         }
         lmin
     }

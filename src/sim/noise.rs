@@ -13,7 +13,7 @@ use crate::inputs::LASER_RANGE;
 use crate::syntax::keys::toml_key;
 use crate::syntax::{read_text, Diagnostic, SourceError, Span};
 use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -246,6 +246,17 @@ pub fn episode_seed(base: u64, a: u64, b: u64) -> u64 {
     x
 }
 
+/// A standard normal approximated by the sum of four uniforms of 12 bits each (the Irwin–Hall
+/// distribution, scaled to variance 1; its tails end at ±2√3): a few operations instead of a
+/// logarithm, a root and a cosine, for 680 beams a step.
+fn irwin_hall(bits48: u64) -> f64 {
+    let mut sum = 0.0;
+    for k in 0..4 {
+        sum += (((bits48 >> (12 * k)) & 0xfff) as f64 + 0.5) / 4096.0;
+    }
+    (sum - 2.0) * 3f64.sqrt()
+}
+
 fn splitmix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -257,6 +268,10 @@ fn splitmix(mut z: u64) -> u64 {
 pub(super) struct EpisodeNoise {
     model: Noise,
     rng: ChaCha8Rng,
+    /// The seed of the scan's draws, and the scans drawn so far: beam `b` of scan `k` draws
+    /// from a hash of (seed, k, b) alone.
+    scan_seed: u64,
+    scans: u64,
     bias: f64,
     in_flight: VecDeque<[f64; 2]>,
 }
@@ -292,20 +307,28 @@ impl EpisodeNoise {
         }
         EpisodeNoise {
             model: m,
+            scan_seed: splitmix(draw.seed ^ 0x5ca1_ab1e),
+            scans: 0,
             rng,
             bias,
             in_flight: VecDeque::from(vec![[0.0; 2]; m.latency_steps as usize]),
         }
     }
 
-    /// Perturbs a scan in place, beam by beam in order, drawing the same numbers for every
-    /// beam whether or not the controller reads it.
-    pub(super) fn perturb_scan(&mut self, scan: &mut [f64]) {
+    /// Perturbs the beams of a scan that `mask` names (all when `None`) in place. Each beam's
+    /// draws are a hash of (the episode's seed, the scan's number, the beam), so a beam reads
+    /// the same noisy range whichever other beams are cast, and only cast beams cost anything.
+    pub(super) fn perturb_scan(&mut self, scan: &mut [f64], mask: Option<&[bool]>) {
         let l = self.model.laser;
-        for r in scan.iter_mut() {
-            let gauss: f64 = StandardNormal.sample(&mut self.rng);
-            let drop = self.rng.random::<f64>() < l.dropout;
-            if drop {
+        let base = splitmix(self.scan_seed ^ self.scans.wrapping_mul(0xd6e8_feb8_6659_fd93));
+        self.scans += 1;
+        for (b, r) in scan.iter_mut().enumerate() {
+            if mask.is_some_and(|m| !m.get(b).copied().unwrap_or(false)) {
+                continue;
+            }
+            let bits = splitmix(base ^ (b as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+            // The low 16 bits decide the dropout, the other 48 the normal draw.
+            if ((bits & 0xffff) as f64 + 0.5) / 65_536.0 < l.dropout {
                 *r = match l.dropout_reads {
                     Dropout::Max => LASER_RANGE,
                     Dropout::Zero => 0.0,
@@ -315,6 +338,7 @@ impl EpisodeNoise {
             if *r >= LASER_RANGE {
                 continue;
             }
+            let gauss = irwin_hall(bits >> 16);
             let mut x = *r + self.bias + (l.sigma + l.sigma_per_metre * *r) * gauss;
             if l.resolution > 0.0 {
                 x = (x / l.resolution).round() * l.resolution;
@@ -361,6 +385,42 @@ mod tests {
     }
 
     #[test]
+    fn a_beam_reads_the_same_whichever_beams_are_cast() {
+        let model = Noise::preset("real").unwrap();
+        let draw = NoiseDraw { model, seed: 11 };
+        let start = Pose {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        };
+        let mut scans = Vec::new();
+        for mask in [None, Some(vec![false, true, false, true])] {
+            let (mut p, mut s0) = (RobotParams::default(), start);
+            let mut n = EpisodeNoise::new(&draw, &mut p, &mut s0, &Geometry::default());
+            let mut scan = vec![2.0; 4];
+            n.perturb_scan(&mut scan, mask.as_deref());
+            n.perturb_scan(&mut scan, mask.as_deref());
+            scans.push(scan);
+        }
+        assert_eq!(scans[0][1], scans[1][1]);
+        assert_eq!(scans[0][3], scans[1][3]);
+        assert_eq!(scans[1][0], 2.0, "an uncast beam is left alone");
+    }
+
+    #[test]
+    fn the_normal_draw_has_mean_0_and_variance_1() {
+        let v: Vec<f64> = (0..100_000u64)
+            .map(|i| irwin_hall(splitmix(i) >> 16))
+            .collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
+        assert!(
+            mean.abs() < 0.01 && (var - 1.0).abs() < 0.02,
+            "{mean} {var}"
+        );
+    }
+
+    #[test]
     fn latency_delays_commands_by_its_steps() {
         let model = Noise {
             latency_steps: 2,
@@ -390,7 +450,7 @@ mod tests {
         };
         let mut n = EpisodeNoise::new(&draw, &mut p, &mut start, &Geometry::default());
         let mut scan = vec![1.0; 680];
-        n.perturb_scan(&mut scan);
+        n.perturb_scan(&mut scan, None);
         assert!(scan.iter().all(|&r| (0.0..=LASER_RANGE).contains(&r)));
         assert!(scan.iter().any(|&r| r != 1.0));
         let dropped = scan.iter().filter(|&&r| r == LASER_RANGE).count();

@@ -42,6 +42,33 @@ fn no_noise_is_the_exact_bench_and_noise_is_the_same_on_any_thread_count() {
 }
 
 #[test]
+fn a_noisy_bench_page_replays_the_episodes_the_bench_scored() {
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("b.html");
+    let (code, _, err) = gpc(&[
+        "bench",
+        "controllers/recipe.tree",
+        "--suite",
+        "gen:kind=boxes,n=4,seed=77",
+        "--time",
+        "40",
+        "--noise",
+        "real",
+        "--noise-seeds",
+        "2",
+        "--html",
+        page.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains("under noise real"));
+    assert!(
+        !html.contains("WARNING: the replay"),
+        "the viewer cast all beams, the bench only the read ones: same noise per beam"
+    );
+}
+
+#[test]
 fn a_noise_file_is_read_and_its_errors_are_located() {
     let dir = tempfile::tempdir().unwrap();
     let good = dir.path().join("noise.toml");
