@@ -138,67 +138,30 @@ impl Noise {
         *self == Noise::default()
     }
 
-    /// The first bad value, named by its key, or `None`.
-    pub fn check(&self) -> Option<(&'static str, &'static str)> {
-        let l = &self.laser;
-        let m = &self.motion;
-        let within = |x: f64, hi: f64| (0.0..=hi).contains(&x);
-        let checks: [(bool, &str, &str); 10] = [
+    /// The first bad value, named by its key, with what it must be; `None` when all are good.
+    pub fn check(&self) -> Option<(&'static str, String)> {
+        let (l, m, st) = (&self.laser, &self.motion, &self.start);
+        let bounds: [(f64, f64, &'static str, &str); 10] = [
+            (l.sigma, 10.0, "laser.sigma", " m"),
+            (l.sigma_per_metre, 10.0, "laser.sigma_per_metre", ""),
+            (l.dropout, 1.0, "laser.dropout", " (a share)"),
+            (l.resolution, 10.0, "laser.resolution", " m"),
+            (l.bias_sigma, 10.0, "laser.bias_sigma", " m"),
+            (m.wheel_sigma, 1.0, "motion.wheel_sigma", ""),
+            (m.scale_sigma, 0.5, "motion.scale_sigma", ""),
             (
-                within(l.sigma, 10.0),
-                "laser.sigma",
-                "must be between 0 and 10 m",
-            ),
-            (
-                within(l.sigma_per_metre, 10.0),
-                "laser.sigma_per_metre",
-                "must be between 0 and 10",
-            ),
-            (
-                within(l.dropout, 1.0),
-                "laser.dropout",
-                "is a share in [0, 1]",
-            ),
-            (
-                within(l.resolution, 10.0),
-                "laser.resolution",
-                "must be between 0 and 10 m",
-            ),
-            (
-                within(l.bias_sigma, 10.0),
-                "laser.bias_sigma",
-                "must be between 0 and 10 m",
-            ),
-            (
-                within(m.wheel_sigma, 1.0),
-                "motion.wheel_sigma",
-                "must be between 0 and 1",
-            ),
-            (
-                within(m.scale_sigma, 0.5),
-                "motion.scale_sigma",
-                "must be between 0 and 0.5",
-            ),
-            (
-                self.latency_steps <= 100,
+                self.latency_steps as f64,
+                100.0,
                 "latency_steps",
-                "must be at most 100",
+                " control steps",
             ),
-            (
-                within(self.start.position_sigma, 10.0),
-                "start.position_sigma",
-                "must be between 0 and 10 m",
-            ),
-            (
-                within(self.start.heading_sigma, 10.0),
-                "start.heading_sigma",
-                "must be between 0 and 10 rad",
-            ),
+            (st.position_sigma, 10.0, "start.position_sigma", " m"),
+            (st.heading_sigma, 10.0, "start.heading_sigma", " rad"),
         ];
-        checks
+        bounds
             .iter()
-            .find(|(ok, _, _)| !ok)
-            .map(|&(_, key, msg)| (key, msg))
+            .find(|(x, hi, _, _)| !(0.0..=*hi).contains(x))
+            .map(|&(_, hi, key, unit)| (key, format!("must be between 0 and {hi}{unit}")))
     }
 }
 
@@ -366,6 +329,22 @@ impl EpisodeNoise {
 mod tests {
     use super::*;
 
+    /// An episode's noise for `model` and `seed`, at the origin of an empty world.
+    fn episode(model: Noise, seed: u64) -> EpisodeNoise {
+        let mut start = Pose {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        };
+        let draw = NoiseDraw { model, seed };
+        EpisodeNoise::new(
+            &draw,
+            &mut RobotParams::default(),
+            &mut start,
+            &Geometry::default(),
+        )
+    }
+
     #[test]
     fn presets_check_and_none_is_none() {
         for p in PRESETS {
@@ -387,16 +366,9 @@ mod tests {
     #[test]
     fn a_beam_reads_the_same_whichever_beams_are_cast() {
         let model = Noise::preset("real").unwrap();
-        let draw = NoiseDraw { model, seed: 11 };
-        let start = Pose {
-            x: 0.0,
-            y: 0.0,
-            theta: 0.0,
-        };
         let mut scans = Vec::new();
         for mask in [None, Some(vec![false, true, false, true])] {
-            let (mut p, mut s0) = (RobotParams::default(), start);
-            let mut n = EpisodeNoise::new(&draw, &mut p, &mut s0, &Geometry::default());
+            let mut n = episode(model, 11);
             let mut scan = vec![2.0; 4];
             n.perturb_scan(&mut scan, mask.as_deref());
             n.perturb_scan(&mut scan, mask.as_deref());
@@ -426,14 +398,7 @@ mod tests {
             latency_steps: 2,
             ..Noise::default()
         };
-        let draw = NoiseDraw { model, seed: 7 };
-        let mut p = RobotParams::default();
-        let mut start = Pose {
-            x: 0.0,
-            y: 0.0,
-            theta: 0.0,
-        };
-        let mut n = EpisodeNoise::new(&draw, &mut p, &mut start, &Geometry::default());
+        let mut n = episode(model, 7);
         let got: Vec<[f64; 2]> = (1..=4).map(|k| n.execute([k as f64; 2], 10.0)).collect();
         assert_eq!(got, vec![[0.0; 2], [0.0; 2], [1.0; 2], [2.0; 2]]);
     }
@@ -441,14 +406,7 @@ mod tests {
     #[test]
     fn scan_noise_keeps_ranges_in_bounds_and_quantised() {
         let model = Noise::preset("real").unwrap();
-        let draw = NoiseDraw { model, seed: 3 };
-        let mut p = RobotParams::default();
-        let mut start = Pose {
-            x: 0.0,
-            y: 0.0,
-            theta: 0.0,
-        };
-        let mut n = EpisodeNoise::new(&draw, &mut p, &mut start, &Geometry::default());
+        let mut n = episode(model, 3);
         let mut scan = vec![1.0; 680];
         n.perturb_scan(&mut scan, None);
         assert!(scan.iter().all(|&r| (0.0..=LASER_RANGE).contains(&r)));

@@ -77,16 +77,19 @@ fn a_noise_file_is_read_and_its_errors_are_located() {
     assert_eq!(n["suites"][0]["noise"]["laser"]["sigma"], 0.03);
     assert_eq!(n["suites"][0]["noise"]["latency_steps"], 2);
 
+    let bench_with = |noise: &str| {
+        gpc(&[
+            "bench",
+            "reactive",
+            "--suite",
+            "barn-test",
+            "--noise",
+            noise,
+        ])
+    };
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "[laser]\nsigma = 0.01\ndropout = 1.5\n").unwrap();
-    let (code, _, err) = gpc(&[
-        "bench",
-        "reactive",
-        "--suite",
-        "barn-test",
-        "--noise",
-        bad.to_str().unwrap(),
-    ]);
+    let (code, _, err) = bench_with(bad.to_str().unwrap());
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("bad.toml:3:1") && err.contains("laser.dropout"),
@@ -94,28 +97,14 @@ fn a_noise_file_is_read_and_its_errors_are_located() {
     );
 
     std::fs::write(&bad, "[laser]\nsgima = 0.01\n").unwrap();
-    let (code, _, err) = gpc(&[
-        "bench",
-        "reactive",
-        "--suite",
-        "barn-test",
-        "--noise",
-        bad.to_str().unwrap(),
-    ]);
+    let (code, _, err) = bench_with(bad.to_str().unwrap());
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("bad.toml:2:1") && err.contains("sgima"),
         "{err}"
     );
 
-    let (code, _, err) = gpc(&[
-        "bench",
-        "reactive",
-        "--suite",
-        "barn-test",
-        "--noise",
-        "loud",
-    ]);
+    let (code, _, err) = bench_with("loud");
     assert_eq!(code, 2);
     assert!(err.contains("none, mild, real"), "{err}");
 }
