@@ -4,8 +4,6 @@ use super::common::{check_out, outln, print, written_size};
 use anyhow::{bail, Result};
 use gpc::bench::{report, run_suite, BenchConfig, Contender, Suite};
 use gpc::engine::Engine;
-use gpc::sim::noise::PRESETS;
-use gpc::sim::Noise;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -74,21 +72,6 @@ pub struct BenchArgs {
     pub noise_seeds: u32,
 }
 
-/// The noise model `--noise` names: a preset, else a TOML file of one.
-fn noise_model(arg: &str) -> Result<Noise> {
-    if let Some(n) = Noise::preset(arg) {
-        return Ok(n);
-    }
-    let path = std::path::Path::new(arg);
-    if !path.exists() {
-        bail!(
-            "--noise {arg}: neither a preset ({}) nor a file",
-            PRESETS.join(", ")
-        );
-    }
-    Ok(gpc::sim::noise::load(path)?)
-}
-
 /// `out.png` for the only suite, `out-2.png` for the third of several.
 fn numbered(p: &std::path::Path, i: usize, n: usize) -> PathBuf {
     if n == 1 {
@@ -150,7 +133,11 @@ pub fn bench(a: BenchArgs) -> Result<()> {
         .iter()
         .map(|c| Contender::parse(c, a.engine).map(|c| c.with_answer_timeout(limit)))
         .collect::<Result<Vec<_>, _>>()?;
-    let noise = a.noise.as_deref().map(noise_model).transpose()?;
+    let noise = a
+        .noise
+        .as_deref()
+        .map(super::common::noise_model)
+        .transpose()?;
     let noise = noise.filter(|n| !n.is_none());
     if noise.is_some() && !(1..=1000).contains(&a.noise_seeds) {
         bail!(

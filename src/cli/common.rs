@@ -1,9 +1,11 @@
 //! What several commands share: finding a tree's grammar, and writing to stdout so that a
 //! closed pipe ends the program quietly instead of panicking.
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use gpc::files::tree_file::{self, TreeFile};
 use gpc::grammar::Grammar;
+use gpc::sim::noise::PRESETS;
+use gpc::sim::Noise;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -61,3 +63,18 @@ macro_rules! outln {
 }
 
 pub(crate) use {out, outln};
+
+/// The noise model `--noise` names: a preset, else a TOML file of one.
+pub fn noise_model(arg: &str) -> Result<Noise> {
+    if let Some(n) = Noise::preset(arg) {
+        return Ok(n);
+    }
+    let path = std::path::Path::new(arg);
+    if !path.exists() {
+        bail!(
+            "--noise {arg}: neither a preset ({}) nor a file",
+            PRESETS.join(", ")
+        );
+    }
+    Ok(gpc::sim::noise::load(path)?)
+}

@@ -5,6 +5,7 @@
 use super::common::{load_tree, outln, GrammarArg};
 use anyhow::{bail, Result};
 use gpc::engine::Engine;
+use gpc::evolve::experiment::NoiseSpec;
 use gpc::evolve::{episode_title, Experiment, RunDir, SimEvaluator};
 use gpc::grammar::Grammar;
 use gpc::render::{self, Panel};
@@ -37,6 +38,27 @@ pub struct SimArgs {
     /// interp, jit, or auto (default: the run's engine, else jit).
     #[arg(long)]
     pub engine: Option<Engine>,
+    /// Simulate under noise (default: the run's, else none): a preset (none, mild, real) or a
+    /// TOML file of a noise model (docs/semantics.md, "Noise"). The scan the controller reads
+    /// and the wheels in the trace are the noisy ones; the laser minimum is the exact one.
+    #[arg(long, value_name = "PRESET|FILE")]
+    pub noise: Option<String>,
+    /// The seed of the noise (default: the run's seed, else 1); each map draws its own.
+    #[arg(long, value_name = "SEED")]
+    pub noise_seed: Option<u64>,
+}
+
+/// `exp` under the noise of `--noise` and `--noise-seed`, when given.
+pub(super) fn with_noise(
+    mut exp: Experiment,
+    noise: Option<&str>,
+    seed: Option<u64>,
+) -> Result<Experiment> {
+    if let Some(n) = noise {
+        exp.noise = Some(NoiseSpec::Model(super::common::noise_model(n)?));
+    }
+    exp.seed = seed.unwrap_or(exp.seed);
+    Ok(exp)
 }
 
 /// The experiment a tree is simulated under: its run's, when the tree lies in a run directory
@@ -90,6 +112,7 @@ fn run_tree(
 pub fn sim(a: SimArgs) -> Result<ExitCode> {
     let (g, tf) = load_tree(&a.file, &a.grammar)?;
     let exp = scenario(&a.file, &a.maps, a.time, a.engine)?;
+    let exp = with_noise(exp, a.noise.as_deref(), a.noise_seed)?;
     let n = exp.maps.len();
     if let Some(t) = a
         .trace

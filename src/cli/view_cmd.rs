@@ -31,6 +31,13 @@ pub struct ViewArgs {
     /// The HTML file to write.
     #[arg(long, short = 'o')]
     pub out: PathBuf,
+    /// A tree's episodes under noise (a preset or a noise file, as `gpc sim --noise`): the
+    /// page shows the noisy scans the controller read.
+    #[arg(long, value_name = "PRESET|FILE")]
+    pub noise: Option<String>,
+    /// The seed of the noise (default 1).
+    #[arg(long, value_name = "SEED")]
+    pub noise_seed: Option<u64>,
 }
 
 pub fn view(a: ViewArgs) -> Result<()> {
@@ -48,6 +55,9 @@ pub fn view(a: ViewArgs) -> Result<()> {
                 a.target.display()
             );
         }
+        if a.noise.is_some() || a.noise_seed.is_some() {
+            bail!("--noise is for a tree file: a run directory shows its own run's noise");
+        }
         view::run_page(&a.target, &a.maps, a.time)?
     } else {
         if a.maps.is_empty() {
@@ -55,6 +65,7 @@ pub fn view(a: ViewArgs) -> Result<()> {
         }
         let (g, tf) = load_tree(&a.target, &a.grammar)?;
         let exp = super::sim_cmd::scenario(&a.target, &a.maps, a.time, None)?;
+        let exp = super::sim_cmd::with_noise(exp, a.noise.as_deref(), a.noise_seed)?;
         let eval = SimEvaluator::new(g, &exp, Path::new(""))?;
         let name = a.target.display().to_string();
         let rec = view::record_tree(&eval, &name, &tf.tree, "give a shorter --time")?;

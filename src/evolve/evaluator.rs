@@ -58,6 +58,10 @@ impl MapPool {
     }
 }
 
+/// The generation number of the noise of the episodes people see (`gpc sim`, `gpc view`, a
+/// run's pictures): not one of training, so they are not a training episode replayed.
+const SHOWN: u64 = u64::MAX;
+
 /// Runs trees on an experiment's maps.
 pub struct SimEvaluator {
     grammar: Arc<Grammar>,
@@ -202,12 +206,17 @@ impl SimEvaluator {
     /// The scoring settings of training map `k` of `generation`, with its noise (a pure
     /// function of the seed, the generation and `k`: the same for every thread and rank).
     fn training_episode(&self, generation: u64, k: usize) -> EpisodeConfig {
+        self.noisy(&self.scoring_episode(), generation, k)
+    }
+
+    /// `cfg` with the noise of episode `k` of `generation` (none without noise).
+    fn noisy(&self, cfg: &EpisodeConfig, generation: u64, k: usize) -> EpisodeConfig {
         EpisodeConfig {
             noise: self.noise.map(|model| NoiseDraw {
                 model,
                 seed: episode_seed(self.seed, generation, k as u64),
             }),
-            ..self.scoring_episode()
+            ..*cfg
         }
     }
 
@@ -243,7 +252,11 @@ impl SimEvaluator {
     fn episodes_on(&self, tree: &Tree, maps: &[&Map], cfg: &EpisodeConfig) -> Vec<Episode> {
         let mut ctl = self.controller(&self.program(tree), maps.len());
         maps.iter()
-            .map(|m| Sim::new(m, &m.robot).run(ctl.as_mut(), cfg))
+            .enumerate()
+            .map(|(k, m)| {
+                let cfg = self.noisy(cfg, SHOWN, k);
+                Sim::new(m, &m.robot).run(ctl.as_mut(), &cfg)
+            })
             .collect()
     }
 
@@ -260,7 +273,8 @@ impl SimEvaluator {
         };
         self.maps
             .iter()
-            .map(|m| Sim::new(m, &m.robot).run(ctl, &cfg))
+            .enumerate()
+            .map(|(k, m)| Sim::new(m, &m.robot).run(ctl, &self.noisy(&cfg, SHOWN, k)))
             .collect()
     }
 

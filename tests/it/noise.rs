@@ -69,6 +69,45 @@ fn a_noisy_bench_page_replays_the_episodes_the_bench_scored() {
 }
 
 #[test]
+fn sim_and_view_show_noisy_episodes_of_their_seed() {
+    let sim = |extra: &[&str]| {
+        let mut args = vec![
+            "sim",
+            "controllers/recipe.tree",
+            "--map",
+            "maps/barn/barn_10.json",
+            "--time",
+            "60",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let (code, out, err) = gpc(&args);
+        assert_eq!(code, 0, "{err}");
+        out
+    };
+    let exact = sim(&[]);
+    let noisy = sim(&["--noise", "real"]);
+    assert_ne!(exact, noisy);
+    assert_eq!(noisy, sim(&["--noise", "real"]));
+    assert_ne!(noisy, sim(&["--noise", "real", "--noise-seed", "9"]));
+    assert_eq!(exact, sim(&["--noise", "none"]));
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("v.html");
+    let (code, out, err) = gpc(&[
+        "view",
+        "controllers/recipe.tree",
+        "--map",
+        "maps/barn/barn_10.json",
+        "--noise",
+        "real",
+        "-o",
+        page.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.contains("WARNING"), "{out}");
+}
+
+#[test]
 fn a_noise_file_is_read_and_its_errors_are_located() {
     let dir = tempfile::tempdir().unwrap();
     let good = dir.path().join("noise.toml");
