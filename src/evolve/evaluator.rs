@@ -151,7 +151,7 @@ impl SimEvaluator {
             trace,
             ..self.episode
         };
-        self.episodes_on(tree, &maps, &cfg)
+        self.episodes_on(tree, &maps, &cfg, SHOWN)
     }
 
     /// The training maps of `generation`: drawn from the pool, or the experiment's maps.
@@ -248,13 +248,19 @@ impl SimEvaluator {
         crate::syntax::source::fnv1a(text.as_bytes())
     }
 
-    /// One episode per map of `maps`.
-    fn episodes_on(&self, tree: &Tree, maps: &[&Map], cfg: &EpisodeConfig) -> Vec<Episode> {
+    /// One episode per map of `maps`, map `k` under the noise of episode `k` of `generation`.
+    fn episodes_on(
+        &self,
+        tree: &Tree,
+        maps: &[&Map],
+        cfg: &EpisodeConfig,
+        generation: u64,
+    ) -> Vec<Episode> {
         let mut ctl = self.controller(&self.program(tree), maps.len());
         maps.iter()
             .enumerate()
             .map(|(k, m)| {
-                let cfg = self.noisy(cfg, SHOWN, k);
+                let cfg = self.noisy(cfg, generation, k);
                 Sim::new(m, &m.robot).run(ctl.as_mut(), &cfg)
             })
             .collect()
@@ -315,13 +321,10 @@ impl SimEvaluator {
 impl Evaluator for SimEvaluator {
     fn evaluate(&self, tree: &Tree, generation: u64) -> Vec<EpisodeSummary> {
         let maps = self.training_maps(generation);
-        let mut ctl = self.controller(&self.program(tree), maps.len());
-        maps.iter()
-            .enumerate()
-            .map(|(k, m)| {
-                let cfg = self.training_episode(generation, k);
-                self.summarize(&Sim::new(m, &m.robot).run(ctl.as_mut(), &cfg), m)
-            })
+        self.episodes_on(tree, &maps, &self.scoring_episode(), generation)
+            .iter()
+            .zip(maps)
+            .map(|(e, m)| self.summarize(e, m))
             .collect()
     }
 

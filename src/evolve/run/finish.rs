@@ -42,16 +42,12 @@ impl Run {
     /// map [`NOISE_SEEDS`] times.
     fn suites(&self, key: &str, specs: &[String]) -> Result<Vec<Suite>, EvolveError> {
         let base = self.dir.root();
-        let noisy = self
-            .exp
-            .noise
-            .as_ref()
-            .filter(|_| self.exp.noise_model().is_some());
+        let noise = self.exp.noise_model().and(self.exp.noise.as_ref());
         specs
             .iter()
             .map(|s| {
                 let suite = load_suite(s, base).map_err(|m| ConfigError::new(key, m))?;
-                Ok(match noisy {
+                Ok(match noise {
                     Some(n) => suite.under_noise(n.label(), NOISE_SEEDS),
                     None => suite,
                 })
