@@ -109,7 +109,7 @@ fn main() {
         scan_all: false,
         end_on_contact: true,
         min_all: false,
-        noise: None,
+        ..EpisodeConfig::default()
     };
     println!("{p:?}");
     for s in &suites {

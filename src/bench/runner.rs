@@ -8,7 +8,7 @@ use super::stats::{Outcome, Summary};
 use super::suite::Suite;
 use super::BenchError;
 use crate::sim::noise::episode_seed;
-use crate::sim::{EpisodeConfig, Map, Noise, NoiseDraw, Sim, TraceRow};
+use crate::sim::{EpisodeConfig, Indexing, Map, Noise, NoiseDraw, Sim, TraceRow};
 use crate::syntax::source::fnv1a;
 use rayon::prelude::*;
 
@@ -24,6 +24,8 @@ pub struct BenchConfig {
     /// The noise every episode runs under (`None`: the exact simulator), each map's drawn
     /// from a seed of the map's name ([`BenchConfig::episode_on`]).
     pub noise: Option<Noise>,
+    /// When maps are queried through a spatial index (the same results either way).
+    pub indexing: Indexing,
 }
 
 impl BenchConfig {
@@ -39,6 +41,7 @@ impl BenchConfig {
             // A bench reads no laser metric.
             min_all: false,
             noise: None,
+            indexing: self.indexing,
         }
     }
 
@@ -63,6 +66,7 @@ impl Default for BenchConfig {
             dt: 0.1,
             traces: false,
             noise: None,
+            indexing: Indexing::Auto,
         }
     }
 }

@@ -4,6 +4,7 @@ use super::common::{check_out, outln, print, written_size};
 use anyhow::{bail, Result};
 use gpc::bench::{report, run_suite, BenchConfig, Contender, Suite};
 use gpc::engine::Engine;
+use gpc::sim::Indexing;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -70,6 +71,28 @@ pub struct BenchArgs {
     /// success counts over maps × seeds.
     #[arg(long, default_value_t = 5, value_name = "N")]
     pub noise_seeds: u32,
+    /// When maps are queried through a spatial index: auto (maps of more than 512 primitives),
+    /// always or never. The results are the same bits; only the time differs.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub spatial_index: SpatialIndex,
+}
+
+/// `--spatial-index`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpatialIndex {
+    Auto,
+    Always,
+    Never,
+}
+
+impl From<SpatialIndex> for Indexing {
+    fn from(s: SpatialIndex) -> Indexing {
+        match s {
+            SpatialIndex::Auto => Indexing::Auto,
+            SpatialIndex::Always => Indexing::Always,
+            SpatialIndex::Never => Indexing::Never,
+        }
+    }
 }
 
 /// `out.png` for the only suite, `out-2.png` for the third of several.
@@ -148,6 +171,7 @@ pub fn bench(a: BenchArgs) -> Result<()> {
     let base = BenchConfig {
         traces: a.png.is_some() || a.svg.is_some() || a.html.is_some(),
         noise,
+        indexing: a.spatial_index.into(),
         ..BenchConfig::default()
     };
     let mut results = Vec::new();

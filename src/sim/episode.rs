@@ -2,7 +2,7 @@
 //! metrics, traces (and their CSV), and a constant controller for tests (the reactive and DWA
 //! baselines live in `baseline`).
 
-use super::geom::{Geometry, P2};
+use super::geom::{Geometry, Indexing, P2};
 use super::laser::{sensor_position, Laser};
 use super::map::{write_atomic, Map, MapError};
 use super::motion::{centre_distance, step, MotionScratch, Pose, StepResult, CONTACT_EPS};
@@ -63,6 +63,10 @@ pub struct EpisodeConfig {
     /// is the exact simulator.
     #[serde(skip)]
     pub noise: Option<NoiseDraw>,
+    /// When the map's geometry is queried through a spatial index: the same episode either
+    /// way, bit for bit, so this only changes the time (see [`Indexing`]).
+    #[serde(skip)]
+    pub indexing: Indexing,
 }
 
 impl EpisodeConfig {
@@ -87,6 +91,7 @@ impl Default for EpisodeConfig {
             end_on_contact: false,
             min_all: false,
             noise: None,
+            indexing: Indexing::Auto,
         }
     }
 }
@@ -299,6 +304,9 @@ impl Sim {
     /// counted (the same metric updates, in the same order, so the episode is bit for bit the
     /// one simulated step by step) without sensing, calling the controller or moving.
     pub fn run(&mut self, controller: &mut dyn Controller, cfg: &EpisodeConfig) -> Episode {
+        if self.geom.indexing() != cfg.indexing {
+            self.geom.set_indexing(cfg.indexing);
+        }
         controller.reset();
         self.masked = self.set_mask(controller, cfg);
         let n_steps = cfg.steps();

@@ -1,6 +1,8 @@
 //! Obstacle geometry: maps flattened into segments and circles, exact distance and ray queries.
 
+use super::index::{Aabb, BoxGrid};
 use serde::{Deserialize, Serialize};
+use std::sync::{Arc, OnceLock};
 
 /// A 2D point or vector.
 pub type P2 = [f64; 2];
@@ -39,6 +41,91 @@ pub struct Geometry {
     solids: Vec<Vec<P2>>,
     /// See [`Geometry::revision`].
     revision: u64,
+    /// See [`Geometry::index`]; built at the first query, dropped at every change.
+    index: OnceLock<Option<Arc<PrimIndex>>>,
+    /// When the geometry has an index.
+    indexing: Indexing,
+}
+
+/// When a geometry builds a spatial index ([`Geometry::index`]) and the laser grids over it.
+/// The answers are the same bits either way; only the time differs, so this is for
+/// measurement and for the tests that check that.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Indexing {
+    /// Above [`INDEXED_FROM`] primitives.
+    #[default]
+    Auto,
+    /// Whatever the number of primitives.
+    Always,
+    /// Never: every query passes over every primitive.
+    Never,
+}
+
+/// Worlds of more primitives than this get a spatial index ([`Geometry::index`], with
+/// [`Indexing::Auto`]): below it, a
+/// pass over every primitive costs less than the cells (BARN's worlds, 190–370 primitives,
+/// run as fast either way; `cargo bench --bench scaling`).
+pub const INDEXED_FROM: usize = 512;
+
+/// The smallest cell of a geometry's index (m): about the reach of a collision query.
+const INDEX_CELL: f64 = 0.25;
+
+/// A geometry's spatial index: item `k` is segment `k` for `k` below the number of segments,
+/// else disc `k − segments`.
+#[derive(Debug)]
+pub struct PrimIndex {
+    grid: BoxGrid,
+    segments: u32,
+}
+
+/// A primitive of a [`PrimIndex`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Prim {
+    Segment(usize),
+    Circle(usize),
+}
+
+impl PrimIndex {
+    fn new(segments: &[Segment], circles: &[Circle]) -> PrimIndex {
+        let boxes: Vec<Aabb> = segments
+            .iter()
+            .map(segment_box)
+            .chain(circles.iter().map(circle_box))
+            .collect();
+        PrimIndex {
+            grid: BoxGrid::new(&boxes, INDEX_CELL),
+            segments: segments.len() as u32,
+        }
+    }
+
+    /// The grid over the primitives' boxes.
+    #[inline]
+    pub fn grid(&self) -> &BoxGrid {
+        &self.grid
+    }
+
+    /// Which primitive item `k` is.
+    #[inline]
+    pub fn prim(&self, k: u32) -> Prim {
+        if k < self.segments {
+            Prim::Segment(k as usize)
+        } else {
+            Prim::Circle((k - self.segments) as usize)
+        }
+    }
+}
+
+/// The bounding box of a segment.
+pub fn segment_box(s: &Segment) -> Aabb {
+    (
+        [s.a[0].min(s.b[0]), s.a[1].min(s.b[1])],
+        [s.a[0].max(s.b[0]), s.a[1].max(s.b[1])],
+    )
+}
+
+/// The bounding box of a disc.
+pub fn circle_box(c: &Circle) -> Aabb {
+    ([c.c[0] - c.r, c.c[1] - c.r], [c.c[0] + c.r, c.c[1] + c.r])
 }
 
 /// A revision no geometry has had (process-wide, so no two geometries share one unless one
@@ -56,6 +143,8 @@ impl Default for Geometry {
             circles: Vec::new(),
             solids: Vec::new(),
             revision: fresh_revision(),
+            index: OnceLock::new(),
+            indexing: Indexing::Auto,
         }
     }
 }
@@ -242,14 +331,53 @@ impl Geometry {
 
     /// The straight edges, to change (which gives the geometry a fresh revision).
     pub fn segments_mut(&mut self) -> &mut Vec<Segment> {
-        self.revision = fresh_revision();
+        self.changed();
         &mut self.segments
     }
 
     /// The discs, to change (which gives the geometry a fresh revision).
     pub fn circles_mut(&mut self) -> &mut Vec<Circle> {
-        self.revision = fresh_revision();
+        self.changed();
         &mut self.circles
+    }
+
+    /// A fresh revision, and no index until the next query.
+    fn changed(&mut self) {
+        self.revision = fresh_revision();
+        self.index = OnceLock::new();
+    }
+
+    /// The spatial index of the primitives, built at the first call after a change; `None` in
+    /// a world of at most [`INDEXED_FROM`] primitives, where a pass over all of them is
+    /// cheaper. A query through it visits the primitives its cells cannot rule out and applies
+    /// the same tests to them, so it answers bit for bit what the pass over all would.
+    pub fn index(&self) -> Option<&PrimIndex> {
+        self.index
+            .get_or_init(|| {
+                self.indexed()
+                    .then(|| Arc::new(PrimIndex::new(&self.segments, &self.circles)))
+            })
+            .as_deref()
+    }
+
+    /// When the geometry has an index.
+    pub fn indexing(&self) -> Indexing {
+        self.indexing
+    }
+
+    /// Whether queries go through an index (see [`Indexing`]).
+    pub fn indexed(&self) -> bool {
+        match self.indexing {
+            Indexing::Auto => self.segments.len() + self.circles.len() > INDEXED_FROM,
+            Indexing::Always => true,
+            Indexing::Never => false,
+        }
+    }
+
+    /// Sets when the geometry has an index (a fresh revision, so a laser rebuilds its copy).
+    pub fn set_indexing(&mut self, indexing: Indexing) {
+        self.changed();
+        self.indexing = indexing;
     }
 
     /// A number that changes whenever the geometry does: two geometries with the same revision
@@ -262,7 +390,7 @@ impl Geometry {
 
     /// Adds a closed solid polygon: its edges and its solid shape.
     pub fn add_polygon(&mut self, pts: &[P2]) {
-        self.revision = fresh_revision();
+        self.changed();
         let n = pts.len();
         for i in 0..n {
             self.segments.push(Segment {
@@ -275,7 +403,7 @@ impl Geometry {
 
     /// Adds an open polyline (a thin wall).
     pub fn add_polyline(&mut self, pts: &[P2]) {
-        self.revision = fresh_revision();
+        self.changed();
         for w in pts.windows(2) {
             self.segments.push(Segment { a: w[0], b: w[1] });
         }

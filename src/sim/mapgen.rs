@@ -6,7 +6,8 @@ pub mod barn;
 pub mod deceptive;
 
 use super::geom::{
-    norm, point_in_polygon, point_segment_distance, sub, Circle, Geometry, Segment, P2,
+    circle_box, norm, point_in_polygon, point_segment_distance, segment_box, sub, Circle, Geometry,
+    Segment, P2,
 };
 use super::map::{BoxObs, CircleObs, Map, MapError};
 use rand::rngs::ChaCha8Rng;
@@ -81,12 +82,26 @@ impl std::str::FromStr for MapKind {
 
 /// Attempts (with derived seeds) before giving up.
 pub const MAX_ATTEMPTS: u64 = 200;
-/// Cell size of the solvability grid (m).
+/// Cell size of the solvability grid (m) of a world up to [`FINE_SIDE`] a side.
 pub const GRID_RES: f64 = 0.05;
-/// The largest side of a generated world (m): its solvability grid stays at 2000 × 2000.
-pub const MAX_SIZE: f64 = 100.0;
-/// The most obstacles of a generated map.
-pub const MAX_GENERATED_OBSTACLES: usize = 10_000;
+/// The largest side (m) whose solvability grid has cells of [`GRID_RES`]; a larger world's
+/// cells grow with it, so the grid stays at 2000 × 2000 cells at most ([`grid_res`]).
+pub const FINE_SIDE: f64 = 100.0;
+/// The largest side of a generated world (m): a map's own limit.
+pub const MAX_SIZE: f64 = super::map::MAX_WORLD_SIZE;
+/// The most obstacles of a generated map: a map's own limit.
+pub const MAX_GENERATED_OBSTACLES: usize = super::map::MAX_OBSTACLES;
+
+/// The cell size of the solvability grid of a world of sides `size`: [`GRID_RES`] up to
+/// [`FINE_SIDE`], then the longer side over 2000.
+pub fn grid_res(size: P2) -> f64 {
+    let side = size[0].max(size[1]);
+    if side <= FINE_SIDE {
+        GRID_RES
+    } else {
+        side / (FINE_SIDE / GRID_RES)
+    }
+}
 
 /// Generates a map of `size` metres with `obstacles` obstacles whose goal is reachable for the
 /// default robot; deterministic in `seed`. Retries with derived seeds if unsolvable. A
@@ -120,7 +135,7 @@ pub fn generate(seed: u64, size: P2, obstacles: usize, kind: MapKind) -> Result<
             MapKind::Office => deceptive::office(&mut rng, n, size),
             _ => Some(candidate(&mut rng, n, size, obstacles, kind)),
         };
-        if let Some(m) = m.filter(|m| m.validate().is_ok() && bfs_path(m, GRID_RES).is_some()) {
+        if let Some(m) = m.filter(|m| m.validate().is_ok() && solvable(m)) {
             return Ok(m);
         }
     }
@@ -144,7 +159,7 @@ fn barn_world(seed: u64) -> Result<Map, MapError> {
             continue;
         }
         let m = barn::world(seed, &field);
-        if m.validate().is_ok() && bfs_path(&m, GRID_RES).is_some() {
+        if m.validate().is_ok() && solvable(&m) {
             return Ok(m);
         }
     }
@@ -226,14 +241,16 @@ fn candidate(rng: &mut ChaCha8Rng, name: String, size: P2, n: usize, kind: MapKi
 }
 
 /// A shortest grid path (cell centres, start to goal) for the robot's centre, over free cells
-/// of a grid with cell size `res` whose centres have clearance ≥ the body radius; `None` if the
-/// goal cannot be reached.
+/// of a grid with cell size `res` whose centres have clearance ≥ the body radius (plus half a
+/// cell where cells are coarser than [`GRID_RES`], so the body is clear all along the step
+/// between two neighbouring centres too); `None` if the goal cannot be reached.
 pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
     let g = map.geometry();
     let [x0, y0, x1, y1] = map.bounds;
     let nx = ((x1 - x0) / res).ceil() as usize;
     let ny = ((y1 - y0) / res).ceil() as usize;
-    let r = map.robot.body_radius;
+    let coarse = if res > GRID_RES { 0.5 * res } else { 0.0 };
+    let r = map.robot.body_radius + coarse;
     let grid = Grid {
         origin: [x0, y0],
         res,
@@ -254,7 +271,8 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
     let mut q = VecDeque::new();
     prev[s] = s;
     q.push_back(s);
-    let gr = map.goal_radius;
+    // A coarse grid may have no centre within the goal's radius: one within a cell will do.
+    let gr = map.goal_radius.max(coarse * 2.0);
     while let Some(k) = q.pop_front() {
         let p = grid.centre_of(k);
         if (p[0] - map.goal[0]).hypot(p[1] - map.goal[1]) <= gr {
@@ -299,18 +317,6 @@ pub fn bfs_path(map: &Map, res: f64) -> Option<Vec<P2>> {
 fn clear_by(g: &Geometry, p: P2, r: f64) -> bool {
     !g.segments().iter().any(|s| segment_near(p, s, r))
         && !g.circles().iter().any(|c| circle_near(p, c, r))
-}
-
-/// The bounding box of a segment and of a disc.
-fn segment_box(s: &Segment) -> (P2, P2) {
-    (
-        [s.a[0].min(s.b[0]), s.a[1].min(s.b[1])],
-        [s.a[0].max(s.b[0]), s.a[1].max(s.b[1])],
-    )
-}
-
-fn circle_box(c: &Circle) -> (P2, P2) {
-    ([c.c[0] - c.r, c.c[1] - c.r], [c.c[0] + c.r, c.c[1] + c.r])
 }
 
 /// Whether `p` is outside the box widened by `m` on every side.
@@ -408,9 +414,10 @@ fn drop_solid_cells(g: &Geometry, grid: &Grid, free: &mut [bool]) {
     }
 }
 
-/// Whether the map's goal is reachable for its robot (see [`bfs_path`]).
+/// Whether the map's goal is reachable for its robot (see [`bfs_path`], on a grid of
+/// [`grid_res`]).
 pub fn solvable(map: &Map) -> bool {
-    bfs_path(map, GRID_RES).is_some()
+    bfs_path(map, grid_res(map.size())).is_some()
 }
 
 #[cfg(test)]
@@ -468,7 +475,7 @@ mod tests {
     #[test]
     fn impossible_is_a_clear_error() {
         let e = generate(1, [1.0, 1.0], 3, MapKind::Boxes).unwrap_err();
-        assert!(e.to_string().contains("between 2x2 and 100 m"), "{e}");
+        assert!(e.to_string().contains("between 2x2 and 1000 m"), "{e}");
     }
 
     #[test]

@@ -4,8 +4,10 @@
 //! See `docs/semantics.md` for the exact semantics (robot defaults, laser geometry, collision rule,
 //! episode metrics).
 
+mod cells;
 pub mod episode;
 pub mod geom;
+pub mod index;
 pub mod laser;
 mod load;
 pub mod map;
@@ -19,7 +21,7 @@ pub use episode::{
     run_episode, trace_csv, write_trace_csv, ConstantController, Controller, Episode,
     EpisodeConfig, Sim, TraceRow,
 };
-pub use geom::Geometry;
+pub use geom::{Geometry, Indexing};
 pub use laser::{beam_angle, Laser};
 pub use map::{Map, MapError};
 pub use motion::{Pose, StepResult};

@@ -2,7 +2,8 @@
 //! rule (time of impact along the arc; the body never penetrates, moving away is free).
 
 use super::geom::{
-    cross, dot, norm, norm_lower_bound, point_segment_distance, segment_offset, sub, Geometry, P2,
+    cross, dot, norm, norm_lower_bound, point_segment_distance, segment_offset, sub, Circle,
+    Geometry, Prim, Segment, P2,
 };
 use super::robot::RobotParams;
 use serde::{Deserialize, Serialize};
@@ -220,28 +221,50 @@ impl Path {
 pub struct MotionScratch {
     near_seg: Vec<(u32, f64)>,
     near_circ: Vec<(u32, f64)>,
+    /// The index's candidates (item numbers), before the exact tests.
+    candidates: Vec<u32>,
 }
 
 /// Distance from the body's centre `p` to the nearest obstacle surface, over segments and discs
-/// (the centre is never inside a solid). `f64::INFINITY` in an empty world.
+/// (the centre is never inside a solid). `f64::INFINITY` in an empty world. Through the
+/// geometry's index where it has one: the same minimum over fewer primitives.
 #[inline]
 pub fn centre_distance(geom: &Geometry, p: P2) -> f64 {
-    // `hypot` is slow; an obstacle whose cheap lower bound is already no nearer than the
-    // nearest so far cannot lower the minimum, so only the others get the exact distance.
-    let mut d = f64::INFINITY;
-    for s in geom.segments() {
-        let v = segment_offset(p, s);
-        if norm_lower_bound(v) < d {
-            d = d.min(norm(v));
-        }
+    let Some(ix) = geom.index() else {
+        let d = geom
+            .segments()
+            .iter()
+            .fold(f64::INFINITY, |d, s| segment_min(p, s, d));
+        return geom.circles().iter().fold(d, |d, c| circle_min(p, c, d));
+    };
+    ix.grid()
+        .nearest(p, f64::INFINITY, |k, d| match ix.prim(k) {
+            Prim::Segment(i) => segment_min(p, &geom.segments()[i], d),
+            Prim::Circle(i) => circle_min(p, &geom.circles()[i], d),
+        })
+}
+
+/// `min(d, distance from p to s)`. `hypot` is slow; a segment whose cheap lower bound is
+/// already no nearer than `d` cannot lower the minimum, so only the others get the exact one.
+#[inline(always)]
+fn segment_min(p: P2, s: &Segment, d: f64) -> f64 {
+    let v = segment_offset(p, s);
+    if norm_lower_bound(v) < d {
+        d.min(norm(v))
+    } else {
+        d
     }
-    for c in geom.circles() {
-        let v = sub(p, c.c);
-        if norm_lower_bound(v) - c.r < d {
-            d = d.min(norm(v) - c.r);
-        }
+}
+
+/// `min(d, distance from p to c's surface)`, as [`segment_min`].
+#[inline(always)]
+fn circle_min(p: P2, c: &Circle, d: f64) -> f64 {
+    let v = sub(p, c.c);
+    if norm_lower_bound(v) - c.r < d {
+        d.min(norm(v) - c.r)
+    } else {
+        d
     }
-    d
 }
 
 /// Drives the robot from `pose` with wheel speeds `wheels` (rad/s) for `dt` seconds, stopping
@@ -335,32 +358,63 @@ fn centre_path(pose: Pose, v: f64, w: f64, straight: bool) -> Path {
 }
 
 /// Fills `scratch` with the obstacles within `reach` of `p0`, each with the radius the centre
-/// must keep from it (`radius`, or less where the robot already stands closer).
+/// must keep from it (`radius`, or less where the robot already stands closer), in index
+/// order. Through the geometry's index where it has one: the candidates its cells leave,
+/// sorted, get the same tests.
 fn gather_near(geom: &Geometry, p0: P2, radius: f64, reach: f64, scratch: &mut MotionScratch) {
     scratch.near_seg.clear();
     scratch.near_circ.clear();
-    // Exact distances only where the cheap lower bound is within reach (the same obstacles).
-    for (k, s) in geom.segments().iter().enumerate() {
-        let v = segment_offset(p0, s);
-        if norm_lower_bound(v) > reach {
-            continue;
+    let Some(ix) = geom.index() else {
+        for k in 0..geom.segments().len() {
+            near_segment(geom, k, p0, radius, reach, scratch);
         }
-        let d = norm(v);
-        if d <= reach {
-            scratch.near_seg.push((k as u32, radius.min(d - 1e-10)));
+        for k in 0..geom.circles().len() {
+            near_circle(geom, k, p0, radius, reach, scratch);
+        }
+        return;
+    };
+    let cand = &mut scratch.candidates;
+    cand.clear();
+    let (lo, hi) = (
+        [p0[0] - reach, p0[1] - reach],
+        [p0[0] + reach, p0[1] + reach],
+    );
+    ix.grid().for_each_in(lo, hi, |k| cand.push(k));
+    cand.sort_unstable();
+    cand.dedup();
+    for i in 0..scratch.candidates.len() {
+        match ix.prim(scratch.candidates[i]) {
+            Prim::Segment(k) => near_segment(geom, k, p0, radius, reach, scratch),
+            Prim::Circle(k) => near_circle(geom, k, p0, radius, reach, scratch),
         }
     }
-    for (k, c) in geom.circles().iter().enumerate() {
-        let v = sub(p0, c.c);
-        if norm_lower_bound(v) - c.r > reach {
-            continue;
-        }
-        let d = norm(v) - c.r;
-        if d <= reach {
-            scratch
-                .near_circ
-                .push((k as u32, c.r + radius.min(d - 1e-10)));
-        }
+}
+
+/// Gathers segment `k` if within `reach` of `p0` (the exact distance only where the cheap
+/// lower bound is within reach: the same segments).
+#[inline(always)]
+fn near_segment(g: &Geometry, k: usize, p0: P2, radius: f64, reach: f64, s: &mut MotionScratch) {
+    let v = segment_offset(p0, &g.segments()[k]);
+    if norm_lower_bound(v) > reach {
+        return;
+    }
+    let d = norm(v);
+    if d <= reach {
+        s.near_seg.push((k as u32, radius.min(d - 1e-10)));
+    }
+}
+
+/// Gathers disc `k` if its surface is within `reach` of `p0`, as [`near_segment`].
+#[inline(always)]
+fn near_circle(g: &Geometry, k: usize, p0: P2, radius: f64, reach: f64, s: &mut MotionScratch) {
+    let c = &g.circles()[k];
+    let v = sub(p0, c.c);
+    if norm_lower_bound(v) - c.r > reach {
+        return;
+    }
+    let d = norm(v) - c.r;
+    if d <= reach {
+        s.near_circ.push((k as u32, c.r + radius.min(d - 1e-10)));
     }
 }
 

@@ -1,6 +1,7 @@
 //! ROS map_server maps: the YAML description (read with saphyr, each value located), PGM
 //! (P2/P5) and PNG images, trinary thresholding, and merging occupied cells into a few boxes.
 
+pub use super::cells::merge_cells;
 use super::map::{BoxObs, GoalFile, Map, MapError, SideFile, DEFAULT_GOAL_RADIUS};
 use super::motion::Pose;
 use super::RobotParams;
@@ -304,45 +305,6 @@ fn parse_png(bytes: &[u8]) -> Result<Grey, String> {
     })
 }
 
-/// Merges the occupied cells of a `w×h` grid (row 0 at the top) into rectangles: runs of cells
-/// in a row, extended downwards while the next row has exactly the same run.
-/// Returns `(col0, row0, cols, rows)` per rectangle.
-pub fn merge_cells(w: usize, h: usize, occ: &[bool]) -> Vec<(usize, usize, usize, usize)> {
-    let mut done = Vec::new();
-    // Open rectangles: (c0, c1, r0, rows).
-    let mut open: Vec<(usize, usize, usize, usize)> = Vec::new();
-    for r in 0..h {
-        let row = &occ[r * w..(r + 1) * w];
-        let mut runs = Vec::new();
-        let mut c = 0;
-        while c < w {
-            if row[c] {
-                let s = c;
-                while c < w && row[c] {
-                    c += 1;
-                }
-                runs.push((s, c));
-            } else {
-                c += 1;
-            }
-        }
-        let mut next = Vec::with_capacity(runs.len());
-        for (s, e) in runs {
-            if let Some(i) = open.iter().position(|o| o.0 == s && o.1 == e) {
-                let mut o = open.swap_remove(i);
-                o.3 += 1;
-                next.push(o);
-            } else {
-                next.push((s, e, r, 1));
-            }
-        }
-        done.extend(open.drain(..).map(|o| (o.0, o.2, o.1 - o.0, o.3)));
-        open = next;
-    }
-    done.extend(open.into_iter().map(|o| (o.0, o.2, o.1 - o.0, o.3)));
-    done
-}
-
 /// Loads a map_server map: YAML, its image, and start/goal from `start_goal` or from the side
 /// file `<stem>.toml` next to the YAML (`[robot] start`, optional robot overrides, `[goal]`).
 /// Occupied cells become merged boxes; unknown cells (between the thresholds) are treated as
@@ -555,20 +517,6 @@ fn side_file(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn merge_rectangles() {
-        // 4x3: a 2x2 block and a single cell.
-        #[rustfmt::skip]
-        let occ = [
-            true, true, false, false,
-            true, true, false, true,
-            false, false, false, false,
-        ];
-        let mut r = merge_cells(4, 3, &occ);
-        r.sort();
-        assert_eq!(r, vec![(0, 0, 2, 2), (3, 1, 1, 1)]);
-    }
 
     #[test]
     fn yaml_parse() {

@@ -32,4 +32,5 @@ mod sim_maperr;
 mod sim_maps;
 mod sim_oracle;
 mod sim_ros;
+mod spatial_index;
 mod viewer;

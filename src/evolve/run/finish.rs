@@ -29,6 +29,7 @@ impl Run {
             dt: exp.dt,
             traces: false,
             noise: exp.noise_model(),
+            ..BenchConfig::default()
         };
         let val = self.suites("validation_suites", &exp.validation_suites)?;
         let test = self.suites("test_suites", &exp.test_suites)?;

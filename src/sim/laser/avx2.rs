@@ -241,24 +241,32 @@ fn live4(b: &Bounds, f: &Frame, s: &Sector) -> i32 {
     !_mm256_movemask_pd(_mm256_or_pd(ge(d2, ld(&b.far2)), outside)) & 0xf
 }
 
-/// The indices of the groups of `groups` (bounds `b`) that may be seen, into `live`. Every
-/// group gets empty spans, which is all that is read of the others (the fill overwrites the
-/// spans of the seen ones); branch-free, as whether a group is seen follows the pose.
+/// The indices of the groups of the bounds entries `entries` (of `b`, `n` groups in all) that
+/// may be seen, into `live`, in increasing order; branch-free, as whether a group is seen
+/// follows the pose. Only the seen groups are set up and queued, so nothing reads the others.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn cull(groups: &mut [Group], b: &[Bounds], f: &Frame, s: &Sector, on: bool, live: &mut Vec<u32>) {
+fn cull(
+    n: usize,
+    b: &[Bounds],
+    entries: &[u32],
+    f: &Frame,
+    s: &Sector,
+    on: bool,
+    live: &mut Vec<u32>,
+) {
     live.clear();
-    live.resize(groups.len(), 0);
-    let mut n = 0;
-    for (e, gs) in groups.chunks_mut(LANES).enumerate() {
+    live.resize(LANES * entries.len(), 0);
+    let mut at = 0;
+    for &e in entries {
+        let e = e as usize;
         let m = if on { live4(&b[e], f, s) } else { 0xf };
-        for (j, gr) in gs.iter_mut().enumerate() {
-            gr.span = NO_SPANS;
-            live[n] = (LANES * e + j) as u32;
-            n += (m >> j & 1) as usize;
+        for j in 0..(n - LANES * e).min(LANES) {
+            live[at] = (LANES * e + j) as u32;
+            at += (m >> j & 1) as usize;
         }
     }
-    live.truncate(n);
+    live.truncate(at);
 }
 
 /// The angles of a segment group's start and end points (`gr.point` and `gr.tmp[2..4]`),
@@ -303,8 +311,9 @@ pub(super) fn fill(p: &mut Prims, q: &mut Queue, c: &GeomCache, s: Setup, beams:
     let dg = (p.disc_start + p.n_discs).div_ceil(LANES);
     let (sgroups, dgroups) = p.groups[..dg].split_at_mut(sg);
     let (slive, dlive) = (&mut p.live_segs, &mut p.live_discs);
-    cull(sgroups, &c.seg_bounds, f, &s.sector, s.cull, slive);
-    cull(dgroups, &c.disc_bounds, f, &s.sector, s.cull, dlive);
+    let (se, de) = (&p.seg_entries, &p.disc_entries);
+    cull(sg, &c.seg_bounds, se, f, &s.sector, s.cull, slive);
+    cull(dg - sg, &c.disc_bounds, de, f, &s.sector, s.cull, dlive);
     for &gi in slive.iter() {
         seg_distances(&mut sgroups[gi as usize], &c.seg_groups[gi as usize], f);
     }

@@ -9,9 +9,15 @@
 //! a minimum over primitives), only the work.
 
 use super::maths::Frame;
+use super::queue::Kind;
 use super::LANES;
 use crate::inputs::LASER_RANGE;
 use crate::sim::geom::{Circle, Geometry, Segment, P2};
+use crate::sim::index::{Aabb, BoxGrid};
+
+/// The side of a cell of the groups' grids (m): a scan's 11.2 m square of range meets about
+/// 36 of them.
+const GROUP_CELL: f64 = 2.0;
 
 /// Slack of a group's bounds, in metres: far above the rounding of the bound itself and of the
 /// test in the sensor frame (a few ulp of coordinates within a few metres), so a group that
@@ -108,6 +114,12 @@ pub(super) struct GeomCache {
     pub seg_bounds: Vec<Bounds>,
     /// Bounds of the disc groups, four groups an entry.
     pub disc_bounds: Vec<Bounds>,
+    /// Where the geometry is indexed (`Geometry::indexed`), a grid over the segment
+    /// groups' bounding circles (item `g` is group `g`), so a scan tests only the entries of
+    /// groups near it; elsewhere every entry is tested.
+    seg_grid: Option<BoxGrid>,
+    /// The same for the disc groups.
+    disc_grid: Option<BoxGrid>,
     /// Whether convex quadrilaterals are marked (`SegGroup::side`), so scans drop their back
     /// faces; without it every face is cast (`Culling::back_faces`).
     back_faces: bool,
@@ -125,7 +137,49 @@ impl GeomCache {
             disc_groups: Vec::new(),
             seg_bounds: Vec::new(),
             disc_bounds: Vec::new(),
+            seg_grid: None,
+            disc_grid: None,
             back_faces,
+        }
+    }
+
+    /// The entries of `kind`'s bounds (four groups each) that hold a group whose bounding
+    /// circle may reach within range of a sensor at `o`, in increasing order, into `out`
+    /// (`seen` is scratch, one bit an entry): every entry unless `cull` and the geometry has
+    /// grids. A group of an entry left out fails the bounds test's range part from `o` (its
+    /// circle's box misses the range's), so the groups set up are the same as when every
+    /// entry is tested.
+    pub fn entries_near(
+        &self,
+        kind: Kind,
+        o: P2,
+        cull: bool,
+        seen: &mut Vec<u64>,
+        out: &mut Vec<u32>,
+    ) {
+        out.clear();
+        let (grid, n) = match kind {
+            Kind::Segments => (&self.seg_grid, self.seg_bounds.len()),
+            Kind::Discs => (&self.disc_grid, self.disc_bounds.len()),
+        };
+        let Some(g) = grid.as_ref().filter(|_| cull) else {
+            return out.extend(0..n as u32);
+        };
+        // A bit an entry rather than a sort: the entries come out in order, each once.
+        seen.clear();
+        seen.resize(n.div_ceil(64), 0);
+        let r = LASER_RANGE;
+        let (lo, hi) = ([o[0] - r, o[1] - r], [o[0] + r, o[1] + r]);
+        g.for_each_in(lo, hi, |gi| {
+            let e = gi as usize / LANES;
+            seen[e / 64] |= 1 << (e % 64);
+        });
+        for (w, &bits) in seen.iter().enumerate() {
+            let mut b = bits;
+            while b != 0 {
+                out.push((64 * w) as u32 + b.trailing_zeros());
+                b &= b - 1;
+            }
         }
     }
 
@@ -196,7 +250,23 @@ impl GeomCache {
                 .chunks(LANES)
                 .map(|ch| ch.iter().map(|c| (c.c, c.r)).collect()),
         );
+        let indexed = geom.indexed();
+        self.seg_grid = indexed.then(|| group_grid(&self.seg_bounds, self.seg_groups.len()));
+        self.disc_grid = indexed.then(|| group_grid(&self.disc_bounds, self.disc_groups.len()));
     }
+}
+
+/// A grid over the bounding circles of the first `n` groups of `b` (a circle's box: its
+/// centre ± its reach; a NaN bound, which never culls, is in every answer).
+fn group_grid(b: &[Bounds], n: usize) -> BoxGrid {
+    let boxes: Vec<Aabb> = (0..n)
+        .map(|g| {
+            let (e, j) = (&b[g / LANES], g % LANES);
+            let (c, r) = ([e.c[0][j], e.c[1][j]], e.reach[j]);
+            ([c[0] - r, c[1] - r], [c[0] + r, c[1] + r])
+        })
+        .collect();
+    BoxGrid::new(&boxes, GROUP_CELL)
 }
 
 /// `σ` of four segments (in group order, with `next[j]` the segment starting where segment `j`

@@ -74,6 +74,8 @@ use sweep::{min_search, Beams, Direct};
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 mod cache;
+#[cfg(test)]
+mod index_tests;
 mod maths;
 mod prims;
 mod queue;
@@ -458,7 +460,7 @@ impl Laser {
     fn fill(&mut self, geom: &Geometry, s: Setup) -> bool {
         self.cache.sync(geom);
         let (p, q, c) = (&mut self.prims, &mut self.queue, &self.cache);
-        p.begin(q, c);
+        p.begin(q, c, &s);
         #[cfg(target_arch = "x86_64")]
         let inside = if s.build == Build::Avx2 {
             // SAFETY: `Build::Avx2` is only given by the AVX2 builds of the scans, which run

@@ -71,6 +71,12 @@ pub(super) struct Prims {
     pub disc_start: usize,
     pub n_discs: usize,
     pub groups: Vec<Group>,
+    /// The bounds entries of segment groups near the sensor (`GeomCache::entries_near`).
+    pub seg_entries: Vec<u32>,
+    /// The same for the disc groups.
+    pub disc_entries: Vec<u32>,
+    /// Scratch of `GeomCache::entries_near`.
+    pub seen: Vec<u64>,
     /// Scratch of the AVX2 fill: the segment groups that passed the bounds test.
     pub live_segs: Vec<u32>,
     /// The same for the disc groups.

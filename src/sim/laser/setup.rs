@@ -4,7 +4,7 @@
 
 use super::cache::{Bounds, GeomCache, Sector};
 use super::maths::Frame;
-use super::prims::{Prims, NO_SPANS};
+use super::prims::Prims;
 use super::queue::{Kind, Queue};
 use super::sweep::Direct;
 use super::{Build, LANES};
@@ -34,9 +34,10 @@ fn group_live(b: &[Bounds], k: usize, f: &Frame, s: &Sector, cull: bool) -> bool
 }
 
 impl Prims {
-    /// Sizes the groups and empties the queue for the geometry of `c`, before either fill.
+    /// Sizes the groups, empties the queue and finds the bounds entries near the sensor of `s`
+    /// for the geometry of `c`, before either fill.
     #[inline(always)]
-    pub fn begin(&mut self, q: &mut Queue, c: &GeomCache) {
+    pub fn begin(&mut self, q: &mut Queue, c: &GeomCache, s: &Setup) {
         self.n_segs = c.segments().len();
         self.n_discs = c.discs.len();
         self.disc_start = self.n_segs.next_multiple_of(LANES);
@@ -45,45 +46,52 @@ impl Prims {
             self.groups.resize(ng, Default::default());
         }
         q.reset(2 * (self.disc_start + self.n_discs) + 2 * LANES);
+        let o = s.frame.o;
+        let seen = &mut self.seen;
+        c.entries_near(Kind::Segments, o, s.cull, seen, &mut self.seg_entries);
+        c.entries_near(Kind::Discs, o, s.cull, seen, &mut self.disc_entries);
     }
 
-    /// Fills the groups for the geometry of `c` (after [`Prims::begin`]) as `s` asks, in the
-    /// portable build, which queues every disc; a group whose bounds fail the sector (when
-    /// culling) gets empty spans and nothing else. Returns whether the sensor is inside a disc.
+    /// Fills the groups of the entries near the sensor for the geometry of `c` (after
+    /// [`Prims::begin`]) as `s` asks, in the portable build, which queues every disc; only the
+    /// groups whose bounds pass the sector (when culling) are set up and queued, segment
+    /// groups first, each kind in increasing order. Returns whether the sensor is inside a
+    /// disc.
     #[inline(always)]
     pub fn fill(&mut self, q: &mut Queue, c: &GeomCache, s: &Setup) -> bool {
         debug_assert!(s.build == Build::Portable);
         let (f, from, to) = (&s.frame, s.from, s.to);
-        let ng = (self.disc_start + self.n_discs).div_ceil(LANES);
         let sg = self.disc_start / LANES;
-        for gi in 0..sg {
-            if !group_live(&c.seg_bounds, gi, f, &s.sector, s.cull) {
-                self.groups[gi].span = NO_SPANS;
-                continue;
+        let n_seg_groups = self.n_segs.div_ceil(LANES);
+        for ei in 0..self.seg_entries.len() {
+            let e = self.seg_entries[ei] as usize;
+            for gi in LANES * e..(LANES * e + LANES).min(n_seg_groups) {
+                if !group_live(&c.seg_bounds, gi, f, &s.sector, s.cull) {
+                    continue;
+                }
+                for (i, seg) in c.segments().iter().enumerate().skip(LANES * gi).take(LANES) {
+                    self.fill_segment(i, f, seg, from, to);
+                }
+                self.drop_back_faces(gi, &c.seg_groups[gi].side);
+                let lanes = (self.n_segs - LANES * gi).min(LANES);
+                q.push_group(&self.groups[gi], LANES * gi, lanes, Kind::Segments);
             }
-            for (i, seg) in c.segments().iter().enumerate().skip(LANES * gi).take(LANES) {
-                self.fill_segment(i, f, seg, from, to);
-            }
-            self.drop_back_faces(gi, &c.seg_groups[gi].side);
         }
         let mut inside = false;
-        for gi in 0..ng - sg {
-            if !group_live(&c.disc_bounds, gi, f, &s.sector, s.cull) {
-                self.groups[sg + gi].span = NO_SPANS;
-                continue;
+        let n_disc_groups = self.n_discs.div_ceil(LANES);
+        for ei in 0..self.disc_entries.len() {
+            let e = self.disc_entries[ei] as usize;
+            for gi in LANES * e..(LANES * e + LANES).min(n_disc_groups) {
+                if !group_live(&c.disc_bounds, gi, f, &s.sector, s.cull) {
+                    continue;
+                }
+                for (i, d) in c.discs.iter().enumerate().skip(LANES * gi).take(LANES) {
+                    inside |= self.fill_disc(self.disc_start + i, f, d, from, to);
+                }
+                let base = self.disc_start + LANES * gi;
+                let lanes = (self.n_discs - LANES * gi).min(LANES);
+                q.push_group(&self.groups[sg + gi], base, lanes, Kind::Discs);
             }
-            for (i, d) in c.discs.iter().enumerate().skip(LANES * gi).take(LANES) {
-                inside |= self.fill_disc(self.disc_start + i, f, d, from, to);
-            }
-        }
-        for (gi, gr) in self.groups[..ng].iter().enumerate() {
-            let (kind, base, n) = if gi < sg {
-                (Kind::Segments, 0, self.n_segs)
-            } else {
-                (Kind::Discs, self.disc_start, self.n_discs)
-            };
-            let start = LANES * gi - base;
-            q.push_group(gr, LANES * gi, (n - start).min(LANES), kind);
         }
         inside
     }

@@ -219,18 +219,29 @@ fn assert_scans_agree(
     a: &mut Laser,
     b: &mut Laser,
 ) {
+    assert_scans_agree_on([(a, g), (b, g)], p, th, masks);
+}
+
+/// Scans of every kind by each laser of its geometry from `p`: the same bits, in the AVX2
+/// build and in the portable one.
+pub(super) fn assert_scans_agree_on(
+    [(a, ga), (b, gb)]: [(&mut Laser, &Geometry); 2],
+    p: P2,
+    th: f64,
+    masks: &[Vec<bool>],
+) {
     let (mut oa, mut ob) = (vec![0.0; SCAN_BEAMS], vec![0.0; SCAN_BEAMS]);
     for avx in [true, false] {
         for req in requests(masks) {
             let (ma, mb) = if avx {
                 (
-                    a.scan_dispatch(g, p, th, req, &mut oa),
-                    b.scan_dispatch(g, p, th, req, &mut ob),
+                    a.scan_dispatch(ga, p, th, req, &mut oa),
+                    b.scan_dispatch(gb, p, th, req, &mut ob),
                 )
             } else {
                 (
-                    a.scan_impl(g, p, th, req, &mut oa, Build::Portable),
-                    b.scan_impl(g, p, th, req, &mut ob, Build::Portable),
+                    a.scan_impl(ga, p, th, req, &mut oa, Build::Portable),
+                    b.scan_impl(gb, p, th, req, &mut ob, Build::Portable),
                 )
             };
             assert_eq!(ma.to_bits(), mb.to_bits(), "{p:?} {th} {req:?}");
@@ -239,11 +250,11 @@ fn assert_scans_agree(
             }
         }
         let (ma, mb) = if avx {
-            (a.scan_min(g, p, th), b.scan_min(g, p, th))
+            (a.scan_min(ga, p, th), b.scan_min(gb, p, th))
         } else {
             (
-                a.scan_min_impl(g, p, th, Build::Portable),
-                b.scan_min_impl(g, p, th, Build::Portable),
+                a.scan_min_impl(ga, p, th, Build::Portable),
+                b.scan_min_impl(gb, p, th, Build::Portable),
             )
         };
         assert_eq!(ma.to_bits(), mb.to_bits(), "{p:?} {th} min");
@@ -375,7 +386,7 @@ fn assert_builds_agree(g: &Geometry, p: P2, th: f64, a: &mut Laser, b: &mut Lase
 }
 
 /// Masks whose sectors are narrow, a half turn or so, and wide.
-fn sector_masks() -> Vec<Vec<bool>> {
+pub(super) fn sector_masks() -> Vec<Vec<bool>> {
     [
         (0, 4),
         (100, 250),
