@@ -8,8 +8,8 @@
 //! (generated clutter, BARN's cylinders, a map_server image's boxes), with a few long walls.
 //! A grid whose cell holds about one item is built in one counting pass, answers a box query
 //! with a few cell lookups and no tree walk, and its cost does not depend on the order items
-//! were added. A BVH measured no better on such fields and costs a sort to build; it would pay
-//! off on worlds whose items differ in size by orders of magnitude, which gpc does not make.
+//! were added. A BVH would pay off on worlds whose items differ in size by orders of
+//! magnitude, which gpc does not make; it was not tried.
 //!
 //! # The invariant
 //!

@@ -365,11 +365,11 @@ fn gather_near(geom: &Geometry, p0: P2, radius: f64, reach: f64, scratch: &mut M
     scratch.near_seg.clear();
     scratch.near_circ.clear();
     let Some(ix) = geom.index() else {
-        for k in 0..geom.segments().len() {
-            near_segment(geom, k, p0, radius, reach, scratch);
+        for (k, s) in geom.segments().iter().enumerate() {
+            near_segment(s, k, p0, radius, reach, scratch);
         }
-        for k in 0..geom.circles().len() {
-            near_circle(geom, k, p0, radius, reach, scratch);
+        for (k, c) in geom.circles().iter().enumerate() {
+            near_circle(c, k, p0, radius, reach, scratch);
         }
         return;
     };
@@ -384,17 +384,17 @@ fn gather_near(geom: &Geometry, p0: P2, radius: f64, reach: f64, scratch: &mut M
     cand.dedup();
     for i in 0..scratch.candidates.len() {
         match ix.prim(scratch.candidates[i]) {
-            Prim::Segment(k) => near_segment(geom, k, p0, radius, reach, scratch),
-            Prim::Circle(k) => near_circle(geom, k, p0, radius, reach, scratch),
+            Prim::Segment(k) => near_segment(&geom.segments()[k], k, p0, radius, reach, scratch),
+            Prim::Circle(k) => near_circle(&geom.circles()[k], k, p0, radius, reach, scratch),
         }
     }
 }
 
-/// Gathers segment `k` if within `reach` of `p0` (the exact distance only where the cheap
-/// lower bound is within reach: the same segments).
+/// Gathers segment `seg` (number `k`) if within `reach` of `p0` (the exact distance only
+/// where the cheap lower bound is within reach: the same segments).
 #[inline(always)]
-fn near_segment(g: &Geometry, k: usize, p0: P2, radius: f64, reach: f64, s: &mut MotionScratch) {
-    let v = segment_offset(p0, &g.segments()[k]);
+fn near_segment(seg: &Segment, k: usize, p0: P2, radius: f64, reach: f64, s: &mut MotionScratch) {
+    let v = segment_offset(p0, seg);
     if norm_lower_bound(v) > reach {
         return;
     }
@@ -404,10 +404,10 @@ fn near_segment(g: &Geometry, k: usize, p0: P2, radius: f64, reach: f64, s: &mut
     }
 }
 
-/// Gathers disc `k` if its surface is within `reach` of `p0`, as [`near_segment`].
+/// Gathers disc `c` (number `k`) if its surface is within `reach` of `p0`, as
+/// [`near_segment`].
 #[inline(always)]
-fn near_circle(g: &Geometry, k: usize, p0: P2, radius: f64, reach: f64, s: &mut MotionScratch) {
-    let c = &g.circles()[k];
+fn near_circle(c: &Circle, k: usize, p0: P2, radius: f64, reach: f64, s: &mut MotionScratch) {
     let v = sub(p0, c.c);
     if norm_lower_bound(v) - c.r > reach {
         return;
