@@ -395,7 +395,7 @@ fn sizes_that_would_exhaust_memory_are_refused() {
             "-o",
             "/dev/null",
         ],
-        &["between 2x2 and 100 m"],
+        &["between 2x2 and 1000 m"],
     );
     fails_with(
         &[
@@ -408,7 +408,7 @@ fn sizes_that_would_exhaust_memory_are_refused() {
             "-o",
             "/dev/null",
         ],
-        &["between 2x2 and 100 m"],
+        &["between 2x2 and 1000 m"],
     );
     fails_with(
         &[
