@@ -40,7 +40,8 @@ pub struct SimArgs {
     pub engine: Option<Engine>,
     /// Simulate under noise (default: the run's, else none): a preset (none, mild, real) or a
     /// TOML file of a noise model (docs/semantics.md, "Noise"). The scan the controller reads
-    /// and the wheels in the trace are the noisy ones; the laser minimum is the exact one.
+    /// and the wheels in the trace are the noisy ones (the commanded ones beside them, as cmd_l and
+    /// cmd_r); the laser minimum is the exact one.
     #[arg(long, value_name = "PRESET|FILE")]
     pub noise: Option<String>,
     /// The seed of the noise (default: the run's seed, else 1); each map draws its own.

@@ -108,10 +108,16 @@ pub struct TraceRow {
     pub y: f64,
     /// Heading (rad).
     pub theta: f64,
-    /// Left wheel speed commanded at this step (rad/s).
+    /// Left wheel speed executed in this step (rad/s): the command, or under noise what the
+    /// wheels did instead.
     pub wheel_l: f64,
-    /// Right wheel speed commanded at this step (rad/s).
+    /// Right wheel speed executed in this step (rad/s).
     pub wheel_r: f64,
+    /// Under noise, the wheel speeds the controller commanded in this step (left, right), which
+    /// latency and wheel noise turned into `wheel_l` and `wheel_r`; `None` in the exact
+    /// simulator, where the two are the same.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub commanded: Option<[f64; 2]>,
     /// Laser minimum at this pose (m).
     pub laser_min: f64,
     /// Distance from the robot's centre to the goal (m).
@@ -137,6 +143,7 @@ impl TraceRow {
             theta: pose.theta,
             wheel_l: wheels[0],
             wheel_r: wheels[1],
+            commanded: None,
             laser_min,
             goal_dist,
             contact,
@@ -323,6 +330,8 @@ impl Sim {
         let goal = self.goal;
         let gdist = |p: Pose| (goal[0] - p.x).hypot(goal[1] - p.y);
         let mut wheels = [0.0; 2];
+        // The last command, where noise may make the executed wheels differ from it.
+        let mut commanded = noise.is_some().then_some([0.0; 2]);
         let mut d_prev = gdist(pose);
         let mut ep = Episode::start(d_prev, self.d_max, pose);
         let mut clearance = centre_distance(&self.geom, pose.pos()) - r_body;
@@ -351,6 +360,7 @@ impl Sim {
                     let max = self.params.max_wheel_speed;
                     let mut w = wheels_from_output(out, max);
                     if let Some(n) = noise.as_mut() {
+                        commanded = Some(w);
                         w = n.execute(w, max);
                     }
                     let r = step(&self.geom, &params, pose, w, cfg.dt, &mut self.motion);
@@ -369,7 +379,8 @@ impl Sim {
             ep.count_goal_change(d - d_prev);
             if let Some(t) = trace.as_mut() {
                 let at = k as f64 * cfg.dt;
-                t.push(TraceRow::of(at, row_pose, wheels, lmin, d_prev, contact));
+                let row = TraceRow::of(at, row_pose, wheels, lmin, d_prev, contact);
+                t.push(TraceRow { commanded, ..row });
             }
             d_prev = d;
             k += 1;
@@ -385,7 +396,8 @@ impl Sim {
             // Final state row.
             let lmin = self.sense(pose, wheels, None, &mut buf);
             let at = k as f64 * cfg.dt;
-            t.push(TraceRow::of(at, pose, wheels, lmin, d_prev, in_contact));
+            let row = TraceRow::of(at, pose, wheels, lmin, d_prev, in_contact);
+            t.push(TraceRow { commanded, ..row });
         }
         self.buf = buf;
         ep.steps = k as u32;
@@ -539,12 +551,25 @@ pub const TRACE_CSV_COMMENT: &str = "\
 /// The column names of a trace CSV, after [`TRACE_CSV_COMMENT`].
 pub const TRACE_CSV_HEADER: &str = "t,x,y,theta,wheel_l,wheel_r,laser_min,goal_dist,contact";
 
-/// A trace as CSV text: [`TRACE_CSV_COMMENT`], [`TRACE_CSV_HEADER`], one line per row.
+/// The `#` lines and the columns a trace of a noisy episode adds, after the others.
+const TRACE_CSV_COMMANDED: &str = "\
+# under noise, wheel_l and wheel_r are the speeds the wheels executed (latency and wheel
+# noise applied to the command), and:
+# cmd_l      the left and right wheel speeds the controller commanded in this step (rad/s)
+# cmd_r
+";
+
+/// A trace as CSV text: [`TRACE_CSV_COMMENT`], [`TRACE_CSV_HEADER`], one line per row; a
+/// noisy episode's trace adds the commanded wheels as `cmd_l` and `cmd_r`.
 pub fn trace_csv(trace: &[TraceRow]) -> String {
     let mut s = String::with_capacity(160 * (trace.len() + 1));
+    let noisy = trace.iter().any(|r| r.commanded.is_some());
     s.push_str(TRACE_CSV_COMMENT);
+    if noisy {
+        s.push_str(TRACE_CSV_COMMANDED);
+    }
     s.push_str(TRACE_CSV_HEADER);
-    s.push('\n');
+    s.push_str(if noisy { ",cmd_l,cmd_r\n" } else { "\n" });
     for r in trace {
         let nums = [
             r.t,
@@ -560,7 +585,12 @@ pub fn trace_csv(trace: &[TraceRow]) -> String {
             s.push_str(&fmt_num(x));
             s.push(',');
         }
-        let _ = writeln!(s, "{}", r.contact as u8);
+        let _ = write!(s, "{}", r.contact as u8);
+        if noisy {
+            let [l, r] = r.commanded.unwrap_or([f64::NAN; 2]);
+            let _ = write!(s, ",{},{}", fmt_num(l), fmt_num(r));
+        }
+        s.push('\n');
     }
     s
 }

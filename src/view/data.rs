@@ -253,9 +253,15 @@ pub struct EpisodeRecord {
     /// Heading (rad, 4 decimals).
     pub theta: Vec<Option<f64>>,
     pub title: String,
-    /// Wheel commands (rad/s, 3 decimals).
+    /// Wheel speeds executed (rad/s, 3 decimals).
     pub wheel_l: Vec<Option<f64>>,
     pub wheel_r: Vec<Option<f64>>,
+    /// Under noise, the wheel speeds commanded (rad/s, 3 decimals), which latency and wheel
+    /// noise made into `wheel_l` and `wheel_r`; left out in the exact simulator.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cmd_l: Option<Vec<Option<f64>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cmd_r: Option<Vec<Option<f64>>>,
     /// Position (m, 4 decimals).
     pub x: Vec<Option<f64>>,
     pub y: Vec<Option<f64>>,
@@ -309,6 +315,7 @@ impl EpisodeRecord {
     pub fn of(d: &EpisodeData) -> EpisodeRecord {
         let ep = d.episode;
         let rows = ep.trace.as_deref().unwrap_or(&[]);
+        let noisy = rows.iter().any(|r| r.commanded.is_some());
         let col = |f: &dyn Fn(&crate::sim::TraceRow) -> f64, digits| -> Vec<Option<f64>> {
             rows.iter().map(|r| num(f(r), digits)).collect()
         };
@@ -340,6 +347,8 @@ impl EpisodeRecord {
             title: d.title.clone(),
             wheel_l: col(&|r| r.wheel_l, 3),
             wheel_r: col(&|r| r.wheel_r, 3),
+            cmd_l: noisy.then(|| col(&|r| r.commanded.map_or(f64::NAN, |c| c[0]), 3)),
+            cmd_r: noisy.then(|| col(&|r| r.commanded.map_or(f64::NAN, |c| c[1]), 3)),
             x: col(&|r| r.x, 4),
             y: col(&|r| r.y, 4),
         }

@@ -235,6 +235,7 @@
     $("status").textContent =
       "pose      x " + fmt(ep.x[s], 3) + " m   y " + fmt(ep.y[s], 3) + " m   heading " + fmt(deg, 1) + " deg\n" +
       "wheels    left " + fmt(ep.wheel_l[s], 3) + "   right " + fmt(ep.wheel_r[s], 3) + " rad/s" + (last ? " (the last step's)" : "") + "\n" +
+      (ep.cmd_l ? "commanded left " + fmt(ep.cmd_l[s], 3) + "   right " + fmt(ep.cmd_r[s], 3) + " rad/s (the wheels above: what latency and noise made of it)\n" : "") +
       "laser min " + fmt(ep.laser_min[s], 3) + " m   goal distance " + fmt(ep.goal_dist[s], 3) + " m\n" +
       (last ? "final state: " + outcomeText(ep.outcome) : ep.contact[s] === "1" ? "CONTACT: this step's motion ends against an obstacle" : " ");
     cur.plots.forEach(function (p) { p.cursor(s); });
@@ -305,10 +306,15 @@
     cur.plots = [];
     if (!ep.wheel_l) return;
     var pick = function (s) { pause(); setStep(s); };
-    cur.plots.push(plot(box, "wheel commands (rad/s)", [
+    var wheels = [
       { values: ep.wheel_l, color: "#2b6fd6", label: "left" },
       { values: ep.wheel_r, color: "#d6402a", label: "right" },
-    ], n, ep.dt, pick));
+    ];
+    if (ep.cmd_l) {
+      wheels.push({ values: ep.cmd_l, color: "#9dbcf0", label: "cmd l" });
+      wheels.push({ values: ep.cmd_r, color: "#f0a99d", label: "cmd r" });
+    }
+    cur.plots.push(plot(box, ep.cmd_l ? "wheels, executed and commanded (rad/s)" : "wheel commands (rad/s)", wheels, n, ep.dt, pick));
     cur.plots.push(plot(box, "laser minimum (m)", [{ values: ep.laser_min, color: "#f08c00" }], n, ep.dt, pick));
     cur.plots.push(plot(box, "goal distance (m)", [{ values: ep.goal_dist, color: "#1a8f3c" }], n, ep.dt, pick));
   }

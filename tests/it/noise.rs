@@ -105,6 +105,58 @@ fn sim_and_view_show_noisy_episodes_of_their_seed() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(!out.contains("WARNING"), "{out}");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(
+        html.contains("\"cmd_l\""),
+        "the page has no commanded wheels"
+    );
+}
+
+/// Under noise a trace has the commanded wheels beside the executed ones (one step of latency
+/// and wheel noise apart); the exact simulator's trace has no such columns.
+#[test]
+fn a_noisy_trace_shows_commanded_and_executed_wheels() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = |extra: &[&str]| {
+        let path = dir.path().join("t.csv");
+        let p = path.to_str().unwrap();
+        let mut args = vec![
+            "sim",
+            "controllers/recipe.tree",
+            "--map",
+            "maps/fig5-random.toml",
+        ];
+        args.extend_from_slice(&["--time", "10", "--trace", p]);
+        args.extend_from_slice(extra);
+        let (code, _, err) = gpc(&args);
+        assert_eq!(code, 0, "{err}");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+        let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        (head, rows)
+    };
+    let (head, _) = trace(&[]);
+    assert_eq!(
+        head.join(","),
+        "t,x,y,theta,wheel_l,wheel_r,laser_min,goal_dist,contact"
+    );
+    let (head, rows) = trace(&["--noise", "real"]);
+    assert_eq!(&head[9..], ["cmd_l", "cmd_r"]);
+    // `real` has one step of latency: the first step executes nothing, the second about what
+    // the first commanded (within the wheel noise).
+    assert_eq!((rows[0][4], rows[0][5]), (0.0, 0.0));
+    assert!(rows[0][9] != 0.0 || rows[0][10] != 0.0, "{:?}", rows[0]);
+    let off = |k: usize| (rows[k][4] - rows[k - 1][9]).abs() / rows[k - 1][9].abs().max(0.1);
+    assert!(
+        off(1) < 0.5,
+        "executed {:?} after commanded {:?}",
+        rows[1],
+        rows[0]
+    );
+    assert!(rows.iter().any(|r| r[4] != r[9]));
 }
 
 #[test]
