@@ -101,11 +101,17 @@ def circle_polygon(center, radius, sides):
     ]
 
 
-def world_yaml(m, desc, path="<map>", dt=None, circle_sides=0):
+def world_yaml(m, desc, path="<map>", dt=None, circle_sides=0, noise=None):
     """The IR-SIM YAML for map `m` (a dict) and the controller described by `desc`.
 
     `circle_sides` > 0 writes circles as polygons of that many sides instead of IR-SIM's
-    circles (64-gons), so that IR-SIM's lidar reads them as gpc's exact discs do."""
+    circles (64-gons), so that IR-SIM's lidar reads them as gpc's exact discs do. `noise`
+    (a dict, optional) turns on IR-SIM's own noise: `lidar_std` (m) and `lidar_angle_std`
+    (rad) of its lidar's Gaussian range and angle noise, `motion` (bool) its diff-drive's."""
+    noise = noise or {}
+    lidar_std = float(noise.get("lidar_std", 0.0))
+    lidar_angle_std = float(noise.get("lidar_angle_std", 0.0))
+    lidar_noisy = lidar_std > 0.0 or lidar_angle_std > 0.0
     x0, y0, x1, y1 = bounds(m, path)
     robot = m.get("robot", {})
     if "start" not in robot:
@@ -134,7 +140,7 @@ def world_yaml(m, desc, path="<map>", dt=None, circle_sides=0):
         "  control_mode: 'auto'",
         "",
         "robot:",
-        "  - kinematics: {name: 'diff'}",
+        "  - kinematics: {name: 'diff'" + (", noise: True}" if noise.get("motion") else "}"),
         f"    shape: {{name: 'circle', radius: {num(r['body_radius'])}}}",
         f"    state: {nums(start)}",
         f"    goal: {nums([goal[0], goal[1], 0.0])}",
@@ -148,7 +154,9 @@ def world_yaml(m, desc, path="<map>", dt=None, circle_sides=0):
         f"        range_max: {num(scan['range'])}",
         f"        angle_range: {num(angle_range)}",
         f"        number: {int(scan['beams'])}",
-        "        noise: False",
+        f"        noise: {lidar_noisy}",
+        *([f"        std: {num(lidar_std)}", f"        angle_std: {num(lidar_angle_std)}"]
+          if lidar_noisy else []),
         f"        offset: {nums([r['laser_offset'][0], r['laser_offset'][1], 0.0])}",
         "",
         "obstacle:",

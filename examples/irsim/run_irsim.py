@@ -55,6 +55,12 @@ class RunOptions:
     # A diagnostic: replace IR-SIM's Euler step by gpc's exact arc, to tell integration from
     # everything else (the world, the scan, the protocol).
     exact_arc: bool = False
+    # IR-SIM's own noise (gpc2irsim.world_yaml): lidar range and angle σ, diff-drive noise.
+    lidar_std: float = 0.0
+    lidar_angle_std: float = 0.0
+    motion_noise: bool = False
+    # The seed of NumPy's global generator, which IR-SIM's noise draws from.
+    seed: int = 0
 
 
 class Controller:
@@ -133,7 +139,12 @@ def make_env(m, desc, map_path, opts):
         _EULER_STEP.append(handler.differential_kinematics)
     # IR-SIM looks the function up at each step: the choice holds until the next make_env.
     handler.differential_kinematics = exact_arc_step if opts.exact_arc else _EULER_STEP[0]
-    yaml = gpc2irsim.world_yaml(m, desc, map_path, circle_sides=opts.circle_sides)
+    noise = {"lidar_std": opts.lidar_std, "lidar_angle_std": opts.lidar_angle_std,
+             "motion": opts.motion_noise}
+    yaml = gpc2irsim.world_yaml(m, desc, map_path, circle_sides=opts.circle_sides, noise=noise)
+    import numpy as np
+
+    np.random.seed(opts.seed)
     with tempfile.TemporaryDirectory() as tmp:
         world = opts.world_out or os.path.join(tmp, "world.yaml")
         with open(world, "w") as f:
@@ -226,12 +237,20 @@ def main(argv=None):
                     help="circles as N-gons (e.g. 720) instead of IR-SIM's 64-gon circles")
     ap.add_argument("--exact-arc", action="store_true",
                     help="diagnostic: move along gpc's exact arcs instead of Euler steps")
+    ap.add_argument("--lidar-std", type=float, default=0.0, metavar="M",
+                    help="IR-SIM's lidar range noise, σ in metres (0: off)")
+    ap.add_argument("--lidar-angle-std", type=float, default=0.0, metavar="RAD",
+                    help="IR-SIM's lidar angle noise, σ in radians (0: off)")
+    ap.add_argument("--motion-noise", action="store_true", help="IR-SIM's diff-drive noise")
+    ap.add_argument("--seed", type=int, default=0, help="seed of IR-SIM's noise (0)")
     ap.add_argument("--display", action="store_true", help="show IR-SIM's window")
     ap.add_argument("--world-out", help="also keep the converted IR-SIM world here")
     a = ap.parse_args(argv)
     opts = RunOptions(time_limit=a.time, route=a.route, display=a.display,
                       world_out=a.world_out, circle_sides=a.circle_sides,
-                      exact_arc=a.exact_arc)
+                      exact_arc=a.exact_arc, lidar_std=a.lidar_std,
+                      lidar_angle_std=a.lidar_angle_std, motion_noise=a.motion_noise,
+                      seed=a.seed)
     print(json.dumps(run(a.controller, a.map, opts)))
     return 0
 
