@@ -10,6 +10,7 @@ use crate::files::tree_file;
 use crate::ir::Program;
 use crate::sim::{Controller, RobotParams};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
 
 pub use super::pipe::{PipeController, DEFAULT_ANSWER_TIMEOUT};
@@ -35,6 +36,22 @@ pub enum Contender {
         path: PathBuf,
         answer_timeout: Duration,
     },
+    /// A controller made by the library's caller (a Python policy, say): `make` gives a
+    /// fresh one for each episode, from the map's robot and the episode's step count.
+    Custom { name: String, make: ControllerMaker },
+}
+
+/// Makes a [`Contender::Custom`]'s controller for one episode. Episodes run on several
+/// threads at once, so it is shared between them.
+#[derive(Clone)]
+pub struct ControllerMaker(
+    pub Arc<dyn Fn(&RobotParams, usize) -> Result<Box<dyn Controller>, BenchError> + Send + Sync>,
+);
+
+impl std::fmt::Debug for ControllerMaker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ControllerMaker")
+    }
 }
 
 impl Contender {
@@ -94,7 +111,9 @@ impl Contender {
     /// The name in tables: what the user gave.
     pub fn name(&self) -> &str {
         match self {
-            Contender::Tree { name, .. } | Contender::Executable { name, .. } => name,
+            Contender::Tree { name, .. }
+            | Contender::Executable { name, .. }
+            | Contender::Custom { name, .. } => name,
             Contender::Reactive => "reactive",
             Contender::Dwa => "dwa",
         }
@@ -119,6 +138,7 @@ impl Contender {
                 answer_timeout,
                 ..
             } => Box::new(PipeController::spawn(path, *answer_timeout)?),
+            Contender::Custom { make, .. } => (make.0)(robot, steps)?,
         })
     }
 }

@@ -14,6 +14,9 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
+mod stepper;
+pub use stepper::{StepReport, Stepper};
+
 /// A robot controller: called once per control period with the Table 3 input buffer.
 pub trait Controller {
     /// Resets internal state (delays, memories) before an episode.
@@ -340,21 +343,16 @@ impl Sim {
                 Some(r) => r,
                 None => {
                     let out = controller.step(&buf, cfg.dt);
-                    let max = self.params.max_wheel_speed;
-                    let mut w = wheels_from_output(out, max);
-                    if let Some(n) = noise.as_mut() {
-                        w = n.execute(w, max);
-                    }
-                    let r = step(&self.geom, &params, pose, w, cfg.dt, &mut self.motion);
+                    let (w, r, c) = self.drive(out, &params, pose, cfg.dt, noise.as_mut());
                     frozen = may_freeze && same_bits(&[pose, r.pose], &[wheels, w]);
                     wheels = w;
                     last = Some(r);
-                    clearance = centre_distance(&self.geom, r.pose.pos()) - r_body;
+                    clearance = c;
                     r
                 }
             };
             pose = res.pose;
-            let contact = res.hit || clearance <= CONTACT_EPS;
+            let contact = touches(&res, clearance);
             ep.count_move(&res, clearance, contact, in_contact);
             in_contact = contact;
             let d = gdist(pose);
@@ -391,6 +389,35 @@ impl Sim {
         ep.trace = trace;
         ep
     }
+}
+
+impl Sim {
+    /// One control step's motion from `pose`: a controller's raw `output` through the output
+    /// rule (and the noise's execution of it), the exact move of the robot as it really is
+    /// (`params`), and the true clearance after it. Returns the wheel speeds executed too.
+    fn drive(
+        &mut self,
+        output: &[f64],
+        params: &RobotParams,
+        pose: Pose,
+        dt: f64,
+        noise: Option<&mut EpisodeNoise>,
+    ) -> ([f64; 2], StepResult, f64) {
+        let max = self.params.max_wheel_speed;
+        let mut w = wheels_from_output(output, max);
+        if let Some(n) = noise {
+            w = n.execute(w, max);
+        }
+        let r = step(&self.geom, params, pose, w, dt, &mut self.motion);
+        let clearance = centre_distance(&self.geom, r.pose.pos()) - self.params.body_radius;
+        (w, r, clearance)
+    }
+}
+
+/// The contact rule: a move ended in contact when the motion was stopped by an obstacle or
+/// left the body within [`CONTACT_EPS`] of one.
+fn touches(res: &StepResult, clearance: f64) -> bool {
+    res.hit || clearance <= CONTACT_EPS
 }
 
 /// Whether a step left the state exactly as it found it: `poses` before and after, and the

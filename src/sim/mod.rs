@@ -17,7 +17,7 @@ pub mod ros;
 
 pub use episode::{
     run_episode, trace_csv, write_trace_csv, ConstantController, Controller, Episode,
-    EpisodeConfig, Sim, TraceRow,
+    EpisodeConfig, Sim, StepReport, Stepper, TraceRow,
 };
 pub use geom::Geometry;
 pub use laser::{beam_angle, Laser};
