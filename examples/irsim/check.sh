@@ -13,21 +13,10 @@ root=$(cd "$here/../.." && pwd)
 venv=${IRSIM_VENV:-$here/.venv}
 py=$venv/bin/python
 
+# shellcheck source=../../.ci/venv.sh
+. "$root/.ci/venv.sh"
 if ! "$py" -c 'import irsim, sys; sys.exit(irsim.__version__ != "2.12.0")' 2>/dev/null; then
-  echo "irsim: creating $venv (pip install -r requirements.txt)"
-  if ! command -v python3 >/dev/null 2>&1; then
-    apt-get update -qq && apt-get install -y -qq python3 python3-venv
-  fi
-  rm -rf "$venv"
-  if ! python3 -m venv "$venv" 2>/dev/null; then
-    # Debian's python3 keeps venv (ensurepip) in a package of its own.
-    rm -rf "$venv"
-    apt-get update -qq && apt-get install -y -qq python3-venv
-    python3 -m venv "$venv"
-  fi
-  pip=("$py" -m pip install -q --disable-pip-version-check -r "$here/requirements.txt")
-  # One retry: a dropped connection during pip install should not fail CI.
-  "${pip[@]}" || { sleep 10; "${pip[@]}"; }
+  make_venv "$venv" "$here/requirements.txt"
 fi
 
 cd "$root"

@@ -44,9 +44,12 @@ pub enum Contender {
 /// Makes a [`Contender::Custom`]'s controller for one episode. Episodes run on several
 /// threads at once, so it is shared between them.
 #[derive(Clone)]
-pub struct ControllerMaker(
-    pub Arc<dyn Fn(&RobotParams, usize) -> Result<Box<dyn Controller>, BenchError> + Send + Sync>,
-);
+pub struct ControllerMaker(pub Arc<MakeController>);
+
+/// The function behind a [`ControllerMaker`]: the map's robot and the episode's step count
+/// to a fresh controller.
+pub type MakeController =
+    dyn Fn(&RobotParams, usize) -> Result<Box<dyn Controller>, BenchError> + Send + Sync;
 
 impl std::fmt::Debug for ControllerMaker {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -115,16 +115,7 @@ impl SimEvaluator {
             grammar,
             maps,
             pool,
-            episode: EpisodeConfig {
-                time_limit: exp.t_sim,
-                dt: exp.dt,
-                // Only the beams the controller reads are cast; laser-read proximity needs the
-                // minimum over every beam, computed exactly without casting the rest.
-                scan_all: false,
-                min_all: exp.proximity == Proximity::Laser,
-                end_on_contact: exp.end_on_contact,
-                ..EpisodeConfig::default()
-            },
+            episode: Self::episode_config(exp),
             noise: exp.noise_model(),
             seed: exp.seed,
             engine: exp.engine,
@@ -132,6 +123,22 @@ impl SimEvaluator {
             fitness_reads_proximity: exp.fitness.reads_proximity(),
             warned: AtomicBool::new(false),
         })
+    }
+
+    /// The episode settings of `exp` (length, control period, the laser metrics, the end at
+    /// a contact): those of every episode an evaluator of `exp` runs, and of any other
+    /// controller simulated under `exp` (`gpc.simulate` of a Python policy).
+    pub fn episode_config(exp: &Experiment) -> EpisodeConfig {
+        EpisodeConfig {
+            time_limit: exp.t_sim,
+            dt: exp.dt,
+            // Only the beams the controller reads are cast; laser-read proximity needs the
+            // minimum over every beam, computed exactly without casting the rest.
+            scan_all: false,
+            min_all: exp.proximity == Proximity::Laser,
+            end_on_contact: exp.end_on_contact,
+            ..EpisodeConfig::default()
+        }
     }
 
     /// The maps, robot overrides applied.

@@ -1,6 +1,7 @@
 //! The layering ARCHITECTURE.md promises, checked on the source: lib.rs lists the modules in
 //! pipeline order and no module imports one listed after it (so there are no cycles either);
-//! no two files import each other; ARCHITECTURE.md names every source file; no function is longer than 100 lines; `sim/mod.rs` and `evolve/mod.rs` only re-export; the README stays a short user's guide and the docs'
+//! no two files import each other; ARCHITECTURE.md names every source file (the Python module's
+//! too); no function is longer than 100 lines (there too); `sim/mod.rs` and `evolve/mod.rs` only re-export; the README stays a short user's guide and the docs'
 //! relative links lead to files.
 
 use std::path::{Path, PathBuf};
@@ -173,6 +174,7 @@ fn no_two_files_import_each_other() {
 fn no_function_is_longer_than_100_lines() {
     let mut files = Vec::new();
     rust_files(Path::new("src"), &mut files);
+    rust_files(Path::new("python/src"), &mut files);
     let mut long = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
@@ -210,12 +212,22 @@ fn no_function_is_longer_than_100_lines() {
     );
 }
 
-/// ARCHITECTURE.md's code map names every source file (a new file gets its line there).
+/// ARCHITECTURE.md's code map names every source file, the Python module's included (a new
+/// file gets its line there).
 #[test]
 fn architecture_md_names_every_source_file() {
     let map = std::fs::read_to_string("ARCHITECTURE.md").unwrap();
     let mut files = Vec::new();
     rust_files(Path::new("src"), &mut files);
+    rust_files(Path::new("python/src"), &mut files);
+    let before = files.len();
+    for e in std::fs::read_dir("python/gpc").unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "py" || x == "pyi") {
+            files.push(p);
+        }
+    }
+    assert!(files.len() > before, "python/gpc has no Python files");
     let missing: Vec<String> = files
         .iter()
         .filter_map(|f| f.file_name()?.to_str().map(str::to_string))

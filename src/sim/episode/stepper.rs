@@ -177,8 +177,31 @@ impl Stepper {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::baseline::ReactiveController;
+    use crate::inputs::{GOAL_XYZ, SCAN};
     use crate::sim::{Controller, Noise};
+
+    /// Steers at the goal, slower the nearer the nearest return ahead, and counts its steps
+    /// (state that a reset must clear).
+    struct Homing {
+        out: [f64; 2],
+        steps: u32,
+    }
+
+    impl Controller for Homing {
+        fn reset(&mut self) {
+            self.steps = 0;
+        }
+        fn step(&mut self, inputs: &[f64], _dt: f64) -> &[f64] {
+            self.steps += 1;
+            let ahead = inputs[SCAN + 300..SCAN + 380]
+                .iter()
+                .fold(5.6f64, |a, &b| a.min(b));
+            let turn = 3.0 * inputs[GOAL_XYZ + 1].atan2(inputs[GOAL_XYZ]);
+            let v = 4.0 * ahead.min(1.5) + (self.steps % 7) as f64 * 0.01;
+            self.out = [v - turn, v + turn];
+            &self.out
+        }
+    }
 
     /// A controller stepped through a `Stepper` until the episode would end has the bench
     /// episode's pose, steps, reach and collision, bit for bit, with and without noise.
@@ -190,8 +213,12 @@ mod tests {
             noise,
             ..EpisodeConfig::default()
         };
-        let mut ctl = ReactiveController::new(&map.robot);
+        let mut ctl = Homing {
+            out: [0.0; 2],
+            steps: 0,
+        };
         let ep = Sim::new(map, &map.robot).run(&mut ctl, &cfg);
+        assert!(ep.steps > 20, "{} steps", ep.steps);
         let mut s = Stepper::new(map, cfg.dt);
         s.reset(noise);
         ctl.reset();
