@@ -49,7 +49,7 @@ class Tree:
     def path(self) -> str: ...
     @property
     def expression(self) -> str:
-        """The expression on one line, as ``gpc show`` prints it."""
+        """The expression on one line."""
     @property
     def size(self) -> int:
         """Nodes of the expression."""
@@ -80,11 +80,11 @@ class Policy:
     def action(self) -> str: ...
 
 class NavCore:
-    """``n`` robots on the maps of a suite, stepped in one call; the engine of ``NavEnv``
+    """``n`` robots on the maps of suites, stepped in one call; the engine of ``NavEnv``
     and ``VecNavEnv``. ``reward`` is ``[progress, goal, collision, step]``."""
 
     def __init__(
-        self, suite: str, n: int, time: Optional[float], action: str,
+        self, suites: list[str], n: int, time: Optional[float], action: str,
         reward: Sequence[float], noise: Optional[str],
     ) -> None: ...
     @property

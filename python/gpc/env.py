@@ -37,6 +37,10 @@ def _weights(reward: Optional[dict]) -> list:
     return [w["progress"], w["goal"], w["collision"], w["step"]]
 
 
+def _suites(suite: Union[str, Sequence[str]]) -> list:
+    return [suite] if isinstance(suite, str) else list(suite)
+
+
 def _spaces(core: Any) -> tuple:
     """The observation and action spaces of one robot of ``core``."""
     beams = _gpc.GOAL
@@ -74,10 +78,10 @@ class NavEnv(gym.Env):
     Args:
         suite: a gpc suite: ``barn-train`` (the default), ``barn-val``, ``barn-test``,
             ``barn``, ``gen:kind=mixed,n=100,seed=1000``, a folder, a map file, a ``.txt``
-            list of maps.
+            list of maps; or a list of suites, whose maps are drawn from together.
         seed: the seed of the first ``reset()`` that gives none.
         time: episode length in seconds (default: the suite's, 100 s; 300 s for the
-            generated maze, trap and office suites).
+            generated maze, trap and office suites; the longest of several suites').
         action: ``"twist"``: ``[v, ω]`` in m/s and rad/s, each bounded by the robot's
             largest ``|v|`` and ``|ω|`` (≈ 0.30 m/s and 3.9 rad/s for the default robot); or
             ``"wheels"``: ``[left, right]`` wheel speeds in rad/s, bounded by the largest
@@ -106,7 +110,7 @@ class NavEnv(gym.Env):
 
     def __init__(
         self,
-        suite: str = "barn-train",
+        suite: Union[str, Sequence[str]] = "barn-train",
         seed: Optional[int] = None,
         *,
         time: Optional[float] = None,
@@ -115,7 +119,7 @@ class NavEnv(gym.Env):
         noise: Optional[str] = None,
     ) -> None:
         super().__init__()
-        self._core = _gpc.NavCore(suite, 1, time, action, _weights(reward), noise)
+        self._core = _gpc.NavCore(_suites(suite), 1, time, action, _weights(reward), noise)
         self._noisy = noise not in (None, "none")
         self._seed = seed
         self._map = 0
@@ -169,7 +173,7 @@ class VecNavEnv(VectorEnv):
     def __init__(
         self,
         n: int,
-        suite: str = "barn-train",
+        suite: Union[str, Sequence[str]] = "barn-train",
         seed: Optional[int] = None,
         *,
         time: Optional[float] = None,
@@ -178,7 +182,7 @@ class VecNavEnv(VectorEnv):
         noise: Optional[str] = None,
         autoreset_mode: Union[AutoresetMode, str] = AutoresetMode.NEXT_STEP,
     ) -> None:
-        self._core = _gpc.NavCore(suite, n, time, action, _weights(reward), noise)
+        self._core = _gpc.NavCore(_suites(suite), n, time, action, _weights(reward), noise)
         self._noisy = noise not in (None, "none")
         self._seed = seed
         mode = AutoresetMode(autoreset_mode)

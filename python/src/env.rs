@@ -129,6 +129,21 @@ impl NavCore {
     }
 }
 
+/// The suites named by `specs`, one after the other, as one suite named `A+B`.
+fn joined(specs: &[String]) -> PyResult<Suite> {
+    let mut all = Suite {
+        name: specs.join("+"),
+        maps: Vec::new(),
+        episode_time: 0.0,
+    };
+    for spec in specs {
+        let s = Suite::parse(spec).map_err(errors::to_py)?;
+        all.maps.extend(s.maps);
+        all.episode_time = all.episode_time.max(s.episode_time);
+    }
+    Ok(all)
+}
+
 /// One robot's step: observation, reward, terminated, truncated, reached, collided.
 type StepOne<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, bool, bool);
 
@@ -144,12 +159,12 @@ type StepArrays<'py> = (
 
 #[pymethods]
 impl NavCore {
-    /// `n` robots on the maps of `suite`, episodes of `time` seconds (the suite's length by
-    /// default) at the maps' control period of 0.1 s.
+    /// `n` robots on the maps of `suites` (together, in order), episodes of `time` seconds
+    /// (by default the longest of the suites' lengths) at the maps' control period of 0.1 s.
     #[new]
-    #[pyo3(signature = (suite, n, time, action, reward, noise))]
+    #[pyo3(signature = (suites, n, time, action, reward, noise))]
     fn new(
-        suite: &str,
+        suites: Vec<String>,
         n: usize,
         time: Option<f64>,
         action: &str,
@@ -157,7 +172,8 @@ impl NavCore {
         noise: Option<&str>,
     ) -> PyResult<NavCore> {
         let action = Action::parse(action)?;
-        let s = Suite::parse(suite).map_err(errors::to_py)?;
+        let s = joined(&suites)?;
+        let suite = &s.name;
         let Some(first) = s.maps.first() else {
             return Err(errors::plain(format!("suite {suite} has no maps")));
         };
@@ -208,7 +224,7 @@ impl NavCore {
             },
             dt,
             noise: noise.filter(|n| !n.is_none()),
-            suite: s.name,
+            suite: s.name.clone(),
             time_limit: time,
             maps: Arc::new(s.maps),
         })
