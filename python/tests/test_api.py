@@ -37,6 +37,22 @@ def test_bench_with_time_and_noise_is_the_binarys_json():
     assert got == want
 
 
+def test_a_compiled_controller_is_benched_as_by_the_binary(tmp_path):
+    import subprocess
+
+    from conftest import BIN
+
+    exe = tmp_path / "controller"
+    subprocess.run([str(BIN), "compile", TREE, "-o", str(exe)], check=True, capture_output=True)
+    got = gpc.bench(str(exe), SMALL, time=30)
+    assert got == gpc_json("bench", str(exe), "--suite", SMALL, "--time", "30", "--json")
+    # The same controller as its tree: the compiled path agrees with the JIT.
+    tree = gpc.bench(TREE, SMALL, time=30)["suites"][0]["controllers"][0]["maps"]
+    assert [m["time"] for m in got["suites"][0]["controllers"][0]["maps"]] == [
+        m["time"] for m in tree
+    ]
+
+
 def test_simulate_is_the_binarys_json_and_trace():
     maps = ["maps/fig5-random.toml", "maps/barn/barn_10.json"]
     got = gpc.simulate(TREE, maps, time=20, trace=True)
