@@ -34,7 +34,10 @@
 //! Paths stay inside the map's bounds: BARN worlds have no walls, and their bounds (the
 //! obstacles' extent plus 1 m) leave room around the field, so this is no restriction there.
 
-use crate::sim::geom::{point_segment_distance, Circle, Geometry, Segment, P2};
+use crate::sim::geom::{
+    circle_box, point_segment_distance, segment_box, Circle, Geometry, Segment, P2,
+};
+use crate::sim::index::Aabb;
 use crate::sim::motion::centre_distance;
 use crate::sim::{Map, RobotParams};
 use std::cmp::Ordering;
@@ -248,19 +251,8 @@ impl Obstacles {
         let boxes: Vec<[f64; 4]> = geom
             .segments()
             .iter()
-            .map(|s| {
-                [
-                    s.a[0].min(s.b[0]),
-                    s.a[1].min(s.b[1]),
-                    s.a[0].max(s.b[0]),
-                    s.a[1].max(s.b[1]),
-                ]
-            })
-            .chain(
-                geom.circles()
-                    .iter()
-                    .map(|c| [c.c[0] - c.r, c.c[1] - c.r, c.c[0] + c.r, c.c[1] + c.r]),
-            )
+            .map(|s| flat(segment_box(s)))
+            .chain(geom.circles().iter().map(|c| flat(circle_box(c))))
             .collect();
         let (x1, y1) = (o.origin[0] + w, o.origin[1] + hgt);
         for (id, bb) in boxes.iter().enumerate() {
@@ -361,17 +353,12 @@ impl Grid {
         };
         let r = map.robot.body_radius;
         for s in geom.segments() {
-            let bb = [
-                s.a[0].min(s.b[0]),
-                s.a[1].min(s.b[1]),
-                s.a[0].max(s.b[0]),
-                s.a[1].max(s.b[1]),
-            ];
-            g.paint(bb, r, |c| point_segment_distance(c, s) < r);
+            g.paint(flat(segment_box(s)), r, |c| {
+                point_segment_distance(c, s) < r
+            });
         }
         for c in geom.circles() {
-            let bb = [c.c[0] - c.r, c.c[1] - c.r, c.c[0] + c.r, c.c[1] + c.r];
-            g.paint(bb, r, |p| dist(p, c.c) - c.r < r);
+            g.paint(flat(circle_box(c)), r, |p| dist(p, c.c) - c.r < r);
         }
         Some(g)
     }
@@ -689,6 +676,11 @@ fn finish_at_target(search: &Search, pts: &mut Vec<P2>) {
             pts.push(best.2);
         }
     }
+}
+
+/// A box `(lo, hi)` as `[x0, y0, x1, y1]`.
+fn flat((lo, hi): Aabb) -> [f64; 4] {
+    [lo[0], lo[1], hi[0], hi[1]]
 }
 
 #[cfg(test)]

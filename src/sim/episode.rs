@@ -130,11 +130,12 @@ pub struct TraceRow {
 }
 
 impl TraceRow {
-    /// The row at time `t` of a robot at `pose` with wheel speeds `wheels`.
+    /// The row at time `t` of a robot at `pose` with wheel speeds `wheels` executed (and
+    /// `commanded`, under noise).
     fn of(
         t: f64,
         pose: Pose,
-        wheels: [f64; 2],
+        (wheels, commanded): ([f64; 2], Option<[f64; 2]>),
         laser_min: f64,
         goal_dist: f64,
         contact: bool,
@@ -146,7 +147,7 @@ impl TraceRow {
             theta: pose.theta,
             wheel_l: wheels[0],
             wheel_r: wheels[1],
-            commanded: None,
+            commanded,
             laser_min,
             goal_dist,
             contact,
@@ -377,8 +378,8 @@ impl Sim {
             ep.count_goal_change(d - d_prev);
             if let Some(t) = trace.as_mut() {
                 let at = k as f64 * cfg.dt;
-                let row = TraceRow::of(at, row_pose, wheels, lmin, d_prev, contact);
-                t.push(TraceRow { commanded, ..row });
+                let w = (wheels, commanded);
+                t.push(TraceRow::of(at, row_pose, w, lmin, d_prev, contact));
             }
             d_prev = d;
             k += 1;
@@ -394,8 +395,8 @@ impl Sim {
             // Final state row.
             let lmin = self.sense(pose, wheels, None, &mut buf);
             let at = k as f64 * cfg.dt;
-            let row = TraceRow::of(at, pose, wheels, lmin, d_prev, in_contact);
-            t.push(TraceRow { commanded, ..row });
+            let w = (wheels, commanded);
+            t.push(TraceRow::of(at, pose, w, lmin, d_prev, in_contact));
         }
         self.buf = buf;
         ep.steps = k as u32;
