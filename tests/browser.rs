@@ -12,6 +12,10 @@
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+mod common;
+
+#[path = "common/runs.rs"]
+mod runs;
 
 const GPC: &str = env!("CARGO_BIN_EXE_gpc");
 const WINDOW: &str = "1280,900";
@@ -191,6 +195,24 @@ fn run_and_bench_pages_in_headless_chromium() {
     assert_eq!(r["kind"], "run", "{r}");
     assert_eq!(r["history_rows"], 4, "generations 0..=3: {r}");
     assert!(num(&r["episodes"]) >= 1.0, "{r}");
+    assert_eq!(r["quality_lines"], 0, "no quality.csv: {r}");
+
+    // A run with a search-quality curve: one line per validation suite and one pooled.
+    let qrun = dir.path().join("qrun");
+    runs::evolve_into(
+        &runs::quality_config(&dir.path().join("cfg"), 1),
+        &qrun,
+        &[],
+    );
+    let qpage = dir.path().join("qrun.html");
+    gpc(&[
+        "view",
+        qrun.to_str().unwrap(),
+        "-o",
+        qpage.to_str().unwrap(),
+    ]);
+    let r = selftest(&dir.path().join("p3"), &qpage);
+    assert_eq!(r["quality_lines"], 3, "{r}");
 
     let bench = dir.path().join("bench.html");
     gpc(&[

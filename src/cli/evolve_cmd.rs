@@ -5,7 +5,7 @@ use super::common::{load_tree, out, outln, GrammarArg};
 use anyhow::{bail, Context, Result};
 use gpc::engine::Engine;
 use gpc::evolve::distrib::Farm;
-use gpc::evolve::{episode_title, Existing, Experiment, Run, RunDir, SimEvaluator};
+use gpc::evolve::{episode_title, quality, Existing, Experiment, Run, RunDir, SimEvaluator};
 use gpc::fitness::FitnessFn;
 use gpc::gp::ga::Evaluator as _;
 use gpc::sim::{Episode, Map};
@@ -274,6 +274,11 @@ pub struct ReportArgs {
     /// Run directories; several are compared side by side.
     #[arg(required = true, num_args = 1..)]
     pub runs: Vec<PathBuf>,
+    /// Draw the runs' search-quality curves (their quality.csv) to this SVG: runs whose
+    /// experiments differ only in the seed are one method, drawn as its median over them
+    /// and the band from the lowest to the highest.
+    #[arg(long, value_name = "FILE.svg")]
+    pub quality_plot: Option<PathBuf>,
 }
 
 /// One run's best controller re-simulated exactly as the run trained it.
@@ -363,6 +368,16 @@ pub fn report(a: ReportArgs) -> Result<ExitCode> {
         if let Ok(text) = std::fs::read_to_string(RunDir::new(dir).bench_txt()) {
             out!("{text}")?;
         }
+        if let Some(rows) = read_quality(dir)? {
+            let line: Vec<String> = quality::pooled(&rows)
+                .iter()
+                .map(|p| {
+                    let (g, e, r) = (p.generation, p.episodes, p.rate);
+                    format!("gen {g} ({e} episodes): {:.0}%", 100.0 * r)
+                })
+                .collect();
+            outln!("search quality (validation success): {}", line.join(", "))?;
+        }
         if best.to_bits() != r.rescored.to_bits() && !(best.is_nan() && r.rescored.is_nan()) {
             gpc::note!(
                 "warning: {}: re-simulating the best tree scores {} instead of {best} (was the \
@@ -372,5 +387,76 @@ pub fn report(a: ReportArgs) -> Result<ExitCode> {
             );
         }
     }
+    if let Some(path) = &a.quality_plot {
+        write_quality_plot(&a.runs, path)?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A run's quality.csv, `None` when it has none.
+fn read_quality(dir: &Path) -> Result<Option<Vec<quality::QualityRow>>> {
+    let path = RunDir::new(dir).quality_csv();
+    match std::fs::read_to_string(&path) {
+        Ok(text) => Ok(Some(
+            quality::parse(&text, &path).map_err(anyhow::Error::msg)?,
+        )),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(anyhow::Error::new(e).context(path.display().to_string())),
+    }
+}
+
+/// Groups the runs into methods (experiments equal but for the seed) and draws their curves.
+fn write_quality_plot(runs: &[PathBuf], path: &Path) -> Result<()> {
+    /// Runs of one experiment but for the seed.
+    struct Method {
+        experiment: Experiment,
+        label: String,
+        runs: Vec<Vec<quality::Pooled>>,
+    }
+    let mut methods: Vec<Method> = Vec::new();
+    for dir in runs {
+        let Some(rows) = read_quality(dir)? else {
+            bail!(
+                "{}: no quality.csv (run it with quality_every and validation suites)",
+                dir.display()
+            );
+        };
+        let mut exp = Experiment::load(&RunDir::new(dir).config())?;
+        exp.seed = 0;
+        exp.origin = None;
+        let name = dir
+            .file_name()
+            .map_or("run".into(), |n| n.to_string_lossy().into_owned());
+        let label = strip_seed(&name).to_string();
+        let points = quality::pooled(&rows);
+        match methods.iter_mut().find(|m| m.experiment == exp) {
+            Some(m) => m.runs.push(points),
+            None => methods.push(Method {
+                experiment: exp,
+                label,
+                runs: vec![points],
+            }),
+        }
+    }
+    let curves: Vec<_> = methods
+        .iter()
+        .map(|m| quality::method_curve(&m.label, &m.runs))
+        .collect();
+    let svg = gpc::render::quality_svg(&curves, "search quality: validation success");
+    gpc::files::write_atomic(path, svg.as_bytes())
+        .map_err(|e| anyhow::Error::new(e).context(path.display().to_string()))?;
+    gpc::note!("wrote {} ({} methods)", path.display(), curves.len());
+    Ok(())
+}
+
+/// A run's name without a trailing seed (`lexicase-s3`, `lexicase-seed3`: `lexicase`).
+fn strip_seed(name: &str) -> &str {
+    let body = name.trim_end_matches(|c: char| c.is_ascii_digit());
+    if body.len() == name.len() {
+        return name;
+    }
+    body.strip_suffix("-seed")
+        .or_else(|| body.strip_suffix("-s"))
+        .or_else(|| body.strip_suffix("_s"))
+        .unwrap_or(name)
 }

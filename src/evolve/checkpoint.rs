@@ -3,8 +3,9 @@
 //! so a resumed run continues exactly.
 
 use crate::files::tree_file::{self, TreeMeta};
-use crate::gp::ga::{GaSnapshot, GenStats, Individual, RngState};
+use crate::gp::ga::{GaSnapshot, Individual, RngState};
 use crate::gp::novelty::{Behaviour, BEHAVIOUR_LEN};
+use crate::gp::stats::GenStats;
 use crate::grammar::Grammar;
 use crate::syntax::Diagnostic;
 use serde::{Deserialize, Serialize};

@@ -6,7 +6,7 @@ use crate::engine::Engine;
 use crate::fitness::FitnessFn;
 use crate::gp::ga::{EliteRescore, GaConfig, SelectionMethod};
 use crate::gp::islands::IslandConfig;
-use crate::gp::{ConstantMutation, InitConfig, OperatorConfig};
+use crate::gp::{Bloat, ConstantMutation, Duplicates, InitConfig, OperatorConfig};
 use crate::sim::noise::PRESETS;
 use crate::sim::Noise;
 use crate::syntax::keys::toml_key;
@@ -61,6 +61,12 @@ pub struct Experiment {
     pub constant_mutation: Option<ConstantMutation>,
     pub fitness: FitnessFn,
     pub selection: SelectionMethod,
+    /// Pressure towards smaller trees in selection (`[bloat]`; absent: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bloat: Option<Bloat>,
+    /// Which trees count as copies of one another (`kept`: the thesis's rule).
+    #[serde(skip_serializing_if = "Duplicates::is_kept")]
+    pub duplicates: Duplicates,
     pub elitism: bool,
     pub rescore_elite: EliteRescore,
     pub proximity: Proximity,
@@ -80,6 +86,10 @@ pub struct Experiment {
     /// population are benched on them and the best there becomes best.tree.
     pub validation_suites: Vec<String>,
     pub validate_top: usize,
+    /// With validation suites: the best tree of every this many generations (and of the
+    /// last) is benched on them at the end and written to `quality.csv` (0: not).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub quality_every: u64,
     /// Test suites: the final controller is benched on them (never used to choose it).
     pub test_suites: Vec<String>,
     /// Noise in evaluation (domain randomisation): a preset name (`none`, `mild`, `real`) or
@@ -123,6 +133,10 @@ impl NoiseSpec {
             NoiseSpec::Model(_) => "custom",
         }
     }
+}
+
+fn is_zero(x: &u64) -> bool {
+    *x == 0
 }
 
 /// A path written in an experiment: as written when absolute (or when there is no base
@@ -198,6 +212,8 @@ impl Default for Experiment {
             max_depth: 17,
             mutation_depth: 6,
             constant_mutation: None,
+            bloat: None,
+            duplicates: Duplicates::Kept,
             fitness: FitnessFn::F3,
             selection: SelectionMethod::default(),
             elitism: true,
@@ -212,6 +228,7 @@ impl Default for Experiment {
             maps_per_generation: 16,
             validation_suites: Vec::new(),
             validate_top: 10,
+            quality_every: 0,
             test_suites: Vec::new(),
             islands: IslandConfig::default(),
             origin: None,
@@ -528,6 +545,19 @@ impl Experiment {
             SelectionMethod::Novelty { archive_add, .. } if archive_add > 100 => {
                 bad("selection.archive_add", "must be at most 100")
             }
+            _ => self.validate_bloat(),
+        }
+    }
+
+    /// Bloat control fits the selection method.
+    fn validate_bloat(&self) -> Result<(), ConfigError> {
+        match (self.bloat, self.selection) {
+            (Some(Bloat::Lexicographic), SelectionMethod::Roulette { .. }) => Err(
+                ConfigError::new("bloat.kind", "lexicographic needs tournament, lexicase or novelty selection (a roulette has no ties)"),
+            ),
+            (Some(Bloat::Tarpeian { rate }), _) if !(0.0..=1.0).contains(&rate) => {
+                Err(ConfigError::new("bloat.rate", "must be between 0 and 1"))
+            }
             _ => Ok(()),
         }
     }
@@ -549,6 +579,8 @@ impl Experiment {
             fitness: self.fitness,
             elitism: self.elitism,
             rescore: self.rescore_elite,
+            bloat: self.bloat,
+            duplicates: self.duplicates,
         }
     }
 

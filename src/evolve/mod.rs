@@ -8,6 +8,7 @@ pub mod error;
 pub mod evaluator;
 pub mod experiment;
 pub mod history;
+pub mod quality;
 pub mod run;
 pub mod run_dir;
 

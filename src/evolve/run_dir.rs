@@ -83,6 +83,10 @@ impl RunDir {
     pub fn archive_csv(&self) -> PathBuf {
         self.root.join("archive.csv")
     }
+    /// The search-quality curve (`evolve::quality`).
+    pub fn quality_csv(&self) -> PathBuf {
+        self.root.join("quality.csv")
+    }
     pub fn checkpoint(&self) -> PathBuf {
         self.root.join("checkpoint.json")
     }

@@ -4,11 +4,14 @@
 //! parallel and cached by tree; the score is recomputed from them each generation, so eq. 2's
 //! growing γ never sees stale episodes.
 
+use super::bloat::{tarpeian_struck, Bloat};
+use super::distinct::{Duplicates, Identity};
 use super::init::{population, InitConfig};
 use super::novelty::{self, Behaviour};
 use super::operators::{crossover, mutate, OperatorConfig};
 use super::selection::Parents;
 pub use super::selection::{linear_scaling, roulette, SelectionMethod};
+use super::stats::{population_stats, GenStats};
 use super::{GpError, Rng};
 use crate::fitness::{EpisodeSummary, FitnessFn};
 use crate::grammar::{Language, Template};
@@ -16,13 +19,17 @@ use crate::tree::Tree;
 use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
 /// How many generations a tree's episodes stay cached after it was last asked for. Trees
 /// that died long ago rarely come back, and a bounded cache keeps long runs' memory flat;
 /// eviction changes only the evaluation counters, never a result.
 pub const CACHE_GENERATIONS: u64 = 20;
+
+/// Fresh mutations of a bred child that repeats one already in the next generation, when
+/// breeding keeps duplicates apart ([`Duplicates`]), before the copy is let in.
+pub const DUPLICATE_RETRIES: usize = 8;
 
 /// Runs one tree on the experiment's maps.
 pub trait Evaluator: Sync {
@@ -75,6 +82,10 @@ pub struct GaConfig {
     pub fitness: FitnessFn,
     pub elitism: bool,
     pub rescore: EliteRescore,
+    /// Pressure towards smaller trees in selection (none: selection ignores size).
+    pub bloat: Option<Bloat>,
+    /// Which trees count as copies of one another.
+    pub duplicates: Duplicates,
 }
 
 /// A member of the population with the score it was given and when.
@@ -100,51 +111,6 @@ impl Individual {
             cases: Vec::new(),
             behaviour: None,
         }
-    }
-}
-
-/// One row of `stats.csv`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct GenStats {
-    pub generation: u64,
-    pub best: f64,
-    pub mean: f64,
-    pub worst: f64,
-    pub std: f64,
-    pub best_so_far: f64,
-    pub mean_size: f64,
-    pub mean_depth: f64,
-    pub unique: usize,
-    pub evaluations: u64,
-    pub cache_hits: u64,
-    /// Control steps simulated so far (a machine-independent measure of the work done).
-    #[serde(default)]
-    pub steps: u64,
-    pub wall_seconds: f64,
-    pub gamma: Option<f64>,
-}
-
-impl GenStats {
-    pub const CSV_HEADER: &'static str = "generation,best,mean,worst,std,best_so_far,mean_size,mean_depth,unique,evaluations,cache_hits,steps,wall_seconds,gamma";
-
-    pub fn csv_row(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{:.3},{:.3},{},{},{},{},{:.3},{}",
-            self.generation,
-            self.best,
-            self.mean,
-            self.worst,
-            self.std,
-            self.best_so_far,
-            self.mean_size,
-            self.mean_depth,
-            self.unique,
-            self.evaluations,
-            self.cache_hits,
-            self.steps,
-            self.wall_seconds,
-            self.gamma.map_or(String::new(), |g| format!("{g:.2}"))
-        )
     }
 }
 
@@ -229,6 +195,7 @@ impl Ga {
             template.as_ref(),
             &cfg.init,
             cfg.population,
+            cfg.duplicates,
             &mut rng,
         )?;
         let placeholder = Individual::unscored(trees[0].clone());
@@ -425,7 +392,6 @@ impl Ga {
     /// Breeds and scores the next generation.
     pub fn step(&mut self, eval: &dyn Evaluator) {
         let n = self.cfg.population;
-        let scores: Vec<f64> = self.population.iter().map(|i| i.fitness).collect();
         // The population's behaviours and novelty, for the methods that read them.
         let behaviours = match self.cfg.selection.reads_behaviour() {
             true => self.behaviours(),
@@ -435,51 +401,34 @@ impl Ga {
             Some(k) => novelty::novelty(&behaviours, &self.archive, k),
             None => Vec::new(),
         };
-        // Under lexicase with novelty, each individual's novelty is its last case.
-        let with_novelty: Vec<Vec<f64>> = match self.cfg.selection {
-            SelectionMethod::Lexicase {
-                novelty_k: Some(_), ..
-            } => self
-                .population
-                .iter()
-                .zip(&novelty)
-                .map(|(i, &n)| i.cases.iter().copied().chain([n]).collect())
-                .collect(),
+        let (scores, cases) = self.selection_scores(&novelty);
+        let tie_sizes = match self.cfg.bloat {
+            Some(Bloat::Lexicographic) => self.population.iter().map(|i| i.tree.len()).collect(),
             _ => Vec::new(),
         };
         let parents = Parents::new(
             self.cfg.selection,
             self.cfg.fitness,
             &scores,
-            || match with_novelty.is_empty() {
-                true => self.population.iter().map(|i| i.cases.as_slice()).collect(),
-                false => with_novelty.iter().map(Vec::as_slice).collect(),
-            },
+            || cases.iter().map(Vec::as_slice).collect(),
             &novelty,
+            tie_sizes,
         );
         let mut next: Vec<Individual> = Vec::with_capacity(n);
         let mut fresh: Vec<usize> = Vec::new();
+        let mut seen: HashSet<Identity> = HashSet::new();
         if self.cfg.elitism && n > 0 {
             next.push(self.population[self.best_index()].clone());
+            seen.insert(self.identity(&next[0].tree));
             if self.cfg.rescore == EliteRescore::EveryGeneration || eval.varies_by_generation() {
                 fresh.push(0);
             }
         }
         while next.len() < n {
             let (a, b) = (parents.pick(&mut self.rng), parents.pick(&mut self.rng));
-            let (pa, pb) = (&self.population[a].tree, &self.population[b].tree);
-            let (mut c1, mut c2) = if self.rng.random_bool(self.cfg.p_cross.clamp(0.0, 1.0)) {
-                crossover(&self.lang, pa, pb, &self.cfg.operators, &mut self.rng)
-            } else {
-                (pa.clone(), pb.clone())
-            };
-            for c in [&mut c1, &mut c2] {
-                if self.rng.random_bool(self.cfg.p_mut.clamp(0.0, 1.0)) {
-                    *c = mutate(&self.lang, c, &self.cfg.operators, &mut self.rng);
-                }
-            }
-            for c in [c1, c2] {
+            for c in self.offspring(a, b) {
                 if next.len() < n {
+                    let c = self.distinct_from(&mut seen, c);
                     fresh.push(next.len());
                     next.push(Individual::unscored(c));
                 }
@@ -514,6 +463,80 @@ impl Ga {
         }
     }
 
+    /// Each individual's total score and, for lexicase, its cases (its novelty last when
+    /// lexicase reads novelty), as this generation's selection sees them: under the Tarpeian
+    /// method the struck trees get the worst score and −∞ on every case.
+    fn selection_scores(&mut self, novelty: &[f64]) -> (Vec<f64>, Vec<Vec<f64>>) {
+        let mut scores: Vec<f64> = self.population.iter().map(|i| i.fitness).collect();
+        let mut cases: Vec<Vec<f64>> = match self.cfg.selection {
+            SelectionMethod::Lexicase { novelty_k, .. } => self
+                .population
+                .iter()
+                .enumerate()
+                .map(|(k, i)| {
+                    let last = novelty_k.map(|_| novelty[k]);
+                    i.cases.iter().copied().chain(last).collect()
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        if let Some(Bloat::Tarpeian { rate }) = self.cfg.bloat {
+            let sizes: Vec<usize> = self.population.iter().map(|i| i.tree.len()).collect();
+            for (i, struck) in tarpeian_struck(&sizes, rate, &mut self.rng)
+                .into_iter()
+                .enumerate()
+            {
+                if struck {
+                    // goodness() reads NaN as the worst score of the population.
+                    scores[i] = f64::NAN;
+                    if let Some(c) = cases.get_mut(i) {
+                        c.fill(f64::NEG_INFINITY);
+                    }
+                }
+            }
+        }
+        (scores, cases)
+    }
+
+    /// Two children of the parents at `a` and `b`: crossed with P_cross, each mutated with
+    /// P_mut.
+    fn offspring(&mut self, a: usize, b: usize) -> [Tree; 2] {
+        let (pa, pb) = (&self.population[a].tree, &self.population[b].tree);
+        let (mut c1, mut c2) = if self.rng.random_bool(self.cfg.p_cross.clamp(0.0, 1.0)) {
+            crossover(&self.lang, pa, pb, &self.cfg.operators, &mut self.rng)
+        } else {
+            (pa.clone(), pb.clone())
+        };
+        for c in [&mut c1, &mut c2] {
+            if self.rng.random_bool(self.cfg.p_mut.clamp(0.0, 1.0)) {
+                *c = mutate(&self.lang, c, &self.cfg.operators, &mut self.rng);
+            }
+        }
+        [c1, c2]
+    }
+
+    /// `child`, or when breeding keeps duplicates apart and its identity is in `seen`, the
+    /// child mutated again until it is new (at most [`DUPLICATE_RETRIES`] times; then the
+    /// last try is kept). Records the identity kept.
+    fn distinct_from(&mut self, seen: &mut HashSet<Identity>, mut child: Tree) -> Tree {
+        if !self.cfg.duplicates.in_breeding() {
+            return child;
+        }
+        for _ in 0..DUPLICATE_RETRIES {
+            if seen.insert(self.identity(&child)) {
+                return child;
+            }
+            child = mutate(&self.lang, &child, &self.cfg.operators, &mut self.rng);
+        }
+        seen.insert(self.identity(&child));
+        child
+    }
+
+    /// A tree's identity under the run's duplicate rule.
+    fn identity(&self, t: &Tree) -> Identity {
+        self.cfg.duplicates.identity(&self.lang.grammar, t)
+    }
+
     /// Each individual's behaviour (zeros for one scored without it).
     fn behaviours(&self) -> Vec<Behaviour> {
         self.population
@@ -529,7 +552,11 @@ impl Ga {
 
     /// Statistics of the current population.
     pub fn stats(&self, wall_seconds: f64) -> GenStats {
-        let pop: Vec<&Individual> = self.population.iter().collect();
+        let pop: Vec<(f64, &Tree)> = self
+            .population
+            .iter()
+            .map(|i| (i.fitness, &i.tree))
+            .collect();
         GenStats {
             best_so_far: self.best.fitness,
             evaluations: self.evaluations,
@@ -587,45 +614,6 @@ impl Ga {
     }
 }
 
-/// The statistics of `pop` in `generation` that depend on the individuals alone (the
-/// counters, best-so-far and wall time are left at zero for the caller).
-pub fn population_stats(f: FitnessFn, generation: u64, pop: &[&Individual]) -> GenStats {
-    let fit: Vec<f64> = pop
-        .iter()
-        .map(|i| i.fitness)
-        .filter(|x| x.is_finite())
-        .collect();
-    let n = fit.len().max(1) as f64;
-    let mean = fit.iter().sum::<f64>() / n;
-    let var = fit.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
-    let (best, worst) = fit.iter().fold((f64::NAN, f64::NAN), |(b, w), &x| {
-        (
-            if f.better(x, b) { x } else { b },
-            if f.better(w, x) || w.is_nan() { x } else { w },
-        )
-    });
-    let unique: std::collections::HashSet<&Tree> = pop.iter().map(|i| &i.tree).collect();
-    let size = pop.len().max(1) as f64;
-    GenStats {
-        generation,
-        best,
-        mean,
-        worst,
-        std: var.sqrt(),
-        best_so_far: f64::NAN,
-        mean_size: pop.iter().map(|i| i.tree.len() as f64).sum::<f64>() / size,
-        mean_depth: pop.iter().map(|i| f64::from(i.tree.height())).sum::<f64>() / size,
-        unique: unique.len(),
-        evaluations: 0,
-        cache_hits: 0,
-        steps: 0,
-        wall_seconds: 0.0,
-        gamma: f
-            .depends_on_generation()
-            .then(|| FitnessFn::gamma(generation)),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -669,6 +657,8 @@ mod tests {
             fitness: FitnessFn::F2,
             elitism: true,
             rescore,
+            bloat: None,
+            duplicates: Duplicates::Kept,
         };
         Ga::new(lang, None, cfg, super::super::rng_from_seed(3), &BySize).unwrap()
     }

@@ -2,6 +2,7 @@
 //! without duplicates. With a template, only its holes are generated and depths count from
 //! each hole.
 
+use super::distinct::{Duplicates, Identity};
 use super::{GpError, Rng};
 use crate::grammar::{AltId, Language, NtId, Rhs, Template};
 use crate::tree::{const_kind, Node, NodeKind, Tree};
@@ -189,6 +190,27 @@ pub fn ramped_half_and_half(
     tries: usize,
     rng: &mut Rng,
 ) -> Result<Vec<Tree>, GpError> {
+    let depths = Depths { dmin, dmax, tries };
+    ramped_distinct(lang, template, n, depths, Duplicates::Kept, rng)
+}
+
+/// The depths and redraws of an initialisation.
+#[derive(Clone, Copy)]
+struct Depths {
+    dmin: u32,
+    dmax: u32,
+    tries: usize,
+}
+
+/// Ramped half-and-half with no two trees of the same identity under `dups`.
+fn ramped_distinct(
+    lang: &Language,
+    template: Option<&Template>,
+    n: usize,
+    Depths { dmin, dmax, tries }: Depths,
+    dups: Duplicates,
+    rng: &mut Rng,
+) -> Result<Vec<Tree>, GpError> {
     let least = min_depth(lang, template);
     if dmax < least {
         return Err(GpError::DepthTooSmall {
@@ -215,7 +237,7 @@ pub fn ramped_half_and_half(
     while plan.len() < n {
         plan.push((depths[rng.random_range(0..depths.len())], None));
     }
-    let mut seen: HashSet<Tree> = HashSet::with_capacity(n);
+    let mut seen: HashSet<Identity> = HashSet::with_capacity(n);
     let mut out = Vec::with_capacity(n);
     for (depth, method) in plan {
         let mut made = None;
@@ -228,16 +250,13 @@ pub fn ramped_half_and_half(
                 }
             });
             let t = individual(lang, template, m, depth, rng);
-            if !seen.contains(&t) {
+            if seen.insert(dups.identity(&lang.grammar, &t)) {
                 made = Some(t);
                 break;
             }
         }
         match made {
-            Some(t) => {
-                seen.insert(t.clone());
-                out.push(t);
-            }
+            Some(t) => out.push(t),
             None => {
                 return Err(GpError::TooFewDistinct {
                     wanted: n,
@@ -252,17 +271,24 @@ pub fn ramped_half_and_half(
     Ok(out)
 }
 
-/// The initial population of `n` distinct trees, as `cfg` says.
+/// The initial population of `n` trees, no two of the same identity under `dups`, as `cfg`
+/// says.
 pub fn population(
     lang: &Language,
     template: Option<&Template>,
     cfg: &InitConfig,
     n: usize,
+    dups: Duplicates,
     rng: &mut Rng,
 ) -> Result<Vec<Tree>, GpError> {
     let method = match cfg.method {
         PopulationInit::Ramped => {
-            return ramped_half_and_half(lang, template, n, cfg.d_min, cfg.d_max, cfg.tries, rng)
+            let depths = Depths {
+                dmin: cfg.d_min,
+                dmax: cfg.d_max,
+                tries: cfg.tries,
+            };
+            return ramped_distinct(lang, template, n, depths, dups, rng);
         }
         PopulationInit::Grow => InitMethod::Grow,
         PopulationInit::Full => InitMethod::Full,
@@ -272,7 +298,7 @@ pub fn population(
     while out.len() < n {
         let made = (0..cfg.tries)
             .map(|_| individual(lang, template, method, cfg.d_max, rng))
-            .find(|t| seen.insert(t.clone()));
+            .find(|t| seen.insert(dups.identity(&lang.grammar, t)));
         match made {
             Some(t) => out.push(t),
             None => {

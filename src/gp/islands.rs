@@ -3,9 +3,11 @@
 //! a ring every few generations. One island is exactly the plain GA, so an experiment without
 //! `[islands]` runs as it always did.
 
-use super::ga::{population_stats, Evaluator, Ga, GaConfig, GaSnapshot, GenStats, Individual};
+use super::ga::{Evaluator, Ga, GaConfig, GaSnapshot, Individual};
+use super::stats::{population_stats, GenStats};
 use super::{rng_from_seed, GpError, Rng};
 use crate::grammar::{Language, Template};
+use crate::tree::Tree;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -182,13 +184,15 @@ impl Islands {
 
     /// Statistics over all islands together (for one island, [`Ga::stats`]).
     pub fn stats(&self, wall_seconds: f64) -> GenStats {
+        let pop = self.population();
+        let pop: Vec<(f64, &Tree)> = pop.iter().map(|i| (i.fitness, &i.tree)).collect();
         GenStats {
             best_so_far: self.best().fitness,
             evaluations: self.evaluations(),
             cache_hits: self.gas.iter().map(Ga::cache_hits).sum(),
             steps: self.steps(),
             wall_seconds,
-            ..population_stats(self.config().fitness, self.generation(), &self.population())
+            ..population_stats(self.config().fitness, self.generation(), &pop)
         }
     }
 }

@@ -17,6 +17,9 @@ pub struct CasePool<'a> {
     cases: Vec<&'a [f64]>,
     /// The tolerance of each case.
     epsilon: Vec<f64>,
+    /// Each individual's tree size when the survivors of every case go to the smallest
+    /// (empty: to a uniform draw among them all).
+    sizes: Vec<usize>,
 }
 
 /// How ε is chosen per case.
@@ -40,7 +43,18 @@ impl<'a> CasePool<'a> {
                 Epsilon::Mad => mad(cases.iter().map(|c| c[k])),
             })
             .collect();
-        CasePool { cases, epsilon }
+        CasePool {
+            cases,
+            epsilon,
+            sizes: Vec::new(),
+        }
+    }
+
+    /// The same pool, whose walks end on the smallest of their survivors (`sizes`: each
+    /// individual's tree size; empty: no preference).
+    pub fn ties_to_smallest(mut self, sizes: Vec<usize>) -> CasePool<'a> {
+        self.sizes = sizes;
+        self
     }
 
     /// The tolerance of each case.
@@ -71,6 +85,7 @@ impl<'a> CasePool<'a> {
                 x >= floor || x == best
             });
         }
+        super::bloat::smallest(&mut pool, &self.sizes);
         pool[rng.random_range(0..pool.len())]
     }
 }
@@ -157,6 +172,21 @@ mod tests {
         let cases = vec![vec![f64::NEG_INFINITY], vec![f64::NEG_INFINITY]];
         let n = counts(&cases, Epsilon::Mad, 1000);
         assert!(n[0] > 400 && n[1] > 400, "{n:?}");
+    }
+
+    #[test]
+    fn ties_go_to_the_smallest_when_asked() {
+        let cases = [
+            vec![1.0, 1.0],
+            vec![1.0, 1.0],
+            vec![1.0, 1.0],
+            vec![0.0, 1.0],
+        ];
+        let pool = CasePool::new(cases.iter().map(|c| c.as_slice()).collect(), Epsilon::Mad)
+            .ties_to_smallest(vec![9, 4, 7, 1]);
+        let mut rng = rng_from_seed(3);
+        // Individual 3 is smallest but loses case 0; of the three survivors 1 is smallest.
+        assert!((0..200).all(|_| pool.select(&mut rng) == 1));
     }
 
     #[test]

@@ -2,6 +2,8 @@
 //! ramped half-and-half), crossover (Algorithm 2) and mutation (Algorithm 3). Every random
 //! choice comes from the caller's seeded generator.
 
+pub mod bloat;
+pub mod distinct;
 pub mod ga;
 pub mod init;
 pub mod islands;
@@ -9,7 +11,10 @@ pub mod lexicase;
 pub mod novelty;
 pub mod operators;
 pub mod selection;
+pub mod stats;
 
+pub use bloat::Bloat;
+pub use distinct::Duplicates;
 pub use init::{
     full, grow, individual, population, ramped_half_and_half, InitConfig, InitMethod,
     PopulationInit,

@@ -111,7 +111,13 @@ impl Default for SelectionMethod {
 /// roulette (linearly scaled) and tournaments, the per-episode case pool for lexicase.
 pub enum Parents<'a> {
     Roulette(Vec<f64>),
-    Tournament { size: usize, good: Vec<f64> },
+    /// `sizes`: each individual's tree size, to break ties by (empty: ties to the first
+    /// drawn).
+    Tournament {
+        size: usize,
+        good: Vec<f64>,
+        sizes: Vec<usize>,
+    },
     Lexicase(CasePool<'a>),
 }
 
@@ -119,13 +125,16 @@ impl<'a> Parents<'a> {
     /// The chooser `method` makes of a population with these total `scores` under `f`;
     /// `cases` gives each individual's per-episode scores (and, under lexicase with novelty,
     /// its novelty last), asked for by lexicase alone, and `novelty` each one's novelty,
-    /// read by novelty selection alone.
+    /// read by novelty selection alone. `tie_sizes`, when not empty, is each individual's
+    /// tree size: among candidates selection cannot tell apart the smallest wins
+    /// (lexicographic parsimony, [`super::bloat`]).
     pub fn new(
         method: SelectionMethod,
         f: FitnessFn,
         scores: &[f64],
         cases: impl FnOnce() -> Vec<&'a [f64]>,
         novelty: &[f64],
+        tie_sizes: Vec<usize>,
     ) -> Parents<'a> {
         match method {
             SelectionMethod::Roulette { multiplier } => {
@@ -134,14 +143,16 @@ impl<'a> Parents<'a> {
             SelectionMethod::Tournament { size } => Parents::Tournament {
                 size,
                 good: goodness(f, scores),
+                sizes: tie_sizes,
             },
-            SelectionMethod::Lexicase { epsilon, .. } => Parents::Lexicase(CasePool::new(
-                cases(),
-                epsilon.map_or(Epsilon::Mad, Epsilon::Fixed),
-            )),
+            SelectionMethod::Lexicase { epsilon, .. } => Parents::Lexicase(
+                CasePool::new(cases(), epsilon.map_or(Epsilon::Mad, Epsilon::Fixed))
+                    .ties_to_smallest(tie_sizes),
+            ),
             SelectionMethod::Novelty { size, weight, .. } => Parents::Tournament {
                 size,
                 good: novelty::blend(&goodness(f, scores), novelty, weight),
+                sizes: tie_sizes,
             },
         }
     }
@@ -150,11 +161,12 @@ impl<'a> Parents<'a> {
     pub fn pick(&self, rng: &mut Rng) -> usize {
         match self {
             Parents::Roulette(weights) => roulette(weights, rng),
-            Parents::Tournament { size, good } => {
+            Parents::Tournament { size, good, sizes } => {
                 let mut best = rng.random_range(0..good.len());
                 for _ in 1..(*size).max(1) {
                     let c = rng.random_range(0..good.len());
-                    if good[c] > good[best] {
+                    let smaller = !sizes.is_empty() && sizes[c] < sizes[best];
+                    if good[c] > good[best] || (good[c] == good[best] && smaller) {
                         best = c;
                     }
                 }

@@ -3,16 +3,17 @@
 
 use super::font::{draw_text, text_width};
 use crate::fitness::FitnessFn;
-use crate::gp::ga::GenStats;
+use crate::gp::stats::GenStats;
 use std::fmt::Write as _;
 use tiny_skia::{Color, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
 
-const W: f64 = 720.0;
-const H: f64 = 420.0;
-const LEFT: f64 = 70.0;
-const RIGHT: f64 = 20.0;
-const TOP: f64 = 40.0;
-const BOTTOM: f64 = 50.0;
+/// The frame of gpc's plots (this one and `quality_plot`'s): size and margins in pixels.
+pub(super) const W: f64 = 720.0;
+pub(super) const H: f64 = 420.0;
+pub(super) const LEFT: f64 = 70.0;
+pub(super) const RIGHT: f64 = 20.0;
+pub(super) const TOP: f64 = 40.0;
+pub(super) const BOTTOM: f64 = 50.0;
 
 /// One plotted curve: what it reads from a generation, its colour, and whether it is dashed.
 struct Series {

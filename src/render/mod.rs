@@ -4,12 +4,14 @@
 pub mod episodes;
 pub mod fitness_plot;
 mod font;
+pub mod quality_plot;
 
 pub use episodes::{
     render_png, render_png_with, render_svg, render_svg_with, write_png, write_png_with, write_svg,
     write_svg_with, Layout, Panel,
 };
 pub use fitness_plot::{fitness_png, fitness_svg};
+pub use quality_plot::{quality_svg, MethodCurve};
 
 use std::path::{Path, PathBuf};
 

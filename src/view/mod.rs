@@ -40,6 +40,9 @@ pub enum ViewError {
     },
     #[error("{0}")]
     Located(Box<crate::syntax::Diagnostic>),
+    /// A run's `quality.csv` that does not read (the message names the file and line).
+    #[error("{0}")]
+    Quality(String),
     /// A page past the viewer's bounds (`budget`).
     #[error("{0}")]
     TooLarge(String),

@@ -1,14 +1,15 @@
 //! Pages of one controller: a tree's episodes on an evaluator's maps (`gpc view TREE --map`),
 //! and a run directory's best with the run's own maps and settings, its fitness curve
-//! (`stats.csv`) and the best of each generation (`history.jsonl`) (`gpc view RUN_DIR`).
+//! (`stats.csv`), the best of each generation (`history.jsonl`) and the search-quality curve
+//! (`quality.csv`) (`gpc view RUN_DIR`).
 
 use super::budget;
 use super::data::{num, ControllerRecord, EpisodeData, EpisodeRecord, Laser, MapRecord};
 use super::page::{Kind, Page};
 use super::record::{finish, ControllerView, Recorder, Recording};
-use super::sections::{HistoryRecord, RunRecord, StatsRecord};
+use super::sections::{HistoryRecord, QualityRecord, RunRecord, StatsRecord};
 use super::ViewError;
-use crate::evolve::{episode_title, Experiment, History, RunDir, SimEvaluator};
+use crate::evolve::{episode_title, quality, Experiment, History, RunDir, SimEvaluator};
 use crate::expr::Expr;
 use crate::files::tree_file;
 use crate::sim::{Episode, Map, TraceRow};
@@ -120,7 +121,7 @@ fn add_recorded(page: &mut Page, r: &Recorded) {
 
 /// The page of the run in `dir`: its best tree on the run's maps with the run's settings (on
 /// `maps` instead, relative to the working directory, when given, and episodes of `time`
-/// seconds when given), the fitness curve and the history.
+/// seconds when given), the fitness curve, the history and the search-quality curve.
 pub fn run_page(dir: &Path, maps: &[PathBuf], time: Option<f64>) -> Result<Page, ViewError> {
     let run = RunDir::new(dir);
     if !RunDir::is_run(dir) {
@@ -174,6 +175,7 @@ pub fn run_page(dir: &Path, maps: &[PathBuf], time: Option<f64>) -> Result<Page,
         history,
         maximise: exp.fitness.maximise(),
         name,
+        quality: read_quality(&run.quality_csv())?,
         stats: read_stats(&run.stats_csv())?,
     });
     Ok(page)
@@ -242,4 +244,20 @@ fn read_history(path: &Path) -> Result<Vec<HistoryRecord>, ViewError> {
     };
     let entries = History::parse(&text, path).map_err(ViewError::Located)?;
     Ok(entries.into_iter().map(HistoryRecord::of).collect())
+}
+
+/// The run's search-quality curve, empty for a run without `quality.csv`.
+fn read_quality(path: &Path) -> Result<Vec<QualityRecord>, ViewError> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok(quality::parse(&text, path)
+            .map_err(ViewError::Quality)?
+            .into_iter()
+            .map(QualityRecord::of)
+            .collect()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+        Err(source) => Err(ViewError::Io {
+            path: path.to_path_buf(),
+            source,
+        }),
+    }
 }

@@ -2,10 +2,12 @@
 //! is described in `docs/viewer.md`), built by `run.rs` and `bench.rs`. As in `data.rs`,
 //! fields are declared in the sorted order of their JSON keys.
 
+use crate::evolve::quality::QualityRow;
 use crate::evolve::HistoryEntry;
 use serde::Serialize;
 
-/// A run page's section (`run`): the run's fitness curve and the best of each generation.
+/// A run page's section (`run`): the run's fitness curve, the best of each generation and
+/// the search-quality curve.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunRecord {
     /// The fitness function's name (`f1`..`f6`, `success`).
@@ -15,7 +17,35 @@ pub struct RunRecord {
     pub maximise: bool,
     /// The run directory's name.
     pub name: String,
+    /// The search-quality curve (`quality.csv`), empty for a run without one.
+    pub quality: Vec<QualityRecord>,
     pub stats: StatsRecord,
+}
+
+/// One sampled generation's best on one validation suite (a row of `quality.csv`).
+#[derive(Clone, Debug, Serialize)]
+pub struct QualityRecord {
+    /// Training episodes spent through this generation.
+    pub episodes: u64,
+    /// Trees simulated through this generation.
+    pub evaluations: u64,
+    pub generation: u64,
+    pub maps: usize,
+    pub successes: usize,
+    pub suite: String,
+}
+
+impl QualityRecord {
+    pub fn of(r: QualityRow) -> QualityRecord {
+        QualityRecord {
+            episodes: r.episodes,
+            evaluations: r.evaluations,
+            generation: r.generation,
+            maps: r.maps,
+            successes: r.successes,
+            suite: r.suite,
+        }
+    }
 }
 
 /// The fitness columns of `stats.csv`, one entry per generation each.

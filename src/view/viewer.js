@@ -529,6 +529,7 @@
     });
     var cursor = el("line", { y1: T, y2: H - B, class: "cursor", visibility: "hidden" }, s);
     var side = el("div", {}, grid);
+    if (run.quality.length) drawQuality(box, run.quality);
     el("h3", {}, side, run.history.length ? "best controller of each generation (click a row)" : "no per-generation history in this run (history.jsonl)");
     if (!run.history.length) return;
     var wrap = el("div", { id: "history" }, side);
@@ -553,6 +554,46 @@
         cursor.setAttribute("x2", X(h.generation));
         cursor.setAttribute("visibility", "visible");
       });
+    });
+  }
+
+  // The search-quality curve: each validation suite's success, and all of them pooled, of
+  // the sampled generations' best against the training episodes spent to find it.
+  function drawQuality(box, rows) {
+    el("h3", {}, box, "search quality: validation success of the generation's best against training episodes");
+    var W = 520, H = 230, L = 46, R = 10, T = 22, B = 24;
+    var s = el("svg", { class: "plot", width: W, height: H, viewBox: "0 0 " + W + " " + H, id: "quality" }, box);
+    var suites = [], pooled = {};
+    rows.forEach(function (r) {
+      if (suites.indexOf(r.suite) < 0) suites.push(r.suite);
+      var p = pooled[r.episodes] || (pooled[r.episodes] = [0, 0]);
+      p[0] += r.successes;
+      p[1] += r.maps;
+    });
+    var e0 = Math.min.apply(null, rows.map(function (r) { return r.episodes; }));
+    var e1 = Math.max.apply(null, rows.map(function (r) { return r.episodes; }));
+    var X = function (e) { return L + ((W - L - R) * (e - e0)) / Math.max(1, e1 - e0); };
+    var Y = function (v) { return T + (H - T - B) * (1 - v); };
+    el("line", { x1: L, y1: T, x2: L, y2: H - B, class: "axis" }, s);
+    el("line", { x1: L, y1: H - B, x2: W - R, y2: H - B, class: "axis" }, s);
+    el("text", { x: 2, y: T + 4 }, s, "100%");
+    el("text", { x: 2, y: H - B }, s, "0%");
+    el("text", { x: L, y: H - 6 }, s, e0 + " episodes");
+    el("text", { x: W - R, y: H - 6, "text-anchor": "end" }, s, String(e1));
+    var colors = ["#2b6fd6", "#2a9d4b", "#d68a2b", "#8a4bd6", "#9a9a9a"];
+    var lines = suites.map(function (name, k) {
+      var p = rows.filter(function (r) { return r.suite === name; }).map(function (r) {
+        return [r.episodes, r.successes / Math.max(1, r.maps)];
+      });
+      return [name, colors[k % colors.length], 1.2, p];
+    });
+    var all = Object.keys(pooled).map(Number).sort(function (a, b) { return a - b; });
+    lines.push(["all suites pooled", "#d6402a", 2.2, all.map(function (e) { return [e, pooled[e][0] / Math.max(1, pooled[e][1])]; })]);
+    var legend = el("div", { class: "legend" }, box);
+    lines.forEach(function (c) {
+      el("polyline", { points: c[3].map(function (p) { return X(p[0]).toFixed(1) + "," + Y(p[1]).toFixed(1); }).join(" "), fill: "none", stroke: c[1], "stroke-width": c[2] }, s);
+      var item = el("span", { style: "color:" + c[1] + "; margin-right: 1em" }, legend, "\u25a0 ");
+      el("span", { style: "color: initial" }, item, c[0] + " (" + Math.round(100 * c[3][c[3].length - 1][1]) + "% at the end)");
     });
   }
 
@@ -647,6 +688,7 @@
       out.beams_read = ($("beams-read").getAttribute("d").match(/M/g) || []).length;
       out.beams_other = ($("beams").getAttribute("d").match(/M/g) || []).length;
       out.plots = document.querySelectorAll("#plots .plot").length;
+      out.quality_lines = document.querySelectorAll("#quality polyline").length;
       out.taken = document.querySelectorAll("#expr .taken").length;
       out.conditionals = $("conds").textContent;
     } catch (e) {

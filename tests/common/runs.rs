@@ -115,3 +115,74 @@ pub fn assert_same_run(a: &Path, b: &Path) {
     );
     assert_eq!(read(a.join("history.jsonl")), read(b.join("history.jsonl")));
 }
+
+/// The tiny experiment in `dir` with the `(from, to)` replacements made and `extra` appended.
+pub fn tiny_edited(dir: &Path, replace: &[(&str, &str)], extra: &str) -> String {
+    std::fs::create_dir_all(dir).unwrap();
+    let cfg = tiny_config(dir);
+    let mut text = std::fs::read_to_string(&cfg).unwrap();
+    for (from, to) in replace {
+        text = text.replace(from, to);
+    }
+    std::fs::write(&cfg, format!("{text}\n{extra}\n")).unwrap();
+    cfg
+}
+
+/// Runs `cfg` on one and two threads (`tmp/a`, `tmp/b`) and stopped after generation 2 then
+/// resumed (`tmp/split`), checks the three are the same run, and returns `tmp/a`.
+pub fn same_on_any_threads_and_resumed(cfg: &str, tmp: &Path) -> std::path::PathBuf {
+    let (a, b) = (tmp.join("a"), tmp.join("b"));
+    on_one_and_two_threads(cfg, &a, &b);
+    assert_same_run(&a, &b);
+    let split = tmp.join("split");
+    evolve_into(cfg, &split, &["--generations", "2"]);
+    resume_to(&split, "6");
+    assert_eq!(read(&a.join("best.tree")), read(&split.join("best.tree")));
+    assert_eq!(stats_without_wall(&a), stats_without_wall(&split));
+    assert_eq!(
+        read(&a.join("history.jsonl")),
+        read(&split.join("history.jsonl"))
+    );
+    a
+}
+
+/// The tiny experiment on navplus with evolved constants (subsets 1 and 6), plus `extra`.
+pub fn with_constants(dir: &Path, extra: &str) -> String {
+    let replace = [
+        ("grammars/nav.cfg", "grammars/navplus.cfg"),
+        ("subsets = [1, 2]", "subsets = [1, 6]"),
+        ("p_mut = 0.1", "p_mut = 0.6"),
+    ];
+    tiny_edited(dir, &replace, extra)
+}
+
+/// A tiny run with a validation suite and a search-quality curve every 2 generations.
+pub fn quality_config(dir: &Path, seed: u64) -> String {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = format!(
+        r#"
+name = "quality-tiny"
+grammar = "{root}/grammars/nav.cfg"
+subsets = [1, 2, 3]
+maps = ["{root}/maps/fig6-a.toml"]
+train_suites = ["gen:kind=mixed,n=20,seed=1,size=6x6,obstacles=6"]
+maps_per_generation = 2
+validation_suites = ["gen:kind=mixed,n=4,seed=600,size=6x6,obstacles=6", "gen:kind=mixed,n=3,seed=700,size=6x6,obstacles=6"]
+validate_top = 2
+quality_every = 2
+end_on_contact = true
+proximity = "clearance"
+fitness = "success"
+population = 10
+generations = 5
+t_sim = 10.0
+seed = {seed}
+[selection]
+kind = "lexicase"
+"#
+    );
+    std::fs::create_dir_all(dir).unwrap();
+    let cfg = dir.join("quality.toml");
+    std::fs::write(&cfg, text).unwrap();
+    cfg.to_str().unwrap().to_string()
+}

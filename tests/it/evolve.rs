@@ -87,36 +87,6 @@ fn with_selection(dir: &Path, table: &str) -> String {
     tiny_edited(dir, &[], &format!("[selection]\n{table}"))
 }
 
-/// The tiny experiment in `dir` with the `(from, to)` replacements made and `extra` appended.
-fn tiny_edited(dir: &Path, replace: &[(&str, &str)], extra: &str) -> String {
-    std::fs::create_dir_all(dir).unwrap();
-    let cfg = tiny_config(dir);
-    let mut text = std::fs::read_to_string(&cfg).unwrap();
-    for (from, to) in replace {
-        text = text.replace(from, to);
-    }
-    std::fs::write(&cfg, format!("{text}\n{extra}\n")).unwrap();
-    cfg
-}
-
-/// Runs `cfg` on one and two threads (`tmp/a`, `tmp/b`) and stopped after generation 2 then
-/// resumed (`tmp/split`), checks the three are the same run, and returns `tmp/a`.
-fn same_on_any_threads_and_resumed(cfg: &str, tmp: &Path) -> std::path::PathBuf {
-    let (a, b) = (tmp.join("a"), tmp.join("b"));
-    on_one_and_two_threads(cfg, &a, &b);
-    assert_same_run(&a, &b);
-    let split = tmp.join("split");
-    evolve_into(cfg, &split, &["--generations", "2"]);
-    resume_to(&split, "6");
-    assert_eq!(read(&a.join("best.tree")), read(&split.join("best.tree")));
-    assert_eq!(stats_without_wall(&a), stats_without_wall(&split));
-    assert_eq!(
-        read(&a.join("history.jsonl")),
-        read(&split.join("history.jsonl"))
-    );
-    a
-}
-
 #[test]
 fn lexicase_is_deterministic_resumes_exactly_and_selects_differently() {
     let tmp = tempfile::tempdir().unwrap();
@@ -178,16 +148,6 @@ fn novelty_is_deterministic_resumes_exactly_and_keeps_its_archive() {
     let w0cfg = with_selection(&tmp.path().join("w0-cfg"), "kind = \"novelty\"\nweight = 0");
     evolve_into(&w0cfg, &w0, &[]);
     assert_ne!(stats_without_wall(&a), stats_without_wall(&w0));
-}
-
-/// The tiny experiment on navplus with evolved constants (subsets 1 and 6), plus `extra`.
-fn with_constants(dir: &Path, extra: &str) -> String {
-    let replace = [
-        ("grammars/nav.cfg", "grammars/navplus.cfg"),
-        ("subsets = [1, 2]", "subsets = [1, 6]"),
-        ("p_mut = 0.1", "p_mut = 0.6"),
-    ];
-    tiny_edited(dir, &replace, extra)
 }
 
 #[test]

@@ -26,6 +26,7 @@ mod jit_memory;
 mod jit_ops;
 mod jit_trees;
 mod noise;
+mod search_methods;
 mod sim_episode;
 mod sim_laser;
 mod sim_maperr;

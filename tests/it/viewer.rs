@@ -203,6 +203,11 @@ fn run_page_has_the_fitness_curve_and_history() {
     assert_eq!(r["stats"]["generation"], serde_json::json!([0.0, 1.0, 2.0]));
     let h = r["history"].as_array().unwrap();
     assert_eq!(h.len(), 3);
+    assert_eq!(
+        r["quality"],
+        serde_json::json!([]),
+        "no quality.csv, no curve"
+    );
     assert!(h
         .iter()
         .all(|e| e["tree"].as_str().is_some_and(|t| !t.is_empty())));
@@ -213,6 +218,37 @@ fn run_page_has_the_fitness_curve_and_history() {
     let (code, _, err) = gpc(&["view", TREE, "-o", page.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("--map"), "{err}");
+}
+
+#[test]
+fn run_page_has_the_search_quality_curve() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let cfg = crate::runs::quality_config(&dir.path().join("cfg"), 1);
+    crate::runs::evolve_into(&cfg, &run, &[]);
+    let page = dir.path().join("run.html");
+    view_ok(&["view", run.to_str().unwrap(), "-o", page.to_str().unwrap()]);
+    let d = data(&std::fs::read_to_string(&page).unwrap());
+    let q = d["run"]["quality"].as_array().unwrap();
+    // Generations 0, 2, 4 and 5 on two suites, as quality.csv has them.
+    assert_eq!(q.len(), 8, "{q:?}");
+    assert_eq!(q[0]["generation"], 0);
+    assert_eq!(q[0]["episodes"], 20);
+    assert_eq!(q[0]["maps"], 4);
+    assert_eq!(
+        q[1]["suite"],
+        "gen:kind=mixed;n=3;seed=700;size=6x6;obstacles=6"
+    );
+    assert_eq!(q[7]["generation"], 5);
+    // A quality.csv that does not read is an error naming the file and line, not a page.
+    std::fs::write(
+        run.join("quality.csv"),
+        "generation,episodes,evaluations,suite,maps,successes,rate\n0,x,1,s,1,1,1\n",
+    )
+    .unwrap();
+    let (code, _, err) = gpc(&["view", run.to_str().unwrap(), "-o", page.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("quality.csv:2:"), "{err}");
 }
 
 #[test]

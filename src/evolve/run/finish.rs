@@ -7,7 +7,9 @@ use crate::bench::{run_suite, BenchConfig, Contender, Suite};
 use crate::evolve::error::EvolveError;
 use crate::evolve::evaluator::load_suite;
 use crate::evolve::experiment::{ConfigError, NOISE_SEEDS};
+use crate::evolve::quality::{self, QualityRow};
 use crate::expr::{self, Expr};
+use crate::files::tree_file;
 use crate::files::write_atomic;
 use crate::gp::ga::Individual;
 use std::cmp::Ordering;
@@ -35,8 +37,84 @@ impl Run {
         let test = self.suites("test_suites", &exp.test_suites)?;
         if !val.is_empty() {
             self.choose_on(&val, &cfg, note)?;
+            if self.exp.quality_every > 0 {
+                self.write_quality(&val, &cfg, note)?;
+            }
         }
         self.bench_final(&val, &test, &cfg, note).map(Some)
+    }
+
+    /// Benches the best tree of every `quality_every`-th generation (and the last) on the
+    /// validation suites and writes `quality.csv` (`evolve::quality`). Each distinct tree is
+    /// simulated once.
+    fn write_quality(
+        &self,
+        val: &[Suite],
+        cfg: &BenchConfig,
+        note: &dyn Fn(&str),
+    ) -> Result<(), EvolveError> {
+        let exp = &self.exp;
+        let last = self.ga.generation();
+        let gens = quality::sampled(last, exp.quality_every);
+        let entries = self.history.entries();
+        // Each sampled generation's tree (by its text) and the index of its contender.
+        let mut texts: Vec<&str> = Vec::new();
+        let mut pick: Vec<(u64, usize)> = Vec::new();
+        for g in gens {
+            let Some(e) = entries.iter().find(|e| e.generation == g) else {
+                continue;
+            };
+            let at = texts.iter().position(|t| *t == e.tree).unwrap_or_else(|| {
+                texts.push(&e.tree);
+                texts.len() - 1
+            });
+            pick.push((g, at));
+        }
+        note(&format!(
+            "search quality: benching the best of {} generations ({} distinct trees) on the \
+             validation suites",
+            pick.len(),
+            texts.len()
+        ));
+        let path = self.dir.quality_csv();
+        let mut contenders = Vec::new();
+        for (i, t) in texts.iter().enumerate() {
+            let text = format!("---\n{t}\n");
+            let tf = tree_file::parse(&text, &self.dir.history(), &self.grammar)
+                .map_err(|e| EvolveError::Bench(format!("history.jsonl: {e}")))?;
+            contenders.push(self.contender(&format!("generation best {}", i + 1), &tf.tree));
+        }
+        let per_gen = exp.population as u64 * exp.islands.count as u64 * self.maps_per_tree();
+        let mut rows = Vec::new();
+        for suite in val {
+            let r = run_suite(&contenders, suite, cfg).map_err(bench_err)?;
+            for &(g, at) in &pick {
+                let stats = self.stats.iter().find(|s| s.generation == g);
+                rows.push(QualityRow {
+                    generation: g,
+                    episodes: per_gen * (g + 1),
+                    evaluations: stats.map_or(0, |s| s.evaluations),
+                    suite: r.suite.clone(),
+                    maps: r.contenders[at].maps.len(),
+                    successes: r.contenders[at]
+                        .maps
+                        .iter()
+                        .filter(|m| m.outcome.success())
+                        .count(),
+                });
+            }
+        }
+        rows.sort_by_key(|r| r.generation);
+        write_atomic(&path, quality::to_csv(&rows).as_bytes())
+            .map_err(crate::evolve::error::io_err(&path))
+    }
+
+    /// Episodes one tree is scored on in a generation.
+    fn maps_per_tree(&self) -> u64 {
+        match self.exp.train_suites.is_empty() {
+            true => self.eval.maps().len() as u64,
+            false => self.exp.maps_per_generation as u64,
+        }
     }
 
     /// The suites named under `key`, relative to the run's root; under the run's noise, each
