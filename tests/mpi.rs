@@ -119,6 +119,40 @@ fn islands_and_drawn_maps_do_not_depend_on_the_rank_count() {
     }
 }
 
+#[test]
+fn search_methods_do_not_depend_on_the_rank_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Semantic duplicates, the Tarpeian strike and lexicase's novelty case: every draw of
+    // the three is rank 0's, whatever the workers.
+    let cfg = tiny_edited(
+        tmp.path(),
+        &[],
+        "duplicates = \"semantic\"\n[selection]\nkind = \"lexicase\"\nnovelty_k = 5\n\
+         [bloat]\nkind = \"tarpeian\"\nrate = 0.5",
+    );
+    let one = tmp.path().join("one");
+    evolve_into(&cfg, &one, &[]);
+    for ranks in [2, 3] {
+        let dir = tmp.path().join(format!("n{ranks}"));
+        mpi_ok(
+            ranks,
+            &[
+                "evolve",
+                "--config",
+                &cfg,
+                "--out",
+                dir.to_str().unwrap(),
+                "-q",
+            ],
+        );
+        assert_same_run(&one, &dir);
+        assert_eq!(
+            read(&one.join("archive.csv")),
+            read(&dir.join("archive.csv"))
+        );
+    }
+}
+
 /// The process of rank `rank` of the job whose command line names `out`.
 fn rank_pid(out: &str, rank: usize) -> Option<u32> {
     let want = format!("OMPI_COMM_WORLD_RANK={rank}");
