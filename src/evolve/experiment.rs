@@ -425,6 +425,12 @@ impl Experiment {
         if !self.validation_suites.is_empty() && !(1..=1000).contains(&self.validate_top) {
             return bad("validate_top", "must be between 1 and 1,000");
         }
+        if self.quality_every > 0 && self.validation_suites.is_empty() {
+            return bad(
+                "quality_every",
+                "needs validation_suites (the curve is the success on them)",
+            );
+        }
         Ok(())
     }
 

@@ -86,6 +86,10 @@ fn bloat_and_duplicate_errors_name_the_key() {
             "`bloat.rate`: must be between 0 and 1",
         ),
         ("duplicates = \"exact\"\n", "unknown variant `exact`"),
+        (
+            "quality_every = 5\n",
+            "`quality_every`: needs validation_suites",
+        ),
     ] {
         let cfg = tiny_edited(&tmp.path().join("e"), &[], extra);
         let out = tmp.path().join("unused");
