@@ -100,23 +100,7 @@ fn islands_and_drawn_maps_do_not_depend_on_the_rank_count() {
         ),
     );
     std::fs::write(&cfg, text).unwrap();
-    let one = tmp.path().join("one");
-    evolve_into(&cfg, &one, &[]);
-    for ranks in [2, 3] {
-        let dir = tmp.path().join(format!("n{ranks}"));
-        mpi_ok(
-            ranks,
-            &[
-                "evolve",
-                "--config",
-                &cfg,
-                "--out",
-                dir.to_str().unwrap(),
-                "-q",
-            ],
-        );
-        assert_same_run(&one, &dir);
-    }
+    same_run_on_2_and_3_ranks(&cfg, tmp.path());
 }
 
 #[test]
@@ -130,27 +114,37 @@ fn search_methods_do_not_depend_on_the_rank_count() {
         "duplicates = \"semantic\"\n[selection]\nkind = \"lexicase\"\nnovelty_k = 5\n\
          [bloat]\nkind = \"tarpeian\"\nrate = 0.5",
     );
-    let one = tmp.path().join("one");
-    evolve_into(&cfg, &one, &[]);
+    for dir in same_run_on_2_and_3_ranks(&cfg, tmp.path()) {
+        assert_eq!(
+            read(&tmp.path().join("one/archive.csv")),
+            read(&dir.join("archive.csv"))
+        );
+    }
+}
+
+/// Runs `cfg` in one process (`tmp/one`) and under `mpirun -n 2` and `-n 3` (`tmp/n2`,
+/// `tmp/n3`), checks the three are the same run, and returns the two MPI runs' folders.
+fn same_run_on_2_and_3_ranks(cfg: &str, tmp: &Path) -> Vec<std::path::PathBuf> {
+    let one = tmp.join("one");
+    evolve_into(cfg, &one, &[]);
+    let mut dirs = Vec::new();
     for ranks in [2, 3] {
-        let dir = tmp.path().join(format!("n{ranks}"));
+        let dir = tmp.join(format!("n{ranks}"));
         mpi_ok(
             ranks,
             &[
                 "evolve",
                 "--config",
-                &cfg,
+                cfg,
                 "--out",
                 dir.to_str().unwrap(),
                 "-q",
             ],
         );
         assert_same_run(&one, &dir);
-        assert_eq!(
-            read(&one.join("archive.csv")),
-            read(&dir.join("archive.csv"))
-        );
+        dirs.push(dir);
     }
+    dirs
 }
 
 /// The process of rank `rank` of the job whose command line names `out`.

@@ -395,14 +395,7 @@ pub fn report(a: ReportArgs) -> Result<ExitCode> {
 
 /// A run's quality.csv, `None` when it has none.
 fn read_quality(dir: &Path) -> Result<Option<Vec<quality::QualityRow>>> {
-    let path = RunDir::new(dir).quality_csv();
-    match std::fs::read_to_string(&path) {
-        Ok(text) => Ok(Some(
-            quality::parse(&text, &path).map_err(anyhow::Error::msg)?,
-        )),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(anyhow::Error::new(e).context(path.display().to_string())),
-    }
+    quality::read(&RunDir::new(dir).quality_csv()).map_err(anyhow::Error::msg)
 }
 
 /// Groups the runs into methods (experiments equal but for the seed) and draws their curves.

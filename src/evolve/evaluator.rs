@@ -161,6 +161,15 @@ impl SimEvaluator {
         self.episodes_on(tree, &maps, &cfg, SHOWN)
     }
 
+    /// How many episodes one tree is scored on in a generation: the maps drawn from the
+    /// pool (at most the pool's size), or the experiment's maps.
+    pub fn maps_per_tree(&self) -> usize {
+        match &self.pool {
+            Some(p) => p.per_generation.min(p.maps.len()),
+            None => self.maps.len(),
+        }
+    }
+
     /// The training maps of `generation`: drawn from the pool, or the experiment's maps.
     pub fn training_maps(&self, generation: u64) -> Vec<&Map> {
         match &self.pool {

@@ -3,6 +3,7 @@
 //! The answer of a generation is its best tree (history.jsonl); the curves of several seeds of
 //! one method give its median and spread at equal budgets (`gpc report --quality-plot`).
 
+use crate::gp::stats::median;
 use crate::render::MethodCurve;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -88,6 +89,16 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<QualityRow>, String> {
     Ok(rows)
 }
 
+/// A run's `quality.csv` at `path`, `None` when there is none; a file that does not read is
+/// an error naming it (and the line, as [`parse`]).
+pub fn read(path: &Path) -> Result<Option<Vec<QualityRow>>, String> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => parse(&text, path).map(Some),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: {e}", path.display())),
+    }
+}
+
 /// The generations a curve samples: every `every`-th from 0, and the last.
 pub fn sampled(last: u64, every: u64) -> Vec<u64> {
     let mut g: Vec<u64> = (0..=last).step_by(every.max(1) as usize).collect();
@@ -141,13 +152,8 @@ pub fn method_curve(label: &str, runs: &[Vec<Pooled>]) -> MethodCurve {
                     .iter()
                     .map(|r| r.iter().find(|p| p.generation == g).map(|p| p.rate))
                     .collect::<Option<_>>()?;
-                at.sort_by(f64::total_cmp);
-                let n = at.len();
-                let median = match n % 2 {
-                    1 => at[n / 2],
-                    _ => 0.5 * (at[n / 2 - 1] + at[n / 2]),
-                };
-                Some((episodes, median, at[0], at[n - 1]))
+                let mid = median(&mut at);
+                Some((episodes, mid, at[0], at[at.len() - 1]))
             },
         )
         .collect();

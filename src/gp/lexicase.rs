@@ -8,6 +8,7 @@
 //! the whole population's scores on it (fixed for the generation), measured from the best of
 //! the candidates still in the pool. `epsilon = 0` gives plain lexicase.
 
+use super::stats::median;
 use super::Rng;
 use rand::RngExt;
 
@@ -99,16 +100,6 @@ fn mad(values: impl Iterator<Item = f64>) -> f64 {
     let m = median(&mut v);
     let mut dev: Vec<f64> = v.iter().map(|x| (x - m).abs()).collect();
     median(&mut dev)
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 #[cfg(test)]

@@ -5,6 +5,17 @@ use crate::fitness::FitnessFn;
 use crate::tree::Tree;
 use serde::{Deserialize, Serialize};
 
+/// The median of `v` (sorted in place; the mean of the middle two for an even count).
+pub fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 /// One row of `stats.csv`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GenStats {

@@ -40,7 +40,8 @@ pub enum ViewError {
     },
     #[error("{0}")]
     Located(Box<crate::syntax::Diagnostic>),
-    /// A run's `quality.csv` that does not read (the message names the file and line).
+    /// A run's `quality.csv` that does not read (the message names the file, and the line
+    /// where one is at fault).
     #[error("{0}")]
     Quality(String),
     /// A page past the viewer's bounds (`budget`).

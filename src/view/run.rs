@@ -248,16 +248,10 @@ fn read_history(path: &Path) -> Result<Vec<HistoryRecord>, ViewError> {
 
 /// The run's search-quality curve, empty for a run without `quality.csv`.
 fn read_quality(path: &Path) -> Result<Vec<QualityRecord>, ViewError> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok(quality::parse(&text, path)
-            .map_err(ViewError::Quality)?
-            .into_iter()
-            .map(QualityRecord::of)
-            .collect()),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
-        Err(source) => Err(ViewError::Io {
-            path: path.to_path_buf(),
-            source,
-        }),
-    }
+    let rows = quality::read(path).map_err(ViewError::Quality)?;
+    Ok(rows
+        .unwrap_or_default()
+        .into_iter()
+        .map(QualityRecord::of)
+        .collect())
 }

@@ -84,7 +84,8 @@ impl Run {
                 .map_err(|e| EvolveError::Bench(format!("history.jsonl: {e}")))?;
             contenders.push(self.contender(&format!("generation best {}", i + 1), &tf.tree));
         }
-        let per_gen = exp.population as u64 * exp.islands.count as u64 * self.maps_per_tree();
+        let per_gen =
+            exp.population as u64 * exp.islands.count as u64 * self.eval.maps_per_tree() as u64;
         let mut rows = Vec::new();
         for suite in val {
             let r = run_suite(&contenders, suite, cfg).map_err(bench_err)?;
@@ -107,14 +108,6 @@ impl Run {
         rows.sort_by_key(|r| r.generation);
         write_atomic(&path, quality::to_csv(&rows).as_bytes())
             .map_err(crate::evolve::error::io_err(&path))
-    }
-
-    /// Episodes one tree is scored on in a generation.
-    fn maps_per_tree(&self) -> u64 {
-        match self.exp.train_suites.is_empty() {
-            true => self.eval.maps().len() as u64,
-            false => self.exp.maps_per_generation as u64,
-        }
     }
 
     /// The suites named under `key`, relative to the run's root; under the run's noise, each
