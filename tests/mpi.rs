@@ -147,6 +147,39 @@ fn same_run_on_2_and_3_ranks(cfg: &str, tmp: &Path) -> Vec<std::path::PathBuf> {
     dirs
 }
 
+/// Waits for `job` (whose ranks' command lines name `out`) and returns its stderr; a job
+/// still running after `limit` is killed, ranks and all, and the test fails with what it
+/// printed, rather than hanging the test run.
+fn finish_within(mut job: std::process::Child, out: &str, limit: Duration) -> String {
+    let mut stderr = job.stderr.take().expect("stderr is piped");
+    let reader = std::thread::spawn(move || {
+        let mut text = String::new();
+        let _ = std::io::Read::read_to_string(&mut stderr, &mut text);
+        text
+    });
+    let t0 = Instant::now();
+    loop {
+        if job.try_wait().unwrap().is_some() {
+            break;
+        }
+        if t0.elapsed() > limit {
+            let _ = job.kill();
+            let _ = job.wait();
+            for rank in 0..8 {
+                if let Some(pid) = rank_pid(out, rank) {
+                    let _ = Command::new("kill").args(["-9", &pid.to_string()]).status();
+                }
+            }
+            panic!(
+                "the job was still running after {limit:?}: {}",
+                reader.join().unwrap()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    reader.join().unwrap()
+}
+
 /// The process of rank `rank` of the job whose command line names `out`.
 fn rank_pid(out: &str, rank: usize) -> Option<u32> {
     let want = format!("OMPI_COMM_WORLD_RANK={rank}");
@@ -195,8 +228,8 @@ fn a_killed_worker_is_named_and_the_run_resumes_exactly() {
     let pid = rank_pid(d, 2).expect("rank 2 is running");
     let killed = Command::new("kill").args(["-9", &pid.to_string()]).status();
     assert!(killed.unwrap().success());
-    let out = job.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
+    // (mpirun --enable-recovery returns 0 whatever rank 0's status: the message tells.)
+    let err = finish_within(job, d, Duration::from_secs(120));
     assert!(err.contains("error: rank 2 stopped answering"), "{err}");
     assert!(
         err.contains("continue exactly with `gpc evolve --resume"),

@@ -1,7 +1,7 @@
 //! `gpc evolve --mpi`: the part this process plays in an MPI job (rank 0 runs the GA, the
 //! others simulate), and how a distributed run ends: MPI finalised after success, the whole
-//! job aborted with status 2 after an error on any rank, since the other ranks would
-//! otherwise wait for it forever.
+//! job aborted with status 2 after a lost rank or an error on a worker, since the other ranks
+//! would otherwise wait for it forever.
 
 use anyhow::{bail, Result};
 use gpc::evolve::distrib::{self, Farm};
@@ -52,12 +52,13 @@ pub fn run_in(
                 drop(session);
                 Ok(code)
             }
-            // A rank that failed may never take part in finalising again: rank 0 leaves
-            // without, once the other workers were told to stop.
+            // A rank that failed may never take part in finalising again, and a Stop sent
+            // to the others need not leave this process before it exits (MPI progresses
+            // sends only inside MPI calls), so a worker could wait for rank 0 forever: rank 0
+            // reports the failure, then ends the whole job.
             Err(e) if lost_rank(&e) => {
                 gpc::note!("error: {e:#}");
-                std::mem::forget(session);
-                std::process::exit(2)
+                session.abort(2)
             }
             Err(e) => {
                 drop(session);
