@@ -52,8 +52,8 @@ pub fn beam_mask(p: &Program) -> Vec<bool> {
     p.inputs_read(inputs::INPUT_LEN)[inputs::SCAN..].to_vec()
 }
 
-/// Whether a program keeps no state between steps: it has no state cells (ifGrDelay timers
-/// and sinceBest records are the only state a program has).
+/// Whether a program keeps no state between steps: it has no state cells (ifGrDelay timers,
+/// sinceBest records and hold registers are the only state a program has).
 pub fn stateless(p: &Program) -> bool {
     p.state_len == 0
 }

@@ -43,7 +43,7 @@ impl Observer for () {
     fn branch(&mut self, _slot: usize, _taken: Branch) {}
 }
 
-/// Runs a program step by step; owns its work buffers and ifGrDelay state.
+/// Runs a program step by step; owns its work buffers and state cells.
 #[derive(Clone, Debug)]
 pub struct Interpreter {
     program: Program,
@@ -186,6 +186,11 @@ impl Interpreter {
                 Op::Rotate { a, b } => {
                     out[..2].copy_from_slice(&ops::rotate(val(*a), ops::first(val(*b))));
                     2
+                }
+                Op::Hold { a, c, state } => {
+                    let r = &mut self.state[*state as usize];
+                    out[0] = ops::hold_step(r, ops::first(val(*a)), ops::first(val(*c)));
+                    1
                 }
             };
             self.lens[i] = n;

@@ -24,8 +24,8 @@ pub fn lower_with_slots(e: &Expr) -> (Program, Vec<Slot>) {
 #[derive(Default)]
 struct Lowering {
     ops: Vec<Op>,
-    /// Pure ops already emitted, for sharing. ifGrDelay and sinceBest are never shared: each
-    /// has its own state cells.
+    /// Pure ops already emitted, for sharing. ifGrDelay, sinceBest and hold are never shared:
+    /// each has its own state cells.
     memo: HashMap<String, Slot>,
     states: u32,
     /// The slot of each expression node, in pre-order.
@@ -45,6 +45,14 @@ impl Lowering {
             self.memo.insert(k, s);
         }
         s
+    }
+
+    /// An op with `cells` state cells of its own (made by `op` from the first of them):
+    /// never shared, as two instances keep two states.
+    fn with_state(&mut self, cells: u32, op: impl FnOnce(u32) -> Op) -> Slot {
+        let state = self.states;
+        self.states += cells;
+        self.push(None, op(state))
     }
 
     fn emit(&mut self, e: &Expr) -> Slot {
@@ -110,33 +118,26 @@ impl Lowering {
                         self.push(Some(format!("r{a:?}")), Op::Rotate { a: a[0], b: a[1] })
                     }
                     Operation::SinceBest => {
-                        // Its own record: never shared (as ifGrDelay's timer).
-                        let state = self.states;
-                        self.states += crate::ir::semantics::SINCE_BEST_CELLS as u32;
-                        self.push(
-                            None,
-                            Op::SinceBest {
-                                a: a[0],
-                                m: a[1],
-                                state,
-                            },
-                        )
+                        let cells = crate::ir::semantics::SINCE_BEST_CELLS as u32;
+                        self.with_state(cells, |state| Op::SinceBest {
+                            a: a[0],
+                            m: a[1],
+                            state,
+                        })
                     }
-                    Operation::IfGrDelay => {
-                        let state = self.states;
-                        self.states += 1;
-                        self.push(
-                            None,
-                            Op::IfGrDelay {
-                                a: a[0],
-                                b: a[1],
-                                c: a[2],
-                                d: a[3],
-                                e: a[4],
-                                state,
-                            },
-                        )
-                    }
+                    Operation::Hold => self.with_state(1, |state| Op::Hold {
+                        a: a[0],
+                        c: a[1],
+                        state,
+                    }),
+                    Operation::IfGrDelay => self.with_state(1, |state| Op::IfGrDelay {
+                        a: a[0],
+                        b: a[1],
+                        c: a[2],
+                        d: a[3],
+                        e: a[4],
+                        state,
+                    }),
                 }
             }
         }

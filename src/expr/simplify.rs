@@ -64,6 +64,19 @@ pub fn simplify(e: &Expr) -> Expr {
         }
         // A record changes with time even for a constant argument.
         Operation::SinceBest => {}
+        // A register whose condition never holds stays 0; one whose condition always holds
+        // is set at every step, so it is `[a1]` (a constant only when `a` is).
+        Operation::Hold => {
+            if let Some(c) = &vals[1] {
+                let fires = ops::first(c) > 0.0;
+                if !fires {
+                    return konst(vec![0.0]);
+                }
+                if let Some(a) = &vals[0] {
+                    return konst(vec![ops::first(a)]);
+                }
+            }
+        }
         Operation::Rotate => {
             if let (Some(a), Some(b)) = (&vals[0], &vals[1]) {
                 return konst(ops::rotate(a, ops::first(b)).to_vec());

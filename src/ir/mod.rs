@@ -58,11 +58,14 @@ pub enum Operation {
     SinceBest,
     /// nav-plus (not in the thesis): a 2-D rotation of the first argument's first two elements.
     Rotate,
+    /// nav-plus (not in the thesis): a register, the first argument's first element as it
+    /// was when the second's last exceeded 0.
+    Hold,
 }
 
 impl Operation {
     /// All operations with their file names, in Table 4 order.
-    pub const ALL: [(&'static str, Operation); 29] = [
+    pub const ALL: [(&'static str, Operation); 30] = [
         ("min", Operation::Unary(UnaryOp::Min)),
         ("max", Operation::Unary(UnaryOp::Max)),
         ("mean", Operation::Unary(UnaryOp::Mean)),
@@ -92,6 +95,7 @@ impl Operation {
         ("freeHeading", Operation::FreeHeading),
         ("sinceBest", Operation::SinceBest),
         ("rotate", Operation::Rotate),
+        ("hold", Operation::Hold),
     ];
 
     /// The operation called `name` in a grammar or tree file.
@@ -115,7 +119,7 @@ impl Operation {
     pub fn arity(self) -> usize {
         match self {
             Operation::Unary(_) => 1,
-            Operation::Binary(_) | Operation::SinceBest | Operation::Rotate => 2,
+            Operation::Binary(_) | Operation::SinceBest | Operation::Rotate | Operation::Hold => 2,
             Operation::IfGreater | Operation::FreeHeading => 4,
             Operation::IfGrDelay => 5,
         }
@@ -177,9 +181,25 @@ pub enum Op {
         a: Slot,
         b: Slot,
     },
+    /// `[r]`, the register `state[state]`, set to `a1` at each step where `c1 > 0`
+    /// ([`semantics::hold_step`]).
+    Hold {
+        a: Slot,
+        c: Slot,
+        state: u32,
+    },
 }
 
 impl Op {
+    /// Whether the op owns state cells (ifGrDelay, sinceBest, hold): it runs at every step,
+    /// also where its value is not used.
+    pub fn has_state(&self) -> bool {
+        matches!(
+            self,
+            Op::IfGrDelay { .. } | Op::SinceBest { .. } | Op::Hold { .. }
+        )
+    }
+
     /// Slots this op reads, in argument order.
     pub fn args(&self) -> Vec<Slot> {
         match *self {
@@ -191,6 +211,7 @@ impl Op {
             Op::FreeHeading { s, l, w, g } => vec![s, l, w, g],
             Op::SinceBest { a, m, .. } => vec![a, m],
             Op::Rotate { a, b } => vec![a, b],
+            Op::Hold { a, c, .. } => vec![a, c],
         }
     }
 }
@@ -218,7 +239,8 @@ pub struct Program {
     pub ops: Vec<Op>,
     /// The slot holding the controller's output vector.
     pub output: Slot,
-    /// Number of `f64` state cells (one per ifGrDelay timer, three per sinceBest record),
+    /// Number of `f64` state cells (one per ifGrDelay timer and hold register, three per
+    /// sinceBest record),
     /// reset to 0.0 per episode.
     pub state_len: usize,
     /// Length bound of every slot, parallel to `ops`.
@@ -272,6 +294,10 @@ impl Program {
                     LenBound::exact(1)
                 }
                 Op::Rotate { .. } => LenBound::exact(2),
+                Op::Hold { state, .. } => {
+                    state_len = state_len.max(*state as usize + 1);
+                    LenBound::exact(1)
+                }
             };
             lens.push(bound);
         }

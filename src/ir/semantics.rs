@@ -209,6 +209,16 @@ pub fn since_best_step(c: &mut [f64], a1: f64, m1: f64, dt: f64) -> f64 {
     c[0] * dt
 }
 
+/// One step of hold(a, c) (nav-plus, `docs/semantics.md`) on its register `r`: `r ← a1` when
+/// `c1 > 0` (false for NaN), unchanged otherwise. Returns `r` after the step.
+#[inline]
+pub fn hold_step(r: &mut f64, a1: f64, c1: f64) -> f64 {
+    if c1 > 0.0 {
+        *r = a1;
+    }
+    *r
+}
+
 /// rotate(a, b) (nav-plus, `docs/semantics.md`): `[a1 cos θ − a2 sin θ, a1 sin θ + a2 cos θ]`
 /// with `θ = b1` (counter-clockwise, towards the robot's left, for a vector in its frame);
 /// missing elements of `a` read 0, and the result always has two elements.
@@ -614,6 +624,25 @@ mod memory_tests {
         // Counted in whole steps: 30 steps are 30 · 0.1, not a sum of thirty 0.1s.
         let flat = since_best(&[1.0; 31], 0.0);
         assert_eq!(flat[30], 30.0 * 0.1);
+    }
+
+    #[test]
+    fn hold_keeps_the_value_of_the_last_step_whose_condition_was_positive() {
+        let mut r = 0.0;
+        let steps = [
+            (5.0, 0.0, 0.0),      // never set yet: 0
+            (6.0, 1.0, 6.0),      // set
+            (7.0, -1.0, 6.0),     // kept
+            (8.0, f64::NAN, 6.0), // a NaN condition keeps it
+            (f64::NAN, 2.0, f64::NAN),
+            (9.0, f64::INFINITY, 9.0),
+            (-0.0, 1e-300, -0.0), // any positive condition, and the sign of zero kept
+        ];
+        for (a, c, want) in steps {
+            let got = hold_step(&mut r, a, c);
+            assert_eq!(got.to_bits(), want.to_bits(), "hold({a}, {c})");
+            assert_eq!(r.to_bits(), want.to_bits());
+        }
     }
 
     #[test]

@@ -2,8 +2,9 @@
 //! only its first element.
 //!
 //! The interpreter computes every slot every step, but only two things are observable: the
-//! output vector and the state (ifGrDelay timers, sinceBest records). Many arguments are read only through `first()` (the
-//! tests of ifGreater/ifGrDelay, the number of the `…Number` ops, mergeFirst), so a subtree like
+//! output vector and the state (ifGrDelay timers, sinceBest records, hold registers). Many
+//! arguments are read only through `first()` (the tests of ifGreater/ifGrDelay, the number of
+//! the `…Number` ops, mergeFirst, hold's arguments), so a subtree like
 //! `double(in9)` used as a test costs one multiply instead of 680.
 
 use crate::ir::{BinaryOp, Op, Program, Slot, UnaryOp};
@@ -34,7 +35,7 @@ pub(super) fn analyse(program: &Program) -> Vec<Demand> {
     // Post-order: every reader comes after what it reads, so one backward pass is a fixpoint.
     for (i, op) in program.ops.iter().enumerate().rev() {
         let here = demand[i];
-        let timer = matches!(op, Op::IfGrDelay { .. } | Op::SinceBest { .. });
+        let timer = op.has_state();
         if !here.any() && !timer {
             continue;
         }
@@ -47,7 +48,7 @@ pub(super) fn analyse(program: &Program) -> Vec<Demand> {
                 first(d, w);
                 full(d, g);
             }
-            Op::SinceBest { a, m, .. } => {
+            Op::SinceBest { a, m, .. } | Op::Hold { a, c: m, .. } => {
                 first(d, a);
                 first(d, m);
             }

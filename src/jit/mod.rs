@@ -15,8 +15,8 @@
 //!                    scratch: *mut f64, out: *mut f64) -> u64   // output length
 //! ```
 //! `inputs` is the flat [`crate::inputs`] buffer (at least [`Layout::inputs_len`] values),
-//! read in place; `state` holds the [`Layout::state_len`] state cells (ifGrDelay timers and
-//! sinceBest records, 0.0 at the start of an episode); `scratch` is [`Layout::scratch_len`] f64 of working memory whose contents do not
+//! read in place; `state` holds the [`Layout::state_len`] state cells (ifGrDelay timers,
+//! sinceBest records and hold registers, 0.0 at the start of an episode); `scratch` is [`Layout::scratch_len`] f64 of working memory whose contents do not
 //! matter between calls; `out` receives the output vector (room for [`Layout::out_len`]).
 //! The code generation is generic over [`cranelift_module::Module`]: [`define_controller`]
 //! emits the same function into an `ObjectModule` for a standalone controller, where a C
@@ -40,6 +40,7 @@
 
 mod demand;
 mod emit;
+mod stateful;
 mod translate;
 mod values;
 

@@ -1,5 +1,5 @@
 //! The translator: one Cranelift function body from one [`Program`], one `translate_<op>`
-//! method per IR op.
+//! method per IR op (those of the ops with state cells in `stateful.rs`).
 //!
 //! Ops are translated in post-order into straight-line code (loops only for long vectors), so
 //! every value defined outside a loop dominates everything after it. Views never copy: input
@@ -18,13 +18,13 @@ use crate::ir::{self, BinaryOp, Op, Program, Slot, UnaryOp};
 
 pub(super) struct Translator<'a, M: Module> {
     pub(super) b: FunctionBuilder<'a>,
-    module: &'a mut M,
-    program: &'a Program,
-    demand: Vec<Demand>,
+    pub(super) module: &'a mut M,
+    pub(super) program: &'a Program,
+    pub(super) demand: Vec<Demand>,
     pub(super) slots: Vec<SlotVal>,
     inputs: Value,
-    state: Value,
-    dt: Value,
+    pub(super) state: Value,
+    pub(super) dt: Value,
     pub(super) scratch: Value,
     out: Value,
     /// Scratch size in f64; cell 0 is the zero cell.
@@ -95,7 +95,7 @@ impl<M: Module> Translator<'_, M> {
         let d = self.demand[s as usize];
         let program = self.program;
         let op = &program.ops[s as usize];
-        if !d.any() && !matches!(op, Op::IfGrDelay { .. } | Op::SinceBest { .. }) {
+        if !d.any() && !op.has_state() {
             return Ok(());
         }
         match *op {
@@ -117,11 +117,12 @@ impl<M: Module> Translator<'_, M> {
             }
             Op::SinceBest { a, m, state } => self.translate_since_best(s, a, m, state)?,
             Op::Rotate { a, b } => self.translate_rotate(s, a, b)?,
+            Op::Hold { a, c, state } => self.translate_hold(s, a, c, state),
         }
         Ok(())
     }
 
-    fn set(&mut self, s: Slot, len: Len, vec: Option<Vector>, first: Option<Value>) {
+    pub(super) fn set(&mut self, s: Slot, len: Len, vec: Option<Vector>, first: Option<Value>) {
         let sv = &mut self.slots[s as usize];
         sv.len = Some(len);
         sv.vec = vec;
@@ -570,7 +571,7 @@ impl<M: Module> Translator<'_, M> {
     }
 
     /// The ifGreater test `first(a) > first(b)` (false when either is NaN).
-    fn greater(&mut self, a: Slot, b: Slot) -> Value {
+    pub(super) fn greater(&mut self, a: Slot, b: Slot) -> Value {
         let (fa, fb) = (self.first(a), self.first(b));
         self.b.ins().fcmp(FloatCC::GreaterThan, fa, fb)
     }
@@ -580,54 +581,8 @@ impl<M: Module> Translator<'_, M> {
         self.choose(s, cond, c, d);
     }
 
-    /// ifGrDelay: [`crate::ir::semantics::delay_step`] on the timer in the caller's state block, branch-free.
-    fn translate_if_gr_delay(&mut self, s: Slot, [a, b, c, d, e]: [Slot; 5], state: u32) {
-        let off = (state * 8) as i32;
-        let hold = self.b.ins().load(types::F64, flags(), self.state, off);
-        let zero = self.fconst(0.0);
-        // `hold > 0.0` is false for a NaN hold, so its negation is "unordered or ≤".
-        let holding = self.b.ins().fcmp(FloatCC::GreaterThan, hold, zero);
-        let idle = self
-            .b
-            .ins()
-            .fcmp(FloatCC::UnorderedOrLessThanOrEqual, hold, zero);
-        let test = self.greater(a, b);
-        let d1 = self.first(d);
-        let one = self.fconst(1.0);
-        let counted = self.b.ins().fsub(hold, one);
-        let steps = self.delay_steps(d1);
-        let started = self.b.ins().fsub(steps, one);
-        let idle_hold = self.b.ins().select(test, hold, started);
-        let next = self.b.ins().select(holding, counted, idle_hold);
-        self.b.ins().store(flags(), next, self.state, off);
-        let cond = self.b.ins().band(idle, test);
-        if self.demand[s as usize].any() {
-            self.choose(s, cond, c, e);
-        }
-    }
-
-    /// [`crate::ir::semantics::delay_steps`]: the steps a manoeuvre of `d1` seconds lasts,
-    /// with the same saturating conversion and selects.
-    fn delay_steps(&mut self, d1: Value) -> Value {
-        use crate::ir::semantics::{STEP_NOISE, TWO_POW_52};
-        let q = self.b.ins().fdiv(d1, self.dt);
-        let noise = self.fconst(STEP_NOISE);
-        let x = self.b.ins().fsub(q, noise);
-        let int = self.b.ins().fcvt_to_sint_sat(types::I64, x);
-        let t = self.b.ins().fcvt_from_sint(types::F64, int);
-        let one = self.fconst(1.0);
-        let t1 = self.b.ins().fadd(t, one);
-        let below = self.b.ins().fcmp(FloatCC::LessThan, t, x);
-        let ceil = self.b.ins().select(below, t1, t);
-        let big = self.fconst(TWO_POW_52);
-        let whole = self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, big);
-        let k = self.b.ins().select(whole, x, ceil);
-        let enough = self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, k, one);
-        self.b.ins().select(enough, k, one)
-    }
-
     /// The value of ifGreater/ifGrDelay: `c` when `cond`, else `d`, without copying either.
-    fn choose(&mut self, s: Slot, cond: Value, c: Slot, d: Slot) {
+    pub(super) fn choose(&mut self, s: Slot, cond: Value, c: Slot, d: Slot) {
         let (lc, ld) = (self.len(c), self.len(d));
         let len = match (lc, ld) {
             (Len::Const(x), Len::Const(y)) if x == y => lc,
@@ -688,7 +643,7 @@ impl<M: Module> Translator<'_, M> {
     }
 
     /// A function the generated code imports by `name`, with these parameter and result types.
-    fn import(
+    pub(super) fn import(
         &mut self,
         name: &str,
         params: &[types::Type],
@@ -700,27 +655,6 @@ impl<M: Module> Translator<'_, M> {
             .extend(returns.iter().map(|&t| AbiParam::new(t)));
         let id = self.module.declare_function(name, Linkage::Import, &sig)?;
         Ok(self.module.declare_func_in_func(id, self.b.func))
-    }
-
-    /// sinceBest: a call of the native [`super::SINCE_BEST_SYMBOL`] on the record's cells in
-    /// the caller's state block (run every step, as the record must see every value).
-    fn translate_since_best(
-        &mut self,
-        s: Slot,
-        a: Slot,
-        m: Slot,
-        state: u32,
-    ) -> Result<(), JitError> {
-        let ptr = self.module.target_config().pointer_type();
-        let cells = self.b.ins().iadd_imm_s(self.state, i64::from(state) * 8);
-        let a1 = self.first(a);
-        let m1 = self.first(m);
-        let f = types::F64;
-        let fref = self.import(super::SINCE_BEST_SYMBOL, &[ptr, f, f, f], &[f])?;
-        let call = self.b.ins().call(fref, &[cells, a1, m1, self.dt]);
-        let v = self.b.inst_results(call)[0];
-        self.set(s, Len::Const(1), Some(Vector::Regs(vec![v])), Some(v));
-        Ok(())
     }
 
     /// rotate: a call of the native [`super::ROTATE_SYMBOL`], which writes the two elements

@@ -427,11 +427,11 @@ impl Sim {
     ) -> ([f64; 2], [f64; 2], StepResult, f64) {
         let max = self.params.max_wheel_speed;
         let commanded = wheels_from_output(output, max);
-        let w = match noise {
-            Some(n) => n.execute(commanded, max),
-            None => commanded,
+        let (w, period) = match noise {
+            Some(n) => (n.execute(commanded, max), n.period(dt)),
+            None => (commanded, dt),
         };
-        let r = step(&self.geom, params, pose, w, dt, &mut self.motion);
+        let r = step(&self.geom, params, pose, w, period, &mut self.motion);
         let clearance = centre_distance(&self.geom, r.pose.pos()) - self.params.body_radius;
         (commanded, w, r, clearance)
     }

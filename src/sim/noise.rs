@@ -13,7 +13,7 @@ use crate::inputs::LASER_RANGE;
 use crate::syntax::keys::toml_key;
 use crate::syntax::{read_text, Diagnostic, SourceError, Span};
 use rand::rngs::ChaCha8Rng;
-use rand::SeedableRng;
+use rand::{RngExt, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -70,6 +70,14 @@ pub struct MotionNoise {
     /// Standard deviation of the per-episode error of wheel radius and axle length (each drawn
     /// once, proportional): a robot whose real geometry is not its nominal one.
     pub scale_sigma: f64,
+    /// Probability that a wheel slips in a step, each wheel and step drawn apart.
+    pub slip: f64,
+    /// Share of a slipping wheel's speed lost in that step: traction lost, never gained.
+    pub slip_loss: f64,
+    /// Half-width of the control period's jitter, a share of `dt`: a step's motion lasts
+    /// `dt · (1 + period_jitter · u)`, u uniform in [−1, 1), while the controller's clock
+    /// (its `dt`, the episode's time) stays nominal.
+    pub period_jitter: f64,
 }
 
 /// Jitter of the start pose, drawn once per episode.
@@ -102,7 +110,7 @@ impl Noise {
                 },
                 motion: MotionNoise {
                     wheel_sigma: 0.05,
-                    scale_sigma: 0.0,
+                    ..MotionNoise::default()
                 },
                 latency_steps: 0,
                 start: StartNoise {
@@ -122,6 +130,7 @@ impl Noise {
                 motion: MotionNoise {
                     wheel_sigma: 0.10,
                     scale_sigma: 0.02,
+                    ..MotionNoise::default()
                 },
                 latency_steps: 1,
                 start: StartNoise {
@@ -141,7 +150,7 @@ impl Noise {
     /// The first bad value, named by its key, with what it must be; `None` when all are good.
     pub fn check(&self) -> Option<(&'static str, String)> {
         let (l, m, st) = (&self.laser, &self.motion, &self.start);
-        let bounds: [(f64, f64, &'static str, &str); 10] = [
+        let bounds: [(f64, f64, &'static str, &str); 13] = [
             (l.sigma, 10.0, "laser.sigma", " m"),
             (l.sigma_per_metre, 10.0, "laser.sigma_per_metre", ""),
             (l.dropout, 1.0, "laser.dropout", " (a share)"),
@@ -149,6 +158,14 @@ impl Noise {
             (l.bias_sigma, 10.0, "laser.bias_sigma", " m"),
             (m.wheel_sigma, 1.0, "motion.wheel_sigma", ""),
             (m.scale_sigma, 0.5, "motion.scale_sigma", ""),
+            (m.slip, 1.0, "motion.slip", " (a probability)"),
+            (m.slip_loss, 1.0, "motion.slip_loss", " (a share)"),
+            (
+                m.period_jitter,
+                0.5,
+                "motion.period_jitter",
+                " (a share of the period)",
+            ),
             (
                 self.latency_steps as f64,
                 100.0,
@@ -311,17 +328,39 @@ impl EpisodeNoise {
     }
 
     /// The wheel speeds executed this step for `command`: the command `latency_steps` old,
-    /// each wheel off by its proportional noise and kept within the wheels' limit.
+    /// each wheel off by its proportional noise and kept within the wheels' limit, then
+    /// slowed by its slip if it slips. Slip's draws (one uniform a wheel) follow the wheel
+    /// noise's and are made only when `slip > 0`, so a model without slip draws as before.
     pub(super) fn execute(&mut self, command: [f64; 2], max_speed: f64) -> [f64; 2] {
         self.in_flight.push_back(command);
         let applied = self.in_flight.pop_front().unwrap_or(command);
-        let s = self.model.motion.wheel_sigma;
+        let m = self.model.motion;
         let mut out = applied;
         for w in &mut out {
             let e: f64 = StandardNormal.sample(&mut self.rng);
-            *w = (*w * (1.0 + s * e)).clamp(-max_speed, max_speed);
+            *w = (*w * (1.0 + m.wheel_sigma * e)).clamp(-max_speed, max_speed);
+        }
+        if m.slip > 0.0 {
+            for w in &mut out {
+                if self.rng.random::<f64>() < m.slip {
+                    *w *= 1.0 - m.slip_loss;
+                }
+            }
         }
         out
+    }
+
+    /// How long this step's motion lasts for a control period `dt`: `dt` itself without
+    /// jitter (no draw), else `dt · (1 + period_jitter · u)` with one uniform draw after the
+    /// step's wheel draws.
+    pub(super) fn period(&mut self, dt: f64) -> f64 {
+        let j = self.model.motion.period_jitter;
+        if j > 0.0 {
+            let u = 2.0 * self.rng.random::<f64>() - 1.0;
+            dt * (1.0 + j * u)
+        } else {
+            dt
+        }
     }
 }
 
@@ -401,6 +440,42 @@ mod tests {
         let mut n = episode(model, 7);
         let got: Vec<[f64; 2]> = (1..=4).map(|k| n.execute([k as f64; 2], 10.0)).collect();
         assert_eq!(got, vec![[0.0; 2], [0.0; 2], [1.0; 2], [2.0; 2]]);
+    }
+
+    #[test]
+    fn slip_only_slows_and_period_jitter_stays_in_its_band() {
+        let model = Noise {
+            motion: MotionNoise {
+                slip: 0.3,
+                slip_loss: 0.5,
+                period_jitter: 0.2,
+                ..MotionNoise::default()
+            },
+            ..Noise::default()
+        };
+        let mut n = episode(model, 5);
+        let (mut slipped, mut periods) = (0, Vec::new());
+        for _ in 0..2000 {
+            let w = n.execute([4.0, -4.0], 10.0);
+            for (got, full) in w.into_iter().zip([4.0, -4.0]) {
+                assert!(got == full || got == full * 0.5, "{got}");
+                slipped += usize::from(got != full);
+            }
+            periods.push(n.period(0.1));
+        }
+        // 30% of 4000 wheel-steps, give or take.
+        assert!((1000..1400).contains(&slipped), "{slipped}");
+        assert!(periods.iter().all(|p| (0.08..0.12).contains(p)));
+        let mean = periods.iter().sum::<f64>() / periods.len() as f64;
+        assert!((mean - 0.1).abs() < 0.002, "{mean}");
+        // Without jitter the period is dt itself and draws nothing: the wheels of a model
+        // without slip or jitter are the same draws as before either existed.
+        let plain = Noise::preset("real").unwrap();
+        let (mut a, mut b) = (episode(plain, 9), episode(plain, 9));
+        for _ in 0..50 {
+            assert_eq!(a.period(0.1), 0.1);
+            assert_eq!(a.execute([3.0, 2.0], 10.0), b.execute([3.0, 2.0], 10.0));
+        }
     }
 
     #[test]

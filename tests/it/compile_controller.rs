@@ -12,7 +12,7 @@ use gpc::gp::{self, InitMethod};
 use gpc::grammar::{Grammar, Language, Selection};
 use gpc::inputs::{self, GOAL_DIST, GOAL_TAN, GOAL_XYZ, INPUT_LEN, LASER_RANGE, SCAN, SCAN_BEAMS};
 use gpc::interp::Interpreter;
-use gpc::ir::Program;
+use gpc::ir::{Op, Program};
 use gpc::sim::{wheels_from_output, Controller, EpisodeConfig, Map, RobotParams, Sim};
 use gpc::tree::Tree;
 use jit_support::special_or_normal as value;
@@ -1002,33 +1002,60 @@ fn since_best_and_rotate_match_the_interpreter_bit_for_bit() {
         assert_same(o, *w, &format!("step {i}"));
     }
 
+    // Random trees with sinceBest, and with rotate.
+    check_navplus_trees_having(
+        &[1, 2, 3, 4, 5],
+        6,
+        &[
+            |p| p.ops.iter().any(|op| matches!(op, Op::SinceBest { .. })),
+            |p| p.ops.iter().any(|op| matches!(op, Op::Rotate { .. })),
+        ],
+    );
+}
+
+#[test]
+fn registers_and_inner_timers_are_bit_for_bit_in_a_compiled_controller() {
+    check_navplus_trees_having(
+        &[1, 2, 3, 4, 5, 6, 7, 8],
+        7,
+        &[
+            |p| p.ops.iter().any(|op| matches!(op, Op::Hold { .. })),
+            // An ifGrDelay below the top: the output is not its slot.
+            |p| {
+                let inner = |(i, op): (usize, &Op)| {
+                    matches!(op, Op::IfGrDelay { .. }) && i != p.output as usize
+                };
+                p.ops.iter().enumerate().any(inner)
+            },
+        ],
+    );
+}
+
+/// Compiles random navplus trees of `subsets` (drawn from `seed`) until each test of `wants`
+/// has held in two of them, and checks each such controller against the interpreter on
+/// random input lines.
+fn check_navplus_trees_having(subsets: &[u32], seed: u64, wants: &[fn(&Program) -> bool]) {
     let g = Arc::new(Grammar::load(Path::new("grammars/navplus.cfg")).unwrap());
-    let lang = Language::new(
-        g.clone(),
-        &Selection {
-            subsets: vec![1, 2, 3, 4, 5],
-            inputs: None,
-        },
-    )
-    .unwrap();
-    let mut trng = gp::rng_from_seed(6);
-    let (mut memory, mut rotation) = (0, 0);
-    while memory < 2 || rotation < 2 {
+    let selection = Selection {
+        subsets: subsets.to_vec(),
+        inputs: None,
+    };
+    let lang = Language::new(g.clone(), &selection).unwrap();
+    let mut trng = gp::rng_from_seed(seed);
+    let mut found = vec![0usize; wants.len()];
+    let mut lines_seed = 100 * seed;
+    while found.iter().any(|&n| n < 2) {
         let tree = gp::individual(&lang, None, InitMethod::Grow, 6, &mut trng);
         let prog = expr::lower(&Expr::from_tree(&g, &tree));
-        let has = |f: fn(&gpc::ir::Op) -> bool| prog.ops.iter().any(f);
-        let m = has(|op| matches!(op, gpc::ir::Op::SinceBest { .. }));
-        let r = has(|op| matches!(op, gpc::ir::Op::Rotate { .. }));
-        if !(m && memory < 2 || r && rotation < 2) {
+        let hits: Vec<bool> = wants.iter().map(|w| w(&prog)).collect();
+        if !hits.iter().zip(&found).any(|(&h, &n)| h && n < 2) {
             continue;
         }
-        memory += usize::from(m);
-        rotation += usize::from(r);
-        check_random_lines(
-            &compile_tree(&lang, &tree, &[]),
-            50 + memory as u64 + 3 * rotation as u64,
-            80,
-        );
+        for (n, &h) in found.iter_mut().zip(&hits) {
+            *n += usize::from(h);
+        }
+        lines_seed += 1;
+        check_random_lines(&compile_tree(&lang, &tree, &[]), lines_seed, 80);
     }
 }
 

@@ -95,7 +95,7 @@ proptest! {
 
     #[test]
     fn operators_keep_evolved_constants_in_range(seed in any::<u64>()) {
-        let lang = lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6]);
+        let lang = lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6, 7, 8]);
         let mut rng = gp::rng_from_seed(seed);
         let cfg = OperatorConfig { max_depth: 8, mutation_depth: 4, retries: 8, constants: None };
         let pop = gp::ramped_half_and_half(&lang, None, 6, 2, 5, 1000, &mut rng).unwrap();
@@ -112,7 +112,7 @@ proptest! {
     #[test]
     fn print_parse_is_identity(seed in any::<u64>(), d in 2u32..7, plus in any::<bool>()) {
         let lang = if plus {
-            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6])
+            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6, 7, 8])
         } else {
             lang("grammars/nav.cfg", &[1, 2, 3])
         };
@@ -129,9 +129,9 @@ proptest! {
     fn simplify_keeps_semantics(
         seed in any::<u64>(), d in 2u32..6, scan_seed in any::<u64>(), plus in any::<bool>()
     ) {
-        // navplus adds sinceBest, whose record must survive simplification step after step.
+        // navplus adds sinceBest and hold, whose state must survive simplification step after step.
         let lang = if plus {
-            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6])
+            lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6, 7, 8])
         } else {
             lang("grammars/nav.cfg", &[1, 2, 3])
         };

@@ -34,9 +34,9 @@ fn nav() -> Language {
 }
 
 /// nav-plus adds freeHeading, sinceBest and rotate, which the JIT calls as native functions,
-/// and evolved constants.
+/// evolved constants, the hold register (subset 7) and ifGrDelay inside R (subset 8).
 fn navplus() -> Language {
-    language("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6])
+    language("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6, 7, 8])
 }
 
 /// Trees per CI run; `GPC_JIT_TREES` raises it for a longer opt-in run.
@@ -58,6 +58,40 @@ fn jit_equals_interpreter_on_navplus_trees() {
     let lang = navplus();
     let pairs = check_random_trees(&lang, tree_count() / 4);
     assert!(pairs >= 10_000, "only {pairs} pairs");
+}
+
+#[test]
+fn hold_latches_in_both_engines() {
+    // The goal's x latched at the steps where the laser's range ahead (scan_mid) is short:
+    // steps 1 and 3 set it, the others keep it.
+    let lang = navplus();
+    let text = "plusMinus(hold(goal, minusNumber(danger, min(scan_mid))), \
+                ifGrDelay(goal_dist, danger, zeros, ones, ones))";
+    let file = format!("# gpc tree\ngrammar = \"navplus\"\n---\n{text}\n");
+    let g = &lang.grammar;
+    let tf = gpc::files::tree_file::parse(&file, Path::new("latch.tree"), g)
+        .unwrap_or_else(|err| panic!("{err}"));
+    let prog = expr::lower(&Expr::from_tree(g, &tf.tree));
+    let mut interp = Interpreter::new(prog.clone());
+    let mut jit = CompiledController::compile(&prog).unwrap();
+    let mut inputs = vec![0.0; gpc::inputs::INPUT_LEN];
+    inputs[gpc::inputs::DANGER] = 0.2;
+    let mut latched = Vec::new();
+    for (step, (x, ahead)) in [(1.0, 5.0), (2.0, 0.1), (3.0, 4.0), (4.0, 0.05), (5.0, 3.0)]
+        .into_iter()
+        .enumerate()
+    {
+        inputs[gpc::inputs::GOAL_XYZ] = x;
+        inputs[gpc::inputs::GOAL_DIST] = 1.0;
+        let mid = gpc::inputs::SCAN + 2 * 136;
+        inputs[mid..mid + 136].fill(ahead);
+        let a = interp.step(&inputs, 0.1).to_vec();
+        let b = jit.step(&inputs, 0.1).to_vec();
+        assert!(same_vec(&a, &b), "step {step}: interp {a:?}, jit {b:?}");
+        assert!(same_vec(interp.state(), jit.state()), "step {step}");
+        latched.push(a[0]);
+    }
+    assert_eq!(latched, [0.0, 2.0, 2.0, 4.0, 4.0]);
 }
 
 /// Random trees of `lang`, each a few steps on random inputs in both engines; returns the
@@ -169,6 +203,12 @@ fn shipped_controllers_drive_identically_with_either_engine() {
         }
         let (g, tf) = gpc::files::tree_file::load_with_grammar(&path, None)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(
+            tf.warnings.is_empty(),
+            "{}: {:?}",
+            path.display(),
+            tf.warnings
+        );
         let prog = expr::lower(&Expr::from_tree(&g, &tf.tree));
         let mut a = InterpController::new(prog.clone());
         let mut b = JitController::new(&prog).expect("compiles");

@@ -178,26 +178,52 @@ fn a_noise_file_is_read_and_its_errors_are_located() {
             noise,
         ])
     };
+    // Each bad file is refused with exit 2 at the line of the key it names.
     let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, "[laser]\nsigma = 0.01\ndropout = 1.5\n").unwrap();
-    let (code, _, err) = bench_with(bad.to_str().unwrap());
-    assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("bad.toml:3:1") && err.contains("laser.dropout"),
-        "{err}"
-    );
-
-    std::fs::write(&bad, "[laser]\nsgima = 0.01\n").unwrap();
-    let (code, _, err) = bench_with(bad.to_str().unwrap());
-    assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("bad.toml:2:1") && err.contains("sgima"),
-        "{err}"
-    );
+    for (text, at, key) in [
+        (
+            "[laser]\nsigma = 0.01\ndropout = 1.5\n",
+            "bad.toml:3:1",
+            "laser.dropout",
+        ),
+        ("[laser]\nsgima = 0.01\n", "bad.toml:2:1", "sgima"),
+        (
+            "[motion]\nslip = 0.1\nperiod_jitter = 0.7\n",
+            "bad.toml:3:1",
+            "motion.period_jitter",
+        ),
+    ] {
+        std::fs::write(&bad, text).unwrap();
+        let (code, _, err) = bench_with(bad.to_str().unwrap());
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(at) && err.contains(key), "{err}");
+    }
 
     let (code, _, err) = bench_with("loud");
     assert_eq!(code, 2);
     assert!(err.contains("none, mild, real"), "{err}");
+}
+
+#[test]
+fn slip_and_period_jitter_change_episodes_the_same_on_any_thread_count() {
+    // The shipped example: `real` with slip and jitter.
+    let f = "examples/noise/rough.toml";
+    let one = bench_json(&["--noise", f, "--noise-seeds", "2", "--threads", "1"]);
+    let two = bench_json(&["--noise", f, "--noise-seeds", "2", "--threads", "2"]);
+    assert_eq!(one, two);
+    assert_eq!(one["suites"][0]["noise"]["motion"]["slip_loss"], 0.5);
+    assert_eq!(one["suites"][0]["noise"]["motion"]["period_jitter"], 0.2);
+    // Against the same maps under `real` alone, the paths differ.
+    let real = bench_json(&["--noise", "real", "--noise-seeds", "2"]);
+    assert_ne!(paths(&one), paths(&real));
+}
+
+/// The path lengths of the first controller's episodes, map by map.
+fn paths(v: &Value) -> Vec<f64> {
+    let maps = v["suites"][0]["controllers"][0]["maps"].as_array().unwrap();
+    maps.iter()
+        .map(|m| m["path_length"].as_f64().unwrap())
+        .collect()
 }
 
 #[test]

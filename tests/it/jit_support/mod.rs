@@ -160,6 +160,8 @@ impl ProgramGen {
             Operation::SinceBest
         } else if rng.random_bool(0.05) {
             Operation::Rotate
+        } else if rng.random_bool(0.05) {
+            Operation::Hold
         } else if rng.random_bool(0.4) {
             Operation::Unary(UNARY[rng.random_range(0..UNARY.len())])
         } else {
@@ -223,6 +225,14 @@ impl ProgramGen {
                 a: args[0],
                 b: args[1],
             },
+            Operation::Hold => {
+                self.states += 1;
+                Op::Hold {
+                    a: args[0],
+                    c: args[1],
+                    state: self.states - 1,
+                }
+            }
         };
         self.push(op)
     }
