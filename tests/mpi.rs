@@ -120,6 +120,14 @@ fn search_methods_do_not_depend_on_the_rank_count() {
             read(&dir.join("archive.csv"))
         );
     }
+    // MAP-Elites' cells and carried elites, with structural duplicates.
+    let elites = tmp.path().join("elites");
+    let cfg = tiny_edited(
+        &elites,
+        &[],
+        "duplicates = \"structural\"\n[selection]\nkind = \"map-elites\"\nbins = 2",
+    );
+    same_run_on_2_and_3_ranks(&cfg, &elites);
 }
 
 /// Runs `cfg` in one process (`tmp/one`) and under `mpirun -n 2` and `-n 3` (`tmp/n2`,

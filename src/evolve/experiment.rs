@@ -551,6 +551,9 @@ impl Experiment {
             SelectionMethod::Novelty { archive_add, .. } if archive_add > 100 => {
                 bad("selection.archive_add", "must be at most 100")
             }
+            SelectionMethod::MapElites { bins } if !(1..=10).contains(&bins) => {
+                bad("selection.bins", "must be between 1 and 10")
+            }
             _ => self.validate_bloat(),
         }
     }
@@ -559,7 +562,7 @@ impl Experiment {
     fn validate_bloat(&self) -> Result<(), ConfigError> {
         match (self.bloat, self.selection) {
             (Some(Bloat::Lexicographic), SelectionMethod::Roulette { .. }) => Err(
-                ConfigError::new("bloat.kind", "lexicographic needs tournament, lexicase or novelty selection (a roulette has no ties)"),
+                ConfigError::new("bloat.kind", "lexicographic needs tournament, lexicase, novelty or map-elites selection (a roulette has no ties)"),
             ),
             (Some(Bloat::Tarpeian { rate }), _) if !(0.0..=1.0).contains(&rate) => {
                 Err(ConfigError::new("bloat.rate", "must be between 0 and 1"))

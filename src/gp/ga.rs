@@ -181,6 +181,15 @@ pub struct GaSnapshot {
     pub archive: Vec<Behaviour>,
 }
 
+/// The next generation as it is bred: its individuals, which of them to score, and the
+/// identities taken.
+#[derive(Default)]
+struct Generation {
+    individuals: Vec<Individual>,
+    fresh: Vec<usize>,
+    seen: HashSet<Identity>,
+}
+
 impl Ga {
     /// Makes and evaluates generation 0.
     pub fn new(
@@ -411,19 +420,26 @@ impl Ga {
             self.cfg.fitness,
             &scores,
             || cases.iter().map(Vec::as_slice).collect(),
-            &novelty,
+            (&novelty, &behaviours),
             tie_sizes,
         );
-        let mut next: Vec<Individual> = Vec::with_capacity(n);
-        let mut fresh: Vec<usize> = Vec::new();
-        let mut seen: HashSet<Identity> = HashSet::new();
+        let mut next = Generation::default();
+        let best = self.best_index();
         if self.cfg.elitism && n > 0 {
-            next.push(self.population[self.best_index()].clone());
-            seen.insert(self.identity(&next[0].tree));
-            if self.cfg.rescore == EliteRescore::EveryGeneration || eval.varies_by_generation() {
-                fresh.push(0);
+            self.carry(best, &mut next, eval);
+        }
+        // MAP-Elites' map persists: the cells' elites are kept, the best first, up to half
+        // the population.
+        for i in self.best_first(parents.elites()).into_iter().take(n / 2) {
+            if !(self.cfg.elitism && i == best) {
+                self.carry(i, &mut next, eval);
             }
         }
+        let Generation {
+            individuals: mut next,
+            mut fresh,
+            mut seen,
+        } = next;
         while next.len() < n {
             let (a, b) = (parents.pick(&mut self.rng), parents.pick(&mut self.rng));
             for c in self.offspring(a, b) {
@@ -500,6 +516,32 @@ impl Ga {
 
     /// Two children of the parents at `a` and `b`: crossed with P_cross, each mutated with
     /// P_mut.
+    /// The individuals `which` ordered from the best score to the worst (equals in their
+    /// order).
+    fn best_first(&self, which: &[usize]) -> Vec<usize> {
+        let f = self.cfg.fitness;
+        let score = |i: usize| self.population[i].fitness;
+        let mut v = which.to_vec();
+        v.sort_by(
+            |&a, &b| match (f.better(score(a), score(b)), f.better(score(b), score(a))) {
+                (true, _) => std::cmp::Ordering::Less,
+                (_, true) => std::cmp::Ordering::Greater,
+                _ => std::cmp::Ordering::Equal,
+            },
+        );
+        v
+    }
+
+    /// Copies individual `i` into the next generation, to be scored again when the elite is
+    /// rescored or the maps change.
+    fn carry(&self, i: usize, next: &mut Generation, eval: &dyn Evaluator) {
+        next.seen.insert(self.identity(&self.population[i].tree));
+        if self.cfg.rescore == EliteRescore::EveryGeneration || eval.varies_by_generation() {
+            next.fresh.push(next.individuals.len());
+        }
+        next.individuals.push(self.population[i].clone());
+    }
+
     fn offspring(&mut self, a: usize, b: usize) -> [Tree; 2] {
         let (pa, pb) = (&self.population[a].tree, &self.population[b].tree);
         let (mut c1, mut c2) = if self.rng.random_bool(self.cfg.p_cross.clamp(0.0, 1.0)) {
@@ -642,7 +684,59 @@ mod tests {
         }
     }
 
+    /// Episodes whose behaviour (progress, wander) depends on the tree's size.
+    struct ByShape;
+
+    impl Evaluator for ByShape {
+        fn evaluate(&self, t: &Tree, generation: u64) -> Vec<EpisodeSummary> {
+            let mut e = BySize.evaluate(t, generation).remove(0);
+            e.final_distance = (t.len() % 5) as f64;
+            e.path_length = t.len() as f64;
+            vec![e]
+        }
+    }
+
+    #[test]
+    fn map_elites_carries_every_cells_elite() {
+        let mut ga = ga_of(EliteRescore::Never, &ByShape);
+        ga.cfg.selection = SelectionMethod::MapElites { bins: 3 };
+        ga.rescore_all(&ByShape);
+        let elites = |ga: &Ga| -> Vec<(f64, Tree)> {
+            let scores: Vec<f64> = ga.population.iter().map(|i| i.fitness).collect();
+            let parents = Parents::new(
+                ga.cfg.selection,
+                ga.cfg.fitness,
+                &scores,
+                Vec::new,
+                (&[], &ga.behaviours()),
+                Vec::new(),
+            );
+            let trees = parents.elites().iter();
+            trees
+                .map(|&i| (ga.population[i].fitness, ga.population[i].tree.clone()))
+                .collect()
+        };
+        for _ in 0..3 {
+            let before = elites(&ga);
+            assert!(before.len() > 1, "several cells are occupied");
+            let n = ga.population.len();
+            let mut best: Vec<(f64, Tree)> = before.clone();
+            // F2 is minimised: the carried elites are the lowest scores.
+            best.sort_by(|a, b| a.0.total_cmp(&b.0));
+            ga.step(&ByShape);
+            // Carried before any child is bred: among the first places.
+            let front = &ga.population[..(n / 2 + 1).min(n)];
+            for (_, t) in best.iter().take(n / 2) {
+                assert!(front.iter().any(|i| &i.tree == t));
+            }
+        }
+    }
+
     fn ga(rescore: EliteRescore) -> Ga {
+        ga_of(rescore, &BySize)
+    }
+
+    fn ga_of(rescore: EliteRescore, eval: &dyn Evaluator) -> Ga {
         let g = Arc::new(
             crate::grammar::Grammar::load(std::path::Path::new("grammars/nav.cfg")).unwrap(),
         );
@@ -660,7 +754,7 @@ mod tests {
             bloat: None,
             duplicates: Duplicates::Kept,
         };
-        Ga::new(lang, None, cfg, super::super::rng_from_seed(3), &BySize).unwrap()
+        Ga::new(lang, None, cfg, super::super::rng_from_seed(3), eval).unwrap()
     }
 
     #[test]

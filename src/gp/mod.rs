@@ -4,6 +4,7 @@
 
 pub mod bloat;
 pub mod distinct;
+pub mod elites;
 pub mod ga;
 pub mod init;
 pub mod islands;

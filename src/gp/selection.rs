@@ -1,10 +1,12 @@
 //! How parents are chosen: the methods an experiment's `[selection]` table names and the
 //! chooser each makes of a generation ([`Parents`]): GAlib-style linear scaling and the roulette
-//! over it, tournaments, lexicase over per-episode scores ([`super::lexicase`]), and tournaments
-//! over a blend of fitness and novelty ([`super::novelty`]).
+//! over it, tournaments, lexicase over per-episode scores ([`super::lexicase`]), tournaments
+//! over a blend of fitness and novelty ([`super::novelty`]), and MAP-Elites' uniform choice
+//! over behaviour niches ([`super::elites`]).
 
+use super::elites;
 use super::lexicase::{CasePool, Epsilon};
-use super::novelty;
+use super::novelty::{self, Behaviour};
 use super::Rng;
 use crate::fitness::FitnessFn;
 use rand::RngExt;
@@ -48,6 +50,17 @@ pub enum SelectionMethod {
         #[serde(default = "novelty_archive_add")]
         archive_add: usize,
     },
+    /// MAP-Elites: parents drawn uniformly over the occupied cells of a grid over behaviours,
+    /// each cell's elite carried into the next generation ([`super::elites`]).
+    MapElites {
+        /// Cells a behaviour dimension.
+        #[serde(default = "elite_bins")]
+        bins: usize,
+    },
+}
+
+fn elite_bins() -> usize {
+    elites::DEFAULT_BINS
 }
 
 fn novelty_size() -> usize {
@@ -71,7 +84,15 @@ impl SelectionMethod {
 
     /// Whether selection reads each individual's behaviour.
     pub fn reads_behaviour(self) -> bool {
-        self.novelty_k().is_some()
+        self.novelty_k().is_some() || self.elite_bins().is_some()
+    }
+
+    /// Cells a behaviour dimension, for MAP-Elites.
+    pub fn elite_bins(self) -> Option<usize> {
+        match self {
+            SelectionMethod::MapElites { bins } => Some(bins),
+            _ => None,
+        }
     }
 
     /// The neighbours a novelty averages over, for the methods that read novelty.
@@ -119,21 +140,24 @@ pub enum Parents<'a> {
         sizes: Vec<usize>,
     },
     Lexicase(CasePool<'a>),
+    /// The elite of each occupied behaviour cell, in cell order.
+    Elites(Vec<usize>),
 }
 
 impl<'a> Parents<'a> {
     /// The chooser `method` makes of a population with these total `scores` under `f`;
     /// `cases` gives each individual's per-episode scores (and, under lexicase with novelty,
     /// its novelty last), asked for by lexicase alone, and `novelty` each one's novelty,
-    /// read by novelty selection alone. `tie_sizes`, when not empty, is each individual's
-    /// tree size: among candidates selection cannot tell apart the smallest wins
-    /// (lexicographic parsimony, [`super::bloat`]).
+    /// read by novelty selection alone, and `behaviours` each one's behaviour, read by
+    /// MAP-Elites alone. `tie_sizes`, when not empty, is each individual's tree size: among
+    /// candidates selection cannot tell apart the smallest wins (lexicographic parsimony,
+    /// [`super::bloat`]).
     pub fn new(
         method: SelectionMethod,
         f: FitnessFn,
         scores: &[f64],
         cases: impl FnOnce() -> Vec<&'a [f64]>,
-        novelty: &[f64],
+        (novelty, behaviours): (&[f64], &[Behaviour]),
         tie_sizes: Vec<usize>,
     ) -> Parents<'a> {
         match method {
@@ -154,6 +178,21 @@ impl<'a> Parents<'a> {
                 good: novelty::blend(&goodness(f, scores), novelty, weight),
                 sizes: tie_sizes,
             },
+            SelectionMethod::MapElites { bins } => Parents::Elites(elites::elites(
+                behaviours,
+                &goodness(f, scores),
+                &tie_sizes,
+                bins,
+            )),
+        }
+    }
+
+    /// The elites MAP-Elites carries into the next generation, in cell order (none for the
+    /// other methods).
+    pub fn elites(&self) -> &[usize] {
+        match self {
+            Parents::Elites(e) => e,
+            _ => &[],
         }
     }
 
@@ -173,6 +212,7 @@ impl<'a> Parents<'a> {
                 best
             }
             Parents::Lexicase(pool) => pool.select(rng),
+            Parents::Elites(e) => elites::pick(e, rng),
         }
     }
 }

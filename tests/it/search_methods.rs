@@ -1,4 +1,5 @@
-//! Duplicate removal, bloat control and the search-quality curve through the binary: each
+//! Duplicate removal, bloat control, MAP-Elites and the search-quality curve through the
+//! binary: each
 //! deterministic for any thread count, resumed exactly, honoured (another run than without
 //! it), and the curve written, reported and drawn.
 
@@ -74,12 +75,25 @@ fn bloat_control_is_deterministic_resumes_exactly_and_is_honoured() {
 }
 
 #[test]
+fn map_elites_is_deterministic_resumes_exactly_and_is_honoured() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("elites");
+    let cfg = tiny_edited(&dir, &[], "[selection]\nkind = \"map-elites\"\nbins = 2");
+    let a = same_on_any_threads_and_resumed(&cfg, &dir);
+    assert!(read(&a.join("config.toml")).contains("kind = \"map-elites\""));
+    let tournament = dir.join("tournament");
+    let sel = "[selection]\nkind = \"tournament\"\nsize = 3";
+    evolve_into(&tiny_edited(&dir.join("t"), &[], sel), &tournament, &[]);
+    assert_ne!(stats_without_wall(&a), stats_without_wall(&tournament));
+}
+
+#[test]
 fn bloat_and_duplicate_errors_name_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     for (extra, want) in [
         (
             "[bloat]\nkind = \"lexicographic\"\n",
-            "`bloat.kind`: lexicographic needs tournament, lexicase or novelty selection",
+            "`bloat.kind`: lexicographic needs tournament, lexicase, novelty or map-elites selection",
         ),
         (
             "[selection]\nkind = \"lexicase\"\n[bloat]\nkind = \"tarpeian\"\nrate = 1.5\n",
@@ -89,6 +103,10 @@ fn bloat_and_duplicate_errors_name_the_key() {
         (
             "quality_every = 5\n",
             "`quality_every`: needs validation_suites",
+        ),
+        (
+            "[selection]\nkind = \"map-elites\"\nbins = 0\n",
+            "`selection.bins`: must be between 1 and 10",
         ),
     ] {
         let cfg = tiny_edited(&tmp.path().join("e"), &[], extra);
