@@ -435,18 +435,13 @@ impl Ga {
                 self.carry(i, &mut next, eval);
             }
         }
-        let Generation {
-            individuals: mut next,
-            mut fresh,
-            mut seen,
-        } = next;
-        while next.len() < n {
+        while next.individuals.len() < n {
             let (a, b) = (parents.pick(&mut self.rng), parents.pick(&mut self.rng));
             for c in self.offspring(a, b) {
-                if next.len() < n {
-                    let c = self.distinct_from(&mut seen, c);
-                    fresh.push(next.len());
-                    next.push(Individual::unscored(c));
+                if next.individuals.len() < n {
+                    let c = self.distinct_from(&mut next.seen, c);
+                    next.fresh.push(next.individuals.len());
+                    next.individuals.push(Individual::unscored(c));
                 }
             }
         }
@@ -455,7 +450,7 @@ impl Ga {
                 self.archive.push(behaviours[i]);
             }
         }
-        self.population = next;
+        self.population = next.individuals;
         self.generation += 1;
         let now = self.generation;
         if eval.varies_by_generation() {
@@ -467,7 +462,7 @@ impl Ga {
             self.ghosts
                 .retain(|_, used| *used + CACHE_GENERATIONS >= now);
         }
-        self.score(&fresh, eval);
+        self.score(&next.fresh, eval);
         let b = self.best_index();
         if eval.varies_by_generation()
             || self
@@ -514,24 +509,6 @@ impl Ga {
         (scores, cases)
     }
 
-    /// Two children of the parents at `a` and `b`: crossed with P_cross, each mutated with
-    /// P_mut.
-    /// The individuals `which` ordered from the best score to the worst (equals in their
-    /// order).
-    fn best_first(&self, which: &[usize]) -> Vec<usize> {
-        let f = self.cfg.fitness;
-        let score = |i: usize| self.population[i].fitness;
-        let mut v = which.to_vec();
-        v.sort_by(
-            |&a, &b| match (f.better(score(a), score(b)), f.better(score(b), score(a))) {
-                (true, _) => std::cmp::Ordering::Less,
-                (_, true) => std::cmp::Ordering::Greater,
-                _ => std::cmp::Ordering::Equal,
-            },
-        );
-        v
-    }
-
     /// Copies individual `i` into the next generation, to be scored again when the elite is
     /// rescored or the maps change.
     fn carry(&self, i: usize, next: &mut Generation, eval: &dyn Evaluator) {
@@ -542,6 +519,8 @@ impl Ga {
         next.individuals.push(self.population[i].clone());
     }
 
+    /// Two children of the parents at `a` and `b`: crossed with P_cross, each mutated with
+    /// P_mut.
     fn offspring(&mut self, a: usize, b: usize) -> [Tree; 2] {
         let (pa, pb) = (&self.population[a].tree, &self.population[b].tree);
         let (mut c1, mut c2) = if self.rng.random_bool(self.cfg.p_cross.clamp(0.0, 1.0)) {
@@ -612,8 +591,15 @@ impl Ga {
     /// The individuals at the top of the ranking by fitness, best first (ties in population
     /// order), so that the choice is the same on every machine.
     fn ranking(&self) -> Vec<usize> {
+        let all: Vec<usize> = (0..self.population.len()).collect();
+        self.best_first(&all)
+    }
+
+    /// The individuals `which` ordered from the best score to the worst (equals in their
+    /// order).
+    fn best_first(&self, which: &[usize]) -> Vec<usize> {
         let f = self.cfg.fitness;
-        let mut order: Vec<usize> = (0..self.population.len()).collect();
+        let mut order = which.to_vec();
         order.sort_by(|&a, &b| {
             let (x, y) = (self.population[a].fitness, self.population[b].fitness);
             if f.better(x, y) {

@@ -240,8 +240,7 @@ pub struct Program {
     /// The slot holding the controller's output vector.
     pub output: Slot,
     /// Number of `f64` state cells (one per ifGrDelay timer and hold register, three per
-    /// sinceBest record),
-    /// reset to 0.0 per episode.
+    /// sinceBest record), reset to 0.0 per episode.
     pub state_len: usize,
     /// Length bound of every slot, parallel to `ops`.
     pub lens: Vec<LenBound>,

@@ -16,8 +16,8 @@
 //! ```
 //! `inputs` is the flat [`crate::inputs`] buffer (at least [`Layout::inputs_len`] values),
 //! read in place; `state` holds the [`Layout::state_len`] state cells (ifGrDelay timers,
-//! sinceBest records and hold registers, 0.0 at the start of an episode); `scratch` is [`Layout::scratch_len`] f64 of working memory whose contents do not
-//! matter between calls; `out` receives the output vector (room for [`Layout::out_len`]).
+//! sinceBest records and hold registers, 0.0 at the start of an episode); `scratch` is
+//! [`Layout::scratch_len`] f64 of working memory whose contents do not matter between calls; `out` receives the output vector (room for [`Layout::out_len`]).
 //! The code generation is generic over [`cranelift_module::Module`]: [`define_controller`]
 //! emits the same function into an `ObjectModule` for a standalone controller, where a C
 //! wrapper can keep `state` and `scratch` in one block (`state` first).

@@ -19,7 +19,7 @@ use crate::ir::{self, BinaryOp, Op, Program, Slot, UnaryOp};
 pub(super) struct Translator<'a, M: Module> {
     pub(super) b: FunctionBuilder<'a>,
     pub(super) module: &'a mut M,
-    pub(super) program: &'a Program,
+    program: &'a Program,
     pub(super) demand: Vec<Demand>,
     pub(super) slots: Vec<SlotVal>,
     inputs: Value,
