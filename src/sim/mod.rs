@@ -12,6 +12,7 @@ pub mod laser;
 mod load;
 pub mod map;
 pub mod mapgen;
+mod matching;
 pub mod motion;
 pub mod noise;
 pub mod robot;

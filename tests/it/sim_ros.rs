@@ -123,3 +123,25 @@ fn side_file_and_world_load() {
     let e = Map::load(d.path().join("m.yaml")).unwrap_err();
     assert!(e.to_string().contains("needs start and goal"), "{e}");
 }
+
+/// A block with a notch, drawn as an image: two boxes (the tall block and the notch's cell),
+/// which a row-by-row merge would make three.
+#[test]
+fn a_notched_block_is_the_fewest_boxes() {
+    let d = tempfile::tempdir().unwrap();
+    #[rustfmt::skip]
+    let px = [
+        0, 0, 255, 255, 255, 255,
+        0, 0, 0, 255, 255, 255,
+        0, 0, 255, 255, 255, 255,
+        255, 255, 255, 255, 255, 255,
+    ];
+    write(d.path(), "n.pgm", &p5(&px));
+    write(d.path(), "m.yaml", yaml("n.pgm", 0, 0.65, 0.196).as_bytes());
+    let m = load_ros_map(&d.path().join("m.yaml"), sg()).unwrap();
+    let b: Vec<_> = m.boxes.iter().map(|b| (b.center, b.size)).collect();
+    assert_eq!(
+        b,
+        vec![([-0.5, 0.25], [1.0, 1.5]), ([0.25, 0.25], [0.5, 0.5])]
+    );
+}
