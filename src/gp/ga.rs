@@ -22,6 +22,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
+mod snapshot;
+pub use snapshot::{GaSnapshot, RngState};
+
 /// How many generations a tree's episodes stay cached after it was last asked for. Trees
 /// that died long ago rarely come back, and a bounded cache keeps long runs' memory flat;
 /// eviction changes only the evaluation counters, never a result.
@@ -137,50 +140,6 @@ pub struct Ga {
     archive: Vec<Behaviour>,
 }
 
-/// Where the generator stands: its key, stream and position (ChaCha8's whole state).
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct RngState {
-    pub seed: [u8; 32],
-    pub stream: u64,
-    pub word_pos: u128,
-}
-
-impl RngState {
-    pub fn of(rng: &Rng) -> RngState {
-        RngState {
-            seed: rng.get_seed(),
-            stream: rng.get_stream(),
-            word_pos: rng.get_word_pos(),
-        }
-    }
-
-    pub fn to_rng(&self) -> Rng {
-        use rand::SeedableRng;
-        let mut rng = Rng::from_seed(self.seed);
-        rng.set_stream(self.stream);
-        rng.set_word_pos(self.word_pos);
-        rng
-    }
-}
-
-/// Everything a GA needs to continue exactly where it was, apart from its configuration. The
-/// episode cache is kept by name only (its trees' fingerprints): the episodes are simulated
-/// again when asked for, the counters go on as if they had been kept.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GaSnapshot {
-    pub generation: u64,
-    pub population: Vec<Individual>,
-    pub best: Individual,
-    pub rng: RngState,
-    pub evaluations: u64,
-    pub cache_hits: u64,
-    pub steps: u64,
-    /// `(fingerprint, generation last asked for)` of every cached tree, sorted.
-    pub cached: Vec<(u64, u64)>,
-    /// Novelty selection's archive.
-    pub archive: Vec<Behaviour>,
-}
-
 /// The next generation as it is bred: its individuals, which of them to score, and the
 /// identities taken.
 #[derive(Default)]
@@ -226,65 +185,6 @@ impl Ga {
         ga.score(&all, eval);
         ga.best = ga.population[ga.best_index()].clone();
         Ok(ga)
-    }
-
-    /// A GA continuing from `snapshot` (see [`Ga::snapshot`]). The snapshot must fit the
-    /// configuration: as many individuals as `cfg.population`, each a tree of `lang`.
-    pub fn restore(
-        lang: Arc<Language>,
-        cfg: GaConfig,
-        snapshot: GaSnapshot,
-    ) -> Result<Ga, GpError> {
-        if snapshot.population.len() != cfg.population {
-            return Err(GpError::SnapshotMismatch(format!(
-                "it holds {} individuals, the configuration asks for {}",
-                snapshot.population.len(),
-                cfg.population
-            )));
-        }
-        for ind in snapshot.population.iter().chain([&snapshot.best]) {
-            ind.tree
-                .check(&lang.grammar)
-                .map_err(GpError::SnapshotMismatch)?;
-        }
-        Ok(Ga {
-            lang,
-            cfg,
-            generation: snapshot.generation,
-            population: snapshot.population,
-            best: snapshot.best,
-            rng: snapshot.rng.to_rng(),
-            cache: HashMap::new(),
-            ghosts: snapshot.cached.into_iter().collect(),
-            evaluations: snapshot.evaluations,
-            cache_hits: snapshot.cache_hits,
-            steps: snapshot.steps,
-            archive: snapshot.archive,
-        })
-    }
-
-    /// What [`Ga::restore`] needs to continue this run exactly.
-    pub fn snapshot(&self) -> GaSnapshot {
-        GaSnapshot {
-            generation: self.generation,
-            population: self.population.clone(),
-            best: self.best.clone(),
-            rng: RngState::of(&self.rng),
-            evaluations: self.evaluations,
-            cache_hits: self.cache_hits,
-            steps: self.steps,
-            archive: self.archive.clone(),
-            cached: {
-                let mut c: Vec<(u64, u64)> = self
-                    .cache
-                    .iter()
-                    .map(|(t, (_, used))| (t.fingerprint(), *used))
-                    .chain(self.ghosts.iter().map(|(&f, &u)| (f, u)))
-                    .collect();
-                c.sort_unstable();
-                c
-            },
-        }
     }
 
     /// Generations bred so far (0: the initial population).
@@ -643,128 +543,4 @@ impl Ga {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Episodes that depend only on the tree's size, so scores are predictable.
-    struct BySize;
-
-    impl Evaluator for BySize {
-        fn evaluate(&self, t: &Tree, _generation: u64) -> Vec<EpisodeSummary> {
-            vec![EpisodeSummary {
-                reached: false,
-                time: 30.0,
-                time_limit: 30.0,
-                final_distance: 1.0,
-                d_max: 10.0,
-                start_distance: 5.0,
-                steps: 300,
-                near_020: t.len() as u32,
-                near_030: t.len() as u32,
-                near_045: t.len() as u32,
-                collisions: 0,
-                contact_steps: 0,
-                path_length: 0.0,
-                min_clearance: 1.0,
-            }]
-        }
-    }
-
-    /// Episodes whose behaviour (progress, wander) depends on the tree's size.
-    struct ByShape;
-
-    impl Evaluator for ByShape {
-        fn evaluate(&self, t: &Tree, generation: u64) -> Vec<EpisodeSummary> {
-            let mut e = BySize.evaluate(t, generation).remove(0);
-            e.final_distance = (t.len() % 5) as f64;
-            e.path_length = t.len() as f64;
-            vec![e]
-        }
-    }
-
-    #[test]
-    fn map_elites_carries_every_cells_elite() {
-        let mut ga = ga_of(EliteRescore::Never, &ByShape);
-        ga.cfg.selection = SelectionMethod::MapElites { bins: 3 };
-        ga.rescore_all(&ByShape);
-        let elites = |ga: &Ga| -> Vec<(f64, Tree)> {
-            let scores: Vec<f64> = ga.population.iter().map(|i| i.fitness).collect();
-            let parents = Parents::new(
-                ga.cfg.selection,
-                ga.cfg.fitness,
-                &scores,
-                Vec::new,
-                (&[], &ga.behaviours()),
-                Vec::new(),
-            );
-            let trees = parents.elites().iter();
-            trees
-                .map(|&i| (ga.population[i].fitness, ga.population[i].tree.clone()))
-                .collect()
-        };
-        for _ in 0..3 {
-            let before = elites(&ga);
-            assert!(before.len() > 1, "several cells are occupied");
-            let n = ga.population.len();
-            let mut best: Vec<(f64, Tree)> = before.clone();
-            // F2 is minimised: the carried elites are the lowest scores.
-            best.sort_by(|a, b| a.0.total_cmp(&b.0));
-            ga.step(&ByShape);
-            // Carried before any child is bred: among the first places.
-            let front = &ga.population[..(n / 2 + 1).min(n)];
-            for (_, t) in best.iter().take(n / 2) {
-                assert!(front.iter().any(|i| &i.tree == t));
-            }
-        }
-    }
-
-    fn ga(rescore: EliteRescore) -> Ga {
-        ga_of(rescore, &BySize)
-    }
-
-    fn ga_of(rescore: EliteRescore, eval: &dyn Evaluator) -> Ga {
-        let g = Arc::new(
-            crate::grammar::Grammar::load(std::path::Path::new("grammars/nav.cfg")).unwrap(),
-        );
-        let lang = Arc::new(Language::new(g, &crate::grammar::Selection::default()).unwrap());
-        let cfg = GaConfig {
-            population: 10,
-            p_cross: 0.9,
-            p_mut: 0.1,
-            init: InitConfig::default(),
-            operators: OperatorConfig::default(),
-            selection: SelectionMethod::default(),
-            fitness: FitnessFn::F2,
-            elitism: true,
-            rescore,
-            bloat: None,
-            duplicates: Duplicates::Kept,
-        };
-        Ga::new(lang, None, cfg, super::super::rng_from_seed(3), eval).unwrap()
-    }
-
-    #[test]
-    fn elite_keeps_its_score_or_is_rescored() {
-        for rescore in [EliteRescore::Never, EliteRescore::EveryGeneration] {
-            let mut ga = ga(rescore);
-            let best = ga.population[ga.best_index()].clone();
-            ga.step(&BySize);
-            let elite = &ga.population[0];
-            assert_eq!(elite.tree, best.tree, "elitism copies the best first");
-            let fresh = FitnessFn::F2.score(&BySize.evaluate(&elite.tree, 1), 1);
-            match rescore {
-                // GAlib: the elite's score is the one it got under generation 0's γ.
-                EliteRescore::Never => {
-                    assert_eq!(elite.fitness, best.fitness);
-                    assert_eq!(elite.scored_at, 0);
-                }
-                _ => {
-                    assert_eq!(elite.fitness, fresh);
-                    assert_eq!(elite.scored_at, 1);
-                }
-            }
-            // Eq. 2 is minimised and γ grew, so the re-scored elite is worse than before.
-            assert!(fresh > best.fitness);
-        }
-    }
-}
+mod tests;
