@@ -40,6 +40,7 @@
 
 mod demand;
 mod emit;
+mod reduce;
 mod stateful;
 mod translate;
 mod values;
