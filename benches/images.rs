@@ -71,8 +71,7 @@ fn images(c: &mut Criterion) {
     let mut grp = c.benchmark_group("image");
     grp.sample_size(10);
     grp.measurement_time(Duration::from_secs(8));
-    for (name, im) in [("office", office()), ("rubble", rubble()), ("bars", bars())] {
-        let mut im = im;
+    for (name, mut im) in [("office", office()), ("rubble", rubble()), ("bars", bars())] {
         // A free 3 m square at the world's origin (the image's bottom left) for start and goal.
         for y in N - 60..N {
             im.0[y * N..y * N + 60].fill(254);

@@ -33,7 +33,7 @@ pub fn merge_cells(w: usize, h: usize, occ: &[bool]) -> Vec<(usize, usize, usize
         cuts.horizontal(c);
     }
     for &(i, j, rightwards) in &reflex {
-        if !cuts.settled.get(i * (w + 1) + j) {
+        if !cuts.settled.get(cuts.point(i, j)) {
             cuts.extend(&grid, i, j, rightwards);
         }
     }
@@ -108,18 +108,12 @@ impl Grid<'_> {
                 };
                 reflex.push((i, j, rightwards));
                 if rightwards {
-                    let end = (j + 1..).find(|&k| self.corner(i, k) != Corner::Inside);
-                    let end = end.expect("the grid ends in free cells");
-                    if matches!(self.corner(i, end), Corner::Reflex { .. }) {
-                        horizontal.push(Chord::new(i, j, end));
-                    }
+                    let end = chord_end(j, |k| self.corner(i, k));
+                    horizontal.extend(end.map(|end| Chord::new(i, j, end)));
                 }
                 if downwards {
-                    let end = (i + 1..).find(|&k| self.corner(k, j) != Corner::Inside);
-                    let end = end.expect("the grid ends in free cells");
-                    if matches!(self.corner(end, j), Corner::Reflex { .. }) {
-                        vertical.push(Chord::new(j, i, end));
-                    }
+                    let end = chord_end(i, |k| self.corner(k, j));
+                    vertical.extend(end.map(|end| Chord::new(j, i, end)));
                 }
             }
         }
@@ -130,6 +124,16 @@ impl Grid<'_> {
             vertical,
         }
     }
+}
+
+/// Where the cut from a reflex corner at `start` along a grid line ends, if that is another
+/// reflex corner (a chord); `corner_at(k)` is the corner `k` points along the line. The walk
+/// always ends: the grid has free cells beyond its edges.
+fn chord_end(start: usize, corner_at: impl Fn(usize) -> Corner) -> Option<usize> {
+    let (end, corner) = (start + 1..)
+        .map(|k| (k, corner_at(k)))
+        .find(|(_, c)| *c != Corner::Inside)?;
+    matches!(corner, Corner::Reflex { .. }).then_some(end)
 }
 
 /// A grid's reflex corners and its chords.
@@ -219,20 +223,25 @@ impl Cuts {
         }
     }
 
+    /// The bit of grid point `(i, j)` in `settled`, and of the edge below it in `down`.
+    fn point(&self, i: usize, j: usize) -> usize {
+        i * (self.w + 1) + j
+    }
+
     fn horizontal(&mut self, c: &Chord) {
         for j in c.from..c.to {
             self.across.set(c.line * self.w + j);
         }
-        self.settled.set(c.line * (self.w + 1) + c.from);
-        self.settled.set(c.line * (self.w + 1) + c.to);
+        self.settled.set(self.point(c.line, c.from));
+        self.settled.set(self.point(c.line, c.to));
     }
 
     fn vertical(&mut self, c: &Chord) {
         for i in c.from..c.to {
-            self.down.set(i * (self.w + 1) + c.line);
+            self.down.set(self.point(i, c.line));
         }
-        self.settled.set(c.from * (self.w + 1) + c.line);
-        self.settled.set(c.to * (self.w + 1) + c.line);
+        self.settled.set(self.point(c.from, c.line));
+        self.settled.set(self.point(c.to, c.line));
     }
 
     /// Cuts from reflex corner `(i, j)` along its row line until the boundary or a vertical cut.
@@ -241,8 +250,8 @@ impl Cuts {
             let edge = if rightwards { j } else { j - 1 };
             self.across.set(i * self.w + edge);
             j = if rightwards { j + 1 } else { j - 1 };
-            let crossed = (i > 0 && self.down.get((i - 1) * (self.w + 1) + j))
-                || (i < self.h && self.down.get(i * (self.w + 1) + j));
+            let crossed = (i > 0 && self.down.get(self.point(i - 1, j)))
+                || (i < self.h && self.down.get(self.point(i, j)));
             if crossed || grid.corner(i, j) != Corner::Inside {
                 return;
             }
@@ -261,7 +270,7 @@ impl Cuts {
                     continue;
                 }
                 let cols = (c + 1..w)
-                    .find(|&k| !grid.occ[r * w + k] || self.down.get(r * (w + 1) + k))
+                    .find(|&k| !grid.occ[r * w + k] || self.down.get(self.point(r, k)))
                     .unwrap_or(w)
                     - c;
                 let rows = (r + 1..h)
