@@ -145,7 +145,8 @@ fn choose(lang: &Language, nt: NtId, left: u32, method: InitMethod, rng: &mut Rn
     pool[rng.random_range(0..pool.len())]
 }
 
-/// One new individual: a whole tree of the start symbol, or a template with its holes grown.
+/// One new individual: a whole tree of the start symbol, or a template with its holes grown;
+/// in its canonical derivation ([`Tree::canonical`]), as every tree evolution makes.
 pub fn individual(
     lang: &Language,
     template: Option<&Template>,
@@ -154,10 +155,11 @@ pub fn individual(
     rng: &mut Rng,
 ) -> Tree {
     let g = &lang.grammar;
-    match template {
+    let t = match template {
         None => build(lang, g.start, depth, method, rng),
         Some(t) => Tree::from_template(g, t, |nt| build(lang, nt, depth, method, rng)),
-    }
+    };
+    t.canonical(g)
 }
 
 /// The smallest depth at which the language (or the template's holes) has a tree.

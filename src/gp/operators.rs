@@ -97,13 +97,13 @@ pub fn crossover(
     for _ in 0..=cfg.retries {
         let (i, j) = pairs[rng.random_range(0..pairs.len())];
         if c1.is_none() {
-            let t = p1.replace(i, p2.subtree(j));
+            let t = p1.replace(i, p2.subtree(j)).canonical(&lang.grammar);
             if t.evolved_height() <= cfg.max_depth {
                 c1 = Some(t);
             }
         }
         if c2.is_none() {
-            let t = p2.replace(j, p1.subtree(i));
+            let t = p2.replace(j, p1.subtree(i)).canonical(&lang.grammar);
             if t.evolved_height() <= cfg.max_depth {
                 c2 = Some(t);
             }
@@ -124,10 +124,10 @@ pub fn mutate(lang: &Language, t: &Tree, cfg: &OperatorConfig, rng: &mut Rng) ->
     if let Some(cm) = cfg.constants {
         let free = free_constants(t);
         if !free.is_empty() && rng.random_bool(cm.share.clamp(0.0, 1.0)) {
-            return perturb_constants(lang, t, &free, cm.sigma, rng);
+            return perturb_constants(lang, t, &free, cm.sigma, rng).canonical(&lang.grammar);
         }
     }
-    replace_subtree(lang, t, cfg, rng)
+    replace_subtree(lang, t, cfg, rng).canonical(&lang.grammar)
 }
 
 /// The unfrozen constant leaves of `t`, in pre-order.

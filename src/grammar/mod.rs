@@ -504,6 +504,25 @@ impl Language {
                     }
             })
             .collect();
+        if let Some((from, alt, read)) = grammar.unreadable(&enabled) {
+            let subset = |a: AltId| grammar.rules[grammar.alts[a].rule].subset;
+            let gone = *read
+                .iter()
+                .find(|&&b| !enabled[b])
+                .expect("a left-out alternative");
+            return Err(GrammarError::Selection(format!(
+                "{}: with subsets {subsets:?}, `{}` (subset {}) below a `{}` prints like `{}` \
+                 (subset {}), which the selection leaves out, so its trees would not read back \
+                 as themselves: select subset {} too",
+                grammar.path.display(),
+                grammar.alt_text(alt),
+                subset(alt),
+                grammar.nonterminals[from],
+                grammar.alt_text(*read.last().expect("a derivation")),
+                subset(*read.last().expect("a derivation")),
+                subset(gone)
+            )));
+        }
         let depths = grammar.depths(&enabled);
         if depths.nt_min[grammar.start].is_none() {
             return Err(GrammarError::Selection(format!(

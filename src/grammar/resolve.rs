@@ -179,7 +179,9 @@ impl<'g> Resolver<'g> {
             );
             return None;
         }
-        let found = self.find(nt, |rhs| matches!(rhs, Rhs::Op { op: o, .. } if *o == op));
+        let found = self
+            .grammar
+            .derivation(nt, |rhs| matches!(rhs, Rhs::Op { op: o, .. } if *o == op));
         let Some(path) = found else {
             diag.error(
                 name_span,
@@ -210,7 +212,7 @@ impl<'g> Resolver<'g> {
             diag.error(e.span, msg);
             return;
         };
-        match self.find(nt, |rhs| *rhs == Rhs::Input(input)) {
+        match self.grammar.derivation(nt, |rhs| *rhs == Rhs::Input(input)) {
             Some(path) => out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span))),
             None => diag.error(
                 e.span,
@@ -234,7 +236,9 @@ impl<'g> Resolver<'g> {
         }
         // An evolved constant of a type below `nt` is printed without the chain
         // productions above it (`S → R → const`): find them again.
-        let below = self.find(nt, |rhs| matches!(rhs, Rhs::Random(r) if r.admits(v)));
+        let below = self
+            .grammar
+            .derivation(nt, |rhs| matches!(rhs, Rhs::Random(r) if r.admits(v)));
         if let Some(mut path) = below {
             path.pop();
             out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span)));
@@ -264,7 +268,10 @@ impl<'g> Resolver<'g> {
         if hole_nt == nt {
             out.push((TemplateNode::Hole(nt), e.span));
         } else {
-            match self.find(nt, |rhs| *rhs == Rhs::Chain(hole_nt)) {
+            match self
+                .grammar
+                .derivation(nt, |rhs| *rhs == Rhs::Chain(hole_nt))
+            {
                 Some(path) => {
                     out.extend(path.into_iter().map(|a| (TemplateNode::Alt(a), e.span)));
                     out.push((TemplateNode::Hole(hole_nt), e.span));
@@ -409,11 +416,15 @@ impl<'g> Resolver<'g> {
             )),
         }
     }
+}
 
+impl Grammar {
     /// The shortest chain of alternatives from `nt` to one whose right side satisfies `want`:
-    /// `[chain..., target]`. Ties go to the alternative declared first.
-    fn find(&self, nt: NtId, want: impl Fn(&Rhs) -> bool) -> Option<Vec<AltId>> {
-        let g = self.grammar;
+    /// `[chain..., target]`, ties to the alternative declared first. This is how printed text
+    /// is read back, so it decides which of several derivations that print alike a tree file
+    /// means (see [`crate::tree::Tree::canonical`]).
+    pub fn derivation(&self, nt: NtId, want: impl Fn(&Rhs) -> bool) -> Option<Vec<AltId>> {
+        let g = self;
         let mut queue: VecDeque<(NtId, Vec<AltId>)> = VecDeque::from([(nt, vec![])]);
         let mut seen = vec![false; g.nonterminals.len()];
         seen[nt] = true;
@@ -435,6 +446,55 @@ impl<'g> Resolver<'g> {
             }
         }
         None
+    }
+
+    /// A derivation the selection `enabled` allows whose text would read back through an
+    /// alternative it leaves out: `(from, alt, read_back)`, the type `alt` is reached from by
+    /// enabled chains and the derivation reading its text gives. With subset 8 alone,
+    /// `S → R → ifGrDelay(...)` prints like, and reads back as, subset 3's `S → ifGrDelay`.
+    pub fn unreadable(&self, enabled: &[bool]) -> Option<(NtId, AltId, Vec<AltId>)> {
+        for from in 0..self.nonterminals.len() {
+            for below in self.chain_reach(from, enabled) {
+                for (a, alt) in self.alts.iter().enumerate() {
+                    if !enabled[a] || alt.lhs != below {
+                        continue;
+                    }
+                    let path = match &alt.rhs {
+                        Rhs::Chain(_) => continue,
+                        Rhs::Random(r) => {
+                            let lo = [r.lo()];
+                            self.derivation(from, |x| matches!(x, Rhs::Random(c) if c.admits(&lo)))
+                        }
+                        rhs => self.derivation(from, |x| match (x, rhs) {
+                            (Rhs::Op { op: p, .. }, Rhs::Op { op: q, .. }) => p == q,
+                            _ => x == rhs,
+                        }),
+                    };
+                    if let Some(path) = path.filter(|p| p.iter().any(|&b| !enabled[b])) {
+                        return Some((from, a, path));
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    /// The non-terminals `nt` reaches through enabled chain productions, itself first.
+    fn chain_reach(&self, nt: NtId, enabled: &[bool]) -> Vec<NtId> {
+        let mut reach = vec![nt];
+        let mut k = 0;
+        while k < reach.len() {
+            let cur = reach[k];
+            for (a, alt) in self.alts.iter().enumerate() {
+                if let (true, true, Rhs::Chain(next)) = (enabled[a], alt.lhs == cur, &alt.rhs) {
+                    if !reach.contains(next) {
+                        reach.push(*next);
+                    }
+                }
+            }
+            k += 1;
+        }
+        reach
     }
 }
 

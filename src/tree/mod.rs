@@ -4,6 +4,7 @@
 //! range splices. Frozen nodes (template parts) are marked; below an unfrozen node nothing is
 //! frozen, which keeps every cut point's subtree free.
 
+mod canonical;
 pub mod display;
 mod template;
 

@@ -170,6 +170,26 @@ fn gaussian_constant_mutation_is_deterministic_resumes_exactly_and_is_honoured()
 }
 
 #[test]
+fn a_timer_in_r_and_at_the_top_resumes_exactly() {
+    // navplus 3 and 8 derive `ifGrDelay(...)` at the top in two ways that print alike; a
+    // checkpoint keeps trees as text, so a resumed run is the same only if evolution keeps
+    // the derivation its text reads back as.
+    let tmp = tempfile::tempdir().unwrap();
+    let replace = [
+        ("grammars/nav.cfg", "grammars/navplus.cfg"),
+        ("subsets = [1, 2]", "subsets = [1, 3, 8]"),
+        ("population = 12", "population = 40"),
+        ("p_mut = 0.1", "p_mut = 0.5"),
+        // Without the canonical form this seed's resumed run breeds other generations.
+        ("seed = 42", "seed = 2"),
+    ];
+    let cfg = tiny_edited(tmp.path(), &replace, "");
+    let a = same_on_any_threads_and_resumed(&cfg, tmp.path());
+    assert!(read(&a.join("config.toml")).contains("    3,\n    8,\n]"));
+    assert!(read(&a.join("grammar.cfg")).contains("grammar navplus;"));
+}
+
+#[test]
 fn f2_gamma_grows_with_elite_rescored_every_generation() {
     let tmp = tempfile::tempdir().unwrap();
     let cfg = tiny_config(tmp.path());

@@ -126,6 +126,24 @@ proptest! {
     }
 
     #[test]
+    fn offspring_read_back_as_themselves(seed in any::<u64>()) {
+        // navplus 3 and 8 give `ifGrDelay` at the top two derivations that print alike: what
+        // crossover and mutation make must still be the tree its text reads back as.
+        let lang = lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6, 7, 8]);
+        let g = &lang.grammar;
+        let mut rng = gp::rng_from_seed(seed);
+        let cfg = OperatorConfig { max_depth: 7, mutation_depth: 4, retries: 8, constants: None };
+        let pop = gp::ramped_half_and_half(&lang, None, 6, 2, 5, 1000, &mut rng).unwrap();
+        let (a, b) = gp::crossover(&lang, &pop[0], &pop[1], &cfg, &mut rng);
+        let m = gp::mutate(&lang, &pop[2], &cfg, &mut rng);
+        for t in pop.iter().chain([&a, &b, &m]) {
+            let text = file::to_string(g, t, &TreeMeta::new(g));
+            let back = file::parse(&text, Path::new("mem.tree"), g).expect("own output parses");
+            prop_assert_eq!(&back.tree, t);
+        }
+    }
+
+    #[test]
     fn simplify_keeps_semantics(
         seed in any::<u64>(), d in 2u32..6, scan_seed in any::<u64>(), plus in any::<bool>()
     ) {
@@ -183,6 +201,39 @@ proptest! {
         let back = file::parse(&text, Path::new("mem.tree"), g).expect("parses");
         prop_assert_eq!(&back.tree, &pop[0]);
     }
+}
+
+#[test]
+fn a_timer_at_the_top_reads_back_as_the_tree_evolution_made() {
+    // Found by print_parse_is_identity: this seed grows `S → R → ifGrDelay(...)`, which
+    // reads back as `S → ifGrDelay(...)` unless evolution keeps the canonical form.
+    let lang = lang("grammars/navplus.cfg", &[1, 2, 3, 4, 5, 6, 7, 8]);
+    let g = &lang.grammar;
+    let mut rng = gp::rng_from_seed(15941100622053112256);
+    let t = gp::individual(&lang, None, InitMethod::Grow, 3, &mut rng);
+    let text = file::to_string(g, &t, &TreeMeta::new(g));
+    assert!(text.contains("ifGrDelay("), "{text}");
+    let back = file::parse(&text, Path::new("mem.tree"), g).expect("own output parses");
+    assert_eq!(back.tree, t);
+}
+
+#[test]
+fn a_selection_whose_trees_would_read_back_otherwise_is_refused() {
+    let g = Arc::new(Grammar::load(Path::new("grammars/navplus.cfg")).unwrap());
+    let sel = |subsets: &[u32]| Selection {
+        subsets: subsets.to_vec(),
+        inputs: None,
+    };
+    let err = Language::new(g.clone(), &sel(&[1, 2, 8]))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("`R → ifGrDelay R R R R R` (subset 8)")
+            && err.contains("`S → ifGrDelay R R R R R` (subset 3)")
+            && err.contains("select subset 3 too"),
+        "{err}"
+    );
+    Language::new(g, &sel(&[1, 2, 3, 8])).expect("with subset 3 the timer reads back");
 }
 
 #[test]
