@@ -12,7 +12,7 @@ use crate::fitness::EpisodeSummary;
 use crate::gp::ga::Evaluator;
 use crate::grammar::Grammar;
 use crate::ir::Program;
-use crate::sim::noise::episode_seed;
+use crate::sim::noise::{episode_seed, level_of};
 use crate::sim::{Controller, Episode, EpisodeConfig, Map, MapError, Noise, NoiseDraw, Sim};
 use crate::tree::Tree;
 use std::path::Path;
@@ -70,6 +70,8 @@ pub struct SimEvaluator {
     episode: EpisodeConfig,
     /// The noise of training episodes, drawn per generation and map from `seed`.
     noise: Option<Noise>,
+    /// The range of the training episodes' noise levels (`noise_level`; `[1, 1]` without).
+    noise_level: [f64; 2],
     seed: u64,
     engine: Engine,
     proximity: Proximity,
@@ -116,7 +118,11 @@ impl SimEvaluator {
             maps,
             pool,
             episode: Self::episode_config(exp),
-            noise: exp.noise_model(),
+            // Levels of at most 0 leave training in the exact world (episodes cached as there).
+            noise: exp
+                .noise_model()
+                .filter(|_| exp.noise_level.is_none_or(|[_, hi]| hi > 0.0)),
+            noise_level: exp.noise_level.unwrap_or([1.0, 1.0]),
             seed: exp.seed,
             engine: exp.engine,
             proximity: exp.proximity,
@@ -225,13 +231,21 @@ impl SimEvaluator {
         self.noisy(&self.scoring_episode(), generation, k)
     }
 
-    /// `cfg` with the noise of episode `k` of `generation` (none without noise).
+    /// `cfg` with the noise of episode `k` of `generation` (none without noise): for a
+    /// training generation at a level drawn from `noise_level`, for the episodes shown at the
+    /// model's own; a level that leaves nothing is the exact episode.
     fn noisy(&self, cfg: &EpisodeConfig, generation: u64, k: usize) -> EpisodeConfig {
+        let draw = self.noise.and_then(|model| {
+            let seed = episode_seed(self.seed, generation, k as u64);
+            let [lo, hi] = self.noise_level;
+            let model = match (generation, lo == 1.0 && hi == 1.0) {
+                (SHOWN, _) | (_, true) => model,
+                _ => model.scaled(level_of(seed, lo, hi)),
+            };
+            (!model.is_none()).then_some(NoiseDraw { model, seed })
+        });
         EpisodeConfig {
-            noise: self.noise.map(|model| NoiseDraw {
-                model,
-                seed: episode_seed(self.seed, generation, k as u64),
-            }),
+            noise: draw,
             ..*cfg
         }
     }
@@ -256,7 +270,12 @@ impl SimEvaluator {
         let text = format!(
             "{:?}|{pool:?}|{:?}|{:?}|{:?}|{:016x}",
             strip(&self.maps),
-            (self.scoring_episode(), self.noise, self.seed),
+            (
+                self.scoring_episode(),
+                self.noise,
+                self.noise_level,
+                self.seed
+            ),
             self.engine,
             self.proximity,
             self.grammar.hash

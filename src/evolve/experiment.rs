@@ -100,6 +100,12 @@ pub struct Experiment {
     /// under it, [`NOISE_SEEDS`] noise seeds a map.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise: Option<NoiseSpec>,
+    /// `[lo, hi]`: each training episode's noise is the model scaled by a level drawn
+    /// uniformly from this range (0: the exact world, 1: the model), so evolution meets every
+    /// size of noise up to the model's, none included. Absent: every episode at level 1.
+    /// Validation, test and the episodes shown run at level 1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_level: Option<[f64; 2]>,
     /// The island model: `count` populations of `population` each, exchanging `migrants`
     /// every `migration_interval` generations along a ring (one island: the plain GA).
     pub islands: IslandConfig,
@@ -225,6 +231,7 @@ impl Default for Experiment {
             seed: 1,
             robot: None,
             noise: None,
+            noise_level: None,
             end_on_contact: false,
             train_suites: Vec::new(),
             maps_per_generation: 16,

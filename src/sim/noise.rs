@@ -142,6 +142,36 @@ impl Noise {
         }
     }
 
+    /// The model at `level` times its size (0: none, 1: itself): every standard deviation,
+    /// rate and quantum times `level` (rates and shares at most 1), the latency rounded to the
+    /// nearest whole step, what a dropout reads and how much a slip loses unchanged.
+    pub fn scaled(&self, level: f64) -> Noise {
+        let (l, m, st) = (&self.laser, &self.motion, &self.start);
+        let share = |x: f64| (x * level).min(1.0);
+        Noise {
+            laser: LaserNoise {
+                sigma: l.sigma * level,
+                sigma_per_metre: l.sigma_per_metre * level,
+                dropout: share(l.dropout),
+                dropout_reads: l.dropout_reads,
+                resolution: l.resolution * level,
+                bias_sigma: l.bias_sigma * level,
+            },
+            motion: MotionNoise {
+                wheel_sigma: share(m.wheel_sigma),
+                scale_sigma: (m.scale_sigma * level).min(0.5),
+                slip: share(m.slip),
+                slip_loss: m.slip_loss,
+                period_jitter: (m.period_jitter * level).min(0.5),
+            },
+            latency_steps: (self.latency_steps as f64 * level).round() as u32,
+            start: StartNoise {
+                position_sigma: st.position_sigma * level,
+                heading_sigma: st.heading_sigma * level,
+            },
+        }
+    }
+
     /// Whether the model changes nothing.
     pub fn is_none(&self) -> bool {
         *self == Noise::default()
@@ -224,6 +254,14 @@ pub fn episode_seed(base: u64, a: u64, b: u64) -> u64 {
         x = splitmix(x ^ splitmix(v));
     }
     x
+}
+
+/// The noise level of the episode seeded `seed` drawn uniformly from `[lo, hi]` (an
+/// experiment's `noise_level`): one SplitMix64 draw of its own, so the episode's other draws
+/// are those of the same seed at any level.
+pub fn level_of(seed: u64, lo: f64, hi: f64) -> f64 {
+    let u = (splitmix(seed ^ 0x1e7e_1000_5ca1_e5ed) >> 11) as f64 / (1u64 << 53) as f64;
+    lo + (hi - lo) * u
 }
 
 /// A standard normal approximated by the sum of four uniforms of 12 bits each (the Irwin–Hall
@@ -392,6 +430,42 @@ mod tests {
             assert_eq!(n.is_none(), p == "none");
         }
         assert!(Noise::preset("loud").is_none());
+    }
+
+    #[test]
+    fn a_level_scales_the_model_between_none_and_itself() {
+        let real = Noise::preset("real").unwrap();
+        assert_eq!(real.scaled(1.0), real);
+        assert!(real.scaled(0.0).is_none());
+        let half = real.scaled(0.5);
+        assert_eq!(half.laser.sigma, 0.01);
+        assert_eq!(half.laser.dropout, 0.025);
+        assert_eq!(half.latency_steps, 1, "half a step rounds away from zero");
+        assert_eq!(real.scaled(0.4).latency_steps, 0);
+        assert_eq!(half.check(), None);
+        // Rates stay rates, and a scaled model is still a valid one.
+        let loud = real.scaled(30.0);
+        assert_eq!(loud.laser.dropout, 1.0);
+        assert_eq!(loud.motion.wheel_sigma, 1.0);
+        assert_eq!(loud.motion.scale_sigma, 0.5);
+    }
+
+    #[test]
+    fn levels_are_uniform_in_their_range_and_fixed_by_the_seed() {
+        let levels: Vec<f64> = (0..4000)
+            .map(|k| level_of(episode_seed(7, 1, k), 0.0, 1.0))
+            .collect();
+        assert!(levels.iter().all(|l| (0.0..1.0).contains(l)));
+        for q in 0..4 {
+            let lo = q as f64 / 4.0;
+            let n = levels
+                .iter()
+                .filter(|&&l| (lo..lo + 0.25).contains(&l))
+                .count();
+            assert!((900..1100).contains(&n), "quarter {q}: {n} of 4000");
+        }
+        assert_eq!(level_of(5, 0.5, 0.5), 0.5);
+        assert_eq!(level_of(5, 0.0, 2.0), level_of(5, 0.0, 2.0));
     }
 
     #[test]

@@ -3,7 +3,10 @@
 //! evolution under noise is the same on one thread and two, and resumes exactly.
 
 use crate::common::gpc;
-use crate::runs::{assert_same_run, evolve_into, on_one_and_two_threads, resume_to, tiny_config};
+use crate::runs::{
+    assert_same_run, evolve_into, on_one_and_two_threads, read, resume_to, stats_without_wall,
+    tiny_config,
+};
 use serde_json::Value;
 
 fn bench_json(extra: &[&str]) -> Value {
@@ -260,4 +263,67 @@ fn an_unknown_noise_preset_in_an_experiment_names_its_key() {
         err.contains("noise") && err.contains("tiny.toml:1:"),
         "{err}"
     );
+}
+
+#[test]
+fn noise_levels_are_deterministic_resume_exactly_and_level_zero_is_the_exact_world() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(dir.path());
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    let with = |name: &str, head: &str| {
+        let p = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&p, format!("{head}\n{text}")).unwrap();
+        p.display().to_string()
+    };
+    let ranged = with("ranged", "noise = \"real\"\nnoise_level = [0.0, 1.0]");
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    on_one_and_two_threads(&ranged, &a, &b);
+    assert_same_run(&a, &b);
+    let c = dir.path().join("c");
+    evolve_into(&ranged, &c, &["--generations", "3"]);
+    resume_to(&c, "6");
+    assert_same_run(&a, &c);
+    assert!(read(&a.join("config.toml")).contains("noise_level = [\n    0.0,\n    1.0,\n]"));
+    // Other runs than the model's own level and than the exact world.
+    let full = dir.path().join("full");
+    evolve_into(&with("full", "noise = \"real\""), &full, &[]);
+    assert_ne!(stats_without_wall(&a), stats_without_wall(&full));
+    let exact = dir.path().join("exact");
+    evolve_into(&with("exact", ""), &exact, &[]);
+    assert_ne!(stats_without_wall(&a), stats_without_wall(&exact));
+    // Level 0 leaves nothing: every episode is the exact one, bit for bit.
+    let zero = dir.path().join("zero");
+    evolve_into(
+        &with("zero", "noise = \"real\"\nnoise_level = [0.0, 0.0]"),
+        &zero,
+        &[],
+    );
+    assert_eq!(stats_without_wall(&zero), stats_without_wall(&exact));
+    assert_eq!(
+        read(&zero.join("best.tree")),
+        read(&exact.join("best.tree"))
+    );
+}
+
+#[test]
+fn a_noise_level_needs_noise_and_an_ordered_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = tiny_config(dir.path());
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    for (head, want) in [
+        ("noise_level = [0.0, 1.0]", "it needs a `noise`"),
+        (
+            "noise = \"real\"\nnoise_level = [0.8, 0.2]",
+            "0 ≤ lo ≤ hi ≤ 2, not [0.8, 0.2]",
+        ),
+        ("noise = \"real\"\nnoise_level = [0.0, 3.0]", "not [0, 3]"),
+    ] {
+        std::fs::write(&cfg, format!("{head}\n{text}")).unwrap();
+        let (code, _, err) = gpc(&["evolve", "--config", &cfg, "--dry-run"]);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("noise_level") && err.contains(want),
+            "{head}: {err}"
+        );
+    }
 }

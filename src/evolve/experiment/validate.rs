@@ -124,15 +124,27 @@ impl Experiment {
     /// The noise: a known preset, values in range.
     fn validate_noise(&self) -> Result<(), ConfigError> {
         let Some(spec) = &self.noise else {
-            return Ok(());
+            return match self.noise_level {
+                Some(_) => Err(ConfigError::new(
+                    "noise_level",
+                    "scales the noise: it needs a `noise` (a preset or a [noise] table)",
+                )),
+                None => Ok(()),
+            };
         };
         let Some(model) = spec.model() else {
             let msg = format!("is a preset ({}) or a [noise] table", PRESETS.join(", "));
             return Err(ConfigError::new("noise", msg));
         };
-        match model.check() {
-            Some((key, msg)) => Err(ConfigError::new(&format!("noise.{key}"), msg)),
-            None => Ok(()),
+        if let Some((key, msg)) = model.check() {
+            return Err(ConfigError::new(&format!("noise.{key}"), msg));
+        }
+        match self.noise_level {
+            Some([lo, hi]) if !(0.0 <= lo && lo <= hi && hi <= 2.0) => Err(ConfigError::new(
+                "noise_level",
+                format!("must be [lo, hi] with 0 ≤ lo ≤ hi ≤ 2, not [{lo}, {hi}]"),
+            )),
+            _ => Ok(()),
         }
     }
 
