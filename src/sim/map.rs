@@ -1,13 +1,22 @@
-//! Maps: the TOML map format (parse, validate with positioned errors, write atomically), BARN
-//! JSON worlds, dispatch to the ROS map_server loader, and the obstacle geometry of a map.
+//! Maps: the `Map` type and its TOML map format (parsed with positioned errors, written
+//! atomically), BARN JSON worlds, and the obstacle geometry of a map.
 
-use super::geom::{box_corners, polygon_area, Circle, Geometry, P2};
-use super::motion::{centre_distance, Pose};
+use super::geom::{box_corners, Circle, Geometry, P2};
+use super::motion::Pose;
 use super::RobotParams;
-use crate::syntax::{read_text, Diagnostic, SourceError, Span};
+use crate::syntax::read_text;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use toml::Spanned;
+
+mod error;
+mod robot_table;
+mod validate;
+
+pub use error::MapError;
+pub use robot_table::{load_robot_params, robot_params_from_toml_str};
+use robot_table::{robot_error, RobotSection};
+use validate::{finite, polygon_problem};
 
 /// Default goal radius (m) when a map does not give one.
 pub const DEFAULT_GOAL_RADIUS: f64 = 0.25;
@@ -103,81 +112,6 @@ pub struct Map {
     pub source: Option<PathBuf>,
 }
 
-/// Errors from loading, validating or writing maps; the display names file, line and column.
-#[derive(Debug, thiserror::Error)]
-pub enum MapError {
-    /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A syntax or type error, or a semantic error in a specific place of a text file.
-    #[error("{diag}")]
-    At {
-        /// The field concerned (dotted path like `box[2].size`), empty if unknown.
-        field: String,
-        /// The message with its place.
-        diag: Box<Diagnostic>,
-    },
-    /// A map file that could not be read as text.
-    #[error(transparent)]
-    Source(#[from] SourceError),
-    /// A semantic error without a position (e.g. a programmatically built map).
-    #[error("{path}: {field}: {message}")]
-    Invalid {
-        /// The file, or `<map NAME>`.
-        path: String,
-        /// The field concerned.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// A file with an unsupported extension.
-    #[error("{path}: unknown map format (expected .toml, .yaml/.yml or .json)")]
-    UnknownFormat {
-        /// The file.
-        path: String,
-    },
-    /// Map generation found no solvable map.
-    #[error("map generation failed: {0}")]
-    Generation(String),
-}
-
-impl MapError {
-    /// Line and column (1-based) of a positioned error.
-    pub fn position(&self) -> Option<(usize, usize)> {
-        match self {
-            MapError::At { diag, .. } => Some((diag.line, diag.col)),
-            MapError::Source(SourceError::Encoding(d)) => Some((d.line, d.col)),
-            _ => None,
-        }
-    }
-
-    pub(crate) fn io(path: &Path, source: std::io::Error) -> MapError {
-        MapError::Io {
-            path: path.display().to_string(),
-            source,
-        }
-    }
-
-    /// A positioned error at byte offset `at` of `src`.
-    pub(crate) fn at(path: &str, src: &str, at: usize, field: &str, message: String) -> MapError {
-        let message = if field.is_empty() {
-            message
-        } else {
-            format!("{field}: {message}")
-        };
-        MapError::At {
-            field: field.to_string(),
-            diag: Box::new(Diagnostic::new(src, Path::new(path), Span::at(at), message)),
-        }
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 // TOML file structure.
 
@@ -233,107 +167,6 @@ struct WorldFile {
     bounds: Option<[f64; 4]>,
     #[serde(default)]
     walls: bool,
-}
-
-/// The `[robot]` table of a map or side file: the start pose plus any `RobotParams` field
-/// (written only where it differs from the default).
-#[derive(Deserialize, Serialize, Default)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct RobotSection {
-    #[serde(default, deserialize_with = "exact_opt")]
-    pub start: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    wheel_radius: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    axle_length: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    body_radius: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_wheel_speed: Option<f64>,
-    #[serde(
-        default,
-        deserialize_with = "exact_opt",
-        skip_serializing_if = "Option::is_none"
-    )]
-    laser_offset: Option<[f64; 2]>,
-}
-
-impl RobotSection {
-    pub(crate) fn params(&self) -> RobotParams {
-        let d = RobotParams::default();
-        RobotParams {
-            wheel_radius: self.wheel_radius.unwrap_or(d.wheel_radius),
-            axle_length: self.axle_length.unwrap_or(d.axle_length),
-            body_radius: self.body_radius.unwrap_or(d.body_radius),
-            max_wheel_speed: self.max_wheel_speed.unwrap_or(d.max_wheel_speed),
-            laser_offset: self.laser_offset.unwrap_or(d.laser_offset),
-        }
-    }
-
-    /// The table of a robot at `start`: the parameters that differ from the default.
-    fn of(start: Pose, r: &RobotParams) -> RobotSection {
-        let d = RobotParams::default();
-        let differs = |v: f64, dv: f64| (v != dv).then_some(v);
-        RobotSection {
-            start: Some([start.x, start.y, start.theta]),
-            wheel_radius: differs(r.wheel_radius, d.wheel_radius),
-            axle_length: differs(r.axle_length, d.axle_length),
-            body_radius: differs(r.body_radius, d.body_radius),
-            max_wheel_speed: differs(r.max_wheel_speed, d.max_wheel_speed),
-            laser_offset: (r.laser_offset != d.laser_offset).then_some(r.laser_offset),
-        }
-    }
-}
-
-/// An invalid robot parameter, at its key in the `[robot]` table (else at the table).
-fn robot_error(
-    src: &str,
-    path: &str,
-    table: std::ops::Range<usize>,
-    key: &str,
-    msg: String,
-) -> MapError {
-    let at = crate::syntax::keys::toml_key(src, &format!("robot.{key}"))
-        .filter(|s| table.contains(&s.start))
-        .map_or(table.start, |s| s.start);
-    MapError::at(path, src, at, "robot", msg)
-}
-
-/// Robot parameters from the `[robot]` table of a TOML file: a map, or a file of its own
-/// holding only that table (`gpc compile --robot`). The table's names and defaults are the
-/// map format's; other tables and `start` are ignored; a bad value is an error at its key.
-pub fn robot_params_from_toml_str(src: &str, path: &str) -> Result<RobotParams, MapError> {
-    #[derive(Deserialize)]
-    struct RobotFile {
-        robot: Option<Spanned<RobotSection>>,
-    }
-    let f: RobotFile = toml::from_str(src).map_err(|e| {
-        let at = e.span().map_or(0, |s| s.start);
-        MapError::at(path, src, at, "", e.message().trim().to_string())
-    })?;
-    let robot = f.robot.ok_or_else(|| {
-        MapError::at(
-            path,
-            src,
-            0,
-            "robot",
-            "no [robot] table (wheel_radius, axle_length, body_radius, max_wheel_speed, \
-             laser_offset; each defaults to the simulator's robot)"
-                .into(),
-        )
-    })?;
-    let span = robot.span();
-    let params = robot.into_inner().params();
-    params
-        .check()
-        .map_err(|(key, msg)| robot_error(src, path, span, key, msg))?;
-    Ok(params)
-}
-
-/// [`robot_params_from_toml_str`] of a file.
-pub fn load_robot_params(path: &Path) -> Result<RobotParams, MapError> {
-    let src = read_text(path)?;
-    robot_params_from_toml_str(&src, &path.display().to_string())
 }
 
 #[derive(Deserialize, Serialize)]
@@ -474,10 +307,6 @@ impl Located<'_> {
     }
 }
 
-fn finite(v: &[f64]) -> bool {
-    v.iter().all(|x| x.is_finite())
-}
-
 impl Map {
     /// Reads and parses a TOML map file.
     pub fn from_toml_file(path: &Path) -> Result<Map, MapError> {
@@ -546,151 +375,6 @@ impl Map {
             at.in_table(span, &field, msg)
         })?;
         Ok(m)
-    }
-
-    /// Checks a map's consistency: start and goal inside the world and free, goal radius > 0,
-    /// robot parameters valid, obstacles well formed.
-    pub fn validate(&self) -> Result<(), MapError> {
-        self.check_semantics()
-            .map_err(|(field, message)| MapError::Invalid {
-                path: self
-                    .source
-                    .as_ref()
-                    .map_or(format!("<map {}>", self.name), |p| p.display().to_string()),
-                field,
-                message,
-            })
-    }
-
-    /// The first semantic problem: `(field, message)`.
-    pub(crate) fn check_semantics(&self) -> Result<(), (String, String)> {
-        self.check_limits()?;
-        self.check_start_and_goal()?;
-        self.check_obstacles()?;
-        self.check_clearance()
-    }
-
-    /// Robot parameters, the world's size and the number of obstacles and points.
-    fn check_limits(&self) -> Result<(), (String, String)> {
-        let b = self.bounds;
-        self.robot
-            .validate()
-            .map_err(|m| ("robot".to_string(), m))?;
-        let [w, h] = self.size();
-        if !(finite(&b) && w > 0.0 && h > 0.0 && w <= MAX_WORLD_SIZE && h <= MAX_WORLD_SIZE) {
-            return Err((
-                "world".into(),
-                format!(
-                    "the world {b:?} must have finite bounds and sides in (0, {MAX_WORLD_SIZE}] m"
-                ),
-            ));
-        }
-        let obstacles =
-            self.boxes.len() + self.circles.len() + self.polygons.len() + self.wall_lines.len();
-        if obstacles > MAX_OBSTACLES {
-            return Err((
-                "world".into(),
-                format!("{obstacles} obstacles is more than the {MAX_OBSTACLES} a map may have"),
-            ));
-        }
-        if let Some((i, p)) = self
-            .polygons
-            .iter()
-            .chain(&self.wall_lines)
-            .enumerate()
-            .find(|(_, p)| p.len() > MAX_POINTS)
-        {
-            return Err((
-                format!("polygon[{i}]"),
-                format!("{} points is more than {MAX_POINTS}", p.len()),
-            ));
-        }
-        Ok(())
-    }
-
-    /// Goal radius, and start and goal inside the world.
-    fn check_start_and_goal(&self) -> Result<(), (String, String)> {
-        let b = self.bounds;
-        let inside = |p: P2| p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3];
-        if !(self.goal_radius.is_finite() && self.goal_radius > 0.0) {
-            return Err((
-                "goal.radius".into(),
-                format!("must be finite and > 0, got {}", self.goal_radius),
-            ));
-        }
-        if !finite(&self.goal) || !inside(self.goal) {
-            return Err((
-                "goal.at".into(),
-                format!("goal {:?} is outside the world {:?}", self.goal, b),
-            ));
-        }
-        let s = [self.start.x, self.start.y, self.start.theta];
-        if !finite(&s) || !inside(self.start.pos()) {
-            return Err((
-                "robot.start".into(),
-                format!("start {:?} is outside the world {:?}", s, b),
-            ));
-        }
-        Ok(())
-    }
-
-    /// Every obstacle well formed.
-    fn check_obstacles(&self) -> Result<(), (String, String)> {
-        for (i, c) in self.circles.iter().enumerate() {
-            if !(c.radius.is_finite() && c.radius > 0.0) {
-                return Err((format!("circle[{i}].radius"), "must be > 0".into()));
-            }
-            if !finite(&c.center) {
-                return Err((format!("circle[{i}].center"), "must be finite".into()));
-            }
-        }
-        for (i, bx) in self.boxes.iter().enumerate() {
-            if !(bx.size[0] > 0.0 && bx.size[1] > 0.0 && finite(&bx.size)) {
-                return Err((format!("box[{i}].size"), "must be finite and > 0".into()));
-            }
-            if !(finite(&bx.center) && bx.angle.is_finite()) {
-                return Err((
-                    format!("box[{i}]"),
-                    "centre and angle must be finite".into(),
-                ));
-            }
-        }
-        for (i, p) in self.polygons.iter().enumerate() {
-            if let Some(msg) = polygon_problem(p) {
-                return Err((format!("polygon[{i}]"), msg));
-            }
-        }
-        Ok(())
-    }
-
-    /// Start and goal clear of the obstacles, the start by the robot's body.
-    fn check_clearance(&self) -> Result<(), (String, String)> {
-        let g = self.geometry();
-        let r = self.robot.body_radius;
-        if g.inside_solid(self.start.pos()) {
-            return Err((
-                "robot.start".into(),
-                format!("start {:?} is inside an obstacle", self.start.pos()),
-            ));
-        }
-        let d = centre_distance(&g, self.start.pos());
-        if d < r {
-            return Err((
-                "robot.start".into(),
-                format!(
-                    "the robot body (radius {r} m) at {:?} overlaps an obstacle (clearance {:.4} m)",
-                    self.start.pos(),
-                    d - r
-                ),
-            ));
-        }
-        if g.inside_solid(self.goal) {
-            return Err((
-                "goal.at".into(),
-                format!("goal {:?} is inside an obstacle", self.goal),
-            ));
-        }
-        Ok(())
     }
 
     /// The obstacles as primitives: box and polygon edges, thin walls, border walls, discs.
@@ -836,164 +520,10 @@ impl Map {
     }
 }
 
-fn polygon_problem(pts: &[P2]) -> Option<String> {
-    if pts.len() < 3 {
-        return Some(format!(
-            "a polygon needs at least 3 points, got {}",
-            pts.len()
-        ));
-    }
-    if !pts.iter().all(|p| finite(p)) {
-        return Some("non-finite point".into());
-    }
-    if polygon_area(pts).abs() < 1e-9 {
-        return Some("degenerate polygon (zero area)".into());
-    }
-    // Simple (non-self-intersecting) check: no two non-adjacent edges cross.
-    let n = pts.len();
-    for i in 0..n {
-        for j in i + 1..n {
-            if j == i + 1 || (i == 0 && j == n - 1) {
-                continue;
-            }
-            if segments_cross(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]) {
-                return Some(format!(
-                    "self-intersecting polygon (edges {i} and {j} cross)"
-                ));
-            }
-        }
-    }
-    None
-}
-
-fn segments_cross(a: P2, b: P2, c: P2, d: P2) -> bool {
-    use super::geom::{cross, sub};
-    let d1 = cross(sub(b, a), sub(c, a));
-    let d2 = cross(sub(b, a), sub(d, a));
-    let d3 = cross(sub(d, c), sub(a, c));
-    let d4 = cross(sub(d, c), sub(b, c));
-    (d1 > 0.0) != (d2 > 0.0) && (d3 > 0.0) != (d4 > 0.0) && d1 != 0.0 && d2 != 0.0
-}
-
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MapError> {
     crate::files::write_atomic(path, bytes).map_err(|e| MapError::io(path, e))
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    const OK: &str = r#"
-name = "t"
-[world]
-size = [6.0, 6.0]
-walls = true
-[robot]
-start = [0.5, 0.5, 0.785]
-[goal]
-at = [5.5, 5.5]
-radius = 0.25
-[[box]]
-center = [2.0, 3.0]
-size = [0.8, 0.4]
-[[circle]]
-center = [4.0, 2.0]
-radius = 0.3
-[[polygon]]
-points = [[1.0, 1.0], [2.0, 1.0], [1.5, 2.0]]
-[[wall]]
-points = [[3.0, 4.0], [3.0, 5.0]]
-"#;
-
-    #[test]
-    fn parse_and_roundtrip() {
-        let m = Map::from_toml_str(OK, "t.toml").unwrap();
-        assert_eq!(m.boxes.len(), 1);
-        assert_eq!(m.geometry().segments().len(), 4 + 3 + 1 + 4);
-        let back = Map::from_toml_str(&m.to_toml(), "t2.toml").unwrap();
-        assert_eq!(back, m);
-        assert!((m.d_max() - (5.5f64.hypot(5.5))).abs() < 1e-12);
-    }
-
-    /// What `to_toml` writes, byte for byte: every table and list, robot parameters only
-    /// where they differ from the default, `bounds` for a world away from the origin, a name
-    /// with quotes as a literal string.
-    const WRITTEN: &str = r#"name = 't "q"'
-
-[world]
-bounds = [-1.0, 0.5, 6.0, 6.0]
-walls = true
-
-[robot]
-start = [1.0, 1.0, -0.0]
-wheel_radius = 0.07
-laser_offset = [0.05, 0.01]
-
-[goal]
-at = [5.0, 5.0]
-radius = 0.3
-
-[[box]]
-center = [3.0, 3.0]
-size = [0.5, 1.0]
-angle = 0.25
-
-[[circle]]
-center = [2.0, 4.5]
-radius = 0.2
-
-[[polygon]]
-points = [[4.0, 1.0], [5.0, 1.0], [5.0, 2.0]]
-
-[[wall]]
-points = [[0.0, 5.5], [1.0, 5.5]]
-"#;
-
-    #[test]
-    fn to_toml_writes_the_documented_layout() {
-        let m = Map::from_toml_str(WRITTEN, "w.toml").unwrap();
-        assert_eq!(m.to_toml(), WRITTEN);
-        // A number below 1e-5 is written positionally (the toml crate's notation), the same
-        // value read back.
-        let mut tiny = m.clone();
-        tiny.boxes[0].center[1] = 5.551115123125783e-17;
-        let text = tiny.to_toml();
-        assert!(text.contains("center = [3.0, 0.00000000000000005551115123125783]"));
-        assert_eq!(Map::from_toml_str(&text, "w.toml").unwrap(), tiny);
-    }
-
-    #[test]
-    fn robot_tables_give_parameters_and_located_errors() {
-        let p = robot_params_from_toml_str("[robot]\nwheel_radius = 0.05\n", "r.toml").unwrap();
-        assert_eq!(p.wheel_radius, 0.05);
-        assert_eq!(p.axle_length, RobotParams::default().axle_length);
-        // A whole map works too: its other tables are not the robot's business.
-        let m = robot_params_from_toml_str(OK, "m.toml").unwrap();
-        assert_eq!(m, RobotParams::default());
-        let e = robot_params_from_toml_str(
-            "[robot]\nbody_radius = 0.1\naxle_length = -1.0\n",
-            "r.toml",
-        )
-        .unwrap_err();
-        assert_eq!(e.position(), Some((3, 1)), "{e}");
-        assert!(
-            e.to_string()
-                .contains("robot.axle_length must be finite and > 0"),
-            "{e}"
-        );
-        let e =
-            robot_params_from_toml_str("[robot]\nwheel_radius = \"big\"\n", "r.toml").unwrap_err();
-        assert_eq!(e.position().map(|p| p.0), Some(2), "{e}");
-        let e = robot_params_from_toml_str("[robot]\nwheel_radiu = 1.0\n", "r.toml").unwrap_err();
-        assert!(e.to_string().contains("unknown field"), "{e}");
-        let e = robot_params_from_toml_str("[robt]\nwheel_radius = 1.0\n", "r.toml").unwrap_err();
-        assert!(e.to_string().contains("no [robot] table"), "{e}");
-    }
-
-    #[test]
-    fn positions_are_one_based() {
-        let e = MapError::at("m.toml", "ab\ncd", 4, "", "x".into());
-        assert_eq!(e.position(), Some((2, 2)));
-    }
-}
+mod tests;
