@@ -103,7 +103,7 @@ pub struct Experiment {
     /// `[lo, hi]`: each training episode's noise is the model scaled by a level drawn
     /// uniformly from this range (0: the exact world, 1: the model), so evolution meets every
     /// size of noise up to the model's, none included. Absent: every episode at level 1.
-    /// Validation, test and the episodes shown run at level 1.
+    /// Validation and test run at level 1, the episodes shown too unless the range is [0, 0].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise_level: Option<[f64; 2]>,
     /// The island model: `count` populations of `population` each, exchanging `migrants`
