@@ -70,8 +70,8 @@ pub struct SimEvaluator {
     episode: EpisodeConfig,
     /// The noise of training episodes, drawn per generation and map from `seed`.
     noise: Option<Noise>,
-    /// The range of the training episodes' noise levels (`noise_level`; `[1, 1]` without).
-    noise_level: [f64; 2],
+    /// The range of the training episodes' noise levels (`noise_level`; none: the model's).
+    noise_level: Option<[f64; 2]>,
     seed: u64,
     engine: Engine,
     proximity: Proximity,
@@ -122,7 +122,7 @@ impl SimEvaluator {
             noise: exp
                 .noise_model()
                 .filter(|_| exp.noise_level.is_none_or(|[_, hi]| hi > 0.0)),
-            noise_level: exp.noise_level.unwrap_or([1.0, 1.0]),
+            noise_level: exp.noise_level,
             seed: exp.seed,
             engine: exp.engine,
             proximity: exp.proximity,
@@ -237,10 +237,9 @@ impl SimEvaluator {
     fn noisy(&self, cfg: &EpisodeConfig, generation: u64, k: usize) -> EpisodeConfig {
         let draw = self.noise.and_then(|model| {
             let seed = episode_seed(self.seed, generation, k as u64);
-            let [lo, hi] = self.noise_level;
-            let model = match (generation, lo == 1.0 && hi == 1.0) {
-                (SHOWN, _) | (_, true) => model,
-                _ => model.scaled(level_of(seed, lo, hi)),
+            let model = match (generation, self.noise_level) {
+                (SHOWN, _) | (_, None) => model,
+                (_, Some([lo, hi])) => model.scaled(level_of(seed, lo, hi)),
             };
             (!model.is_none()).then_some(NoiseDraw { model, seed })
         });

@@ -109,6 +109,16 @@ impl Rhs {
             Rhs::Input(_) | Rhs::Random(_) => &[],
         }
     }
+
+    /// Whether two right sides print alike: the same operation (whatever its argument types)
+    /// or the same input. Chains print nothing; constants are matched by value, not here.
+    pub fn prints_like(&self, other: &Rhs) -> bool {
+        match (self, other) {
+            (Rhs::Op { op: x, .. }, Rhs::Op { op: y, .. }) => x == y,
+            (Rhs::Input(x), Rhs::Input(y)) => x == y,
+            _ => false,
+        }
+    }
 }
 
 /// One alternative of a rule: what a tree node is.

@@ -465,10 +465,7 @@ impl Grammar {
                             let lo = [r.lo()];
                             self.derivation(from, |x| matches!(x, Rhs::Random(c) if c.admits(&lo)))
                         }
-                        rhs => self.derivation(from, |x| match (x, rhs) {
-                            (Rhs::Op { op: p, .. }, Rhs::Op { op: q, .. }) => p == q,
-                            _ => x == rhs,
-                        }),
+                        rhs => self.derivation(from, |x| x.prints_like(rhs)),
                     };
                     if let Some(path) = path.filter(|p| p.iter().any(|&b| !enabled[b])) {
                         return Some((from, a, path));

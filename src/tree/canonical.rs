@@ -52,7 +52,7 @@ impl Tree {
                 path.pop();
                 path
             }
-            NodeKind::Alt(a) => g.derivation(nt, |r| prints_alike(r, &g.alts[*a].rhs))?,
+            NodeKind::Alt(a) => g.derivation(nt, |r| r.prints_like(&g.alts[*a].rhs))?,
         };
         self.push_chain(i, end, &path, out);
         if let NodeKind::Const(_) = below.kind {
@@ -92,16 +92,6 @@ impl Tree {
             };
             out.push((NodeKind::Alt(a), frozen));
         }
-    }
-}
-
-/// Whether two right sides print alike: the same operation (whatever its argument types) or
-/// the same input. Chains print nothing; constants are matched by value.
-fn prints_alike(a: &Rhs, b: &Rhs) -> bool {
-    match (a, b) {
-        (Rhs::Op { op: x, .. }, Rhs::Op { op: y, .. }) => x == y,
-        (Rhs::Input(x), Rhs::Input(y)) => x == y,
-        _ => false,
     }
 }
 
