@@ -48,6 +48,9 @@ struct SavedGa {
     /// other methods).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     archive_bits: String,
+    /// Each age layer's size, the population ordered by layer (absent without age layers).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    layers: Vec<usize>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -62,6 +65,13 @@ struct SavedIndividual {
     /// The behaviour's bits, 16 hex digits a number (kept only for novelty selection).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     behaviour_bits: String,
+    /// Its age under age layers (absent when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    age: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -111,6 +121,7 @@ impl Checkpoint {
             scored_at: i.scored_at,
             case_bits: hex_words(i.cases.iter().map(|c| c.to_bits())),
             behaviour_bits: hex_words(i.behaviour.iter().flatten().map(|c| c.to_bits())),
+            age: i.age,
         };
         let mut saved = snapshots.iter().map(|s| SavedGa {
             generation: s.generation,
@@ -124,6 +135,7 @@ impl Checkpoint {
             steps: s.steps,
             cached: hex_words(s.cached.iter().flat_map(|&(f, used)| [f, used])),
             archive_bits: hex_words(s.archive.iter().flatten().map(|c| c.to_bits())),
+            layers: s.layers.clone(),
         });
         Checkpoint {
             first: saved.next().expect("a run has at least one island"),
@@ -203,6 +215,7 @@ impl Checkpoint {
                 scored_at: s.scored_at,
                 cases,
                 behaviour: behaviour.first().copied(),
+                age: s.age,
             })
         };
         if saved.population.is_empty() {
@@ -239,6 +252,7 @@ impl Checkpoint {
                 .map(|p| (p[0], p[1]))
                 .collect(),
             archive: read_behaviours(&saved.archive_bits).ok_or_else(|| bad("bad archive bits"))?,
+            layers: saved.layers.clone(),
         })
     }
 }

@@ -6,7 +6,7 @@ use crate::engine::Engine;
 use crate::fitness::FitnessFn;
 use crate::gp::ga::{EliteRescore, GaConfig, SelectionMethod};
 use crate::gp::islands::IslandConfig;
-use crate::gp::{Bloat, ConstantMutation, Duplicates, InitConfig, OperatorConfig};
+use crate::gp::{AlpsConfig, Bloat, ConstantMutation, Duplicates, InitConfig, OperatorConfig};
 use crate::sim::noise::PRESETS;
 use crate::sim::Noise;
 use crate::syntax::keys::toml_key;
@@ -69,6 +69,9 @@ pub struct Experiment {
     /// Which trees count as copies of one another (`kept`: the thesis's rule).
     #[serde(skip_serializing_if = "Duplicates::is_kept")]
     pub duplicates: Duplicates,
+    /// Age layers (`[alps]`; absent: one population).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alps: Option<AlpsConfig>,
     pub elitism: bool,
     pub rescore_elite: EliteRescore,
     pub proximity: Proximity,
@@ -222,6 +225,7 @@ impl Default for Experiment {
             constant_mutation: None,
             bloat: None,
             duplicates: Duplicates::Kept,
+            alps: None,
             fitness: FitnessFn::F3,
             selection: SelectionMethod::default(),
             elitism: true,
@@ -410,6 +414,7 @@ impl Experiment {
             rescore: self.rescore_elite,
             bloat: self.bloat,
             duplicates: self.duplicates,
+            alps: self.alps,
         }
     }
 

@@ -198,7 +198,7 @@ impl Run {
             }
             Some(cp) => {
                 let snapshots = cp.snapshots(&grammar, &dir.checkpoint())?;
-                let mut ga = Islands::restore(lang, cfg, exp.islands.clone(), snapshots)?;
+                let mut ga = Islands::restore(lang, template, cfg, exp.islands.clone(), snapshots)?;
                 if exp.rescore_elite != EliteRescore::Never {
                     ga.rescore_all(ev);
                 }

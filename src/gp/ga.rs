@@ -4,6 +4,7 @@
 //! parallel and cached by tree; the score is recomputed from them each generation, so eq. 2's
 //! growing γ never sees stale episodes.
 
+use super::alps::{self, AlpsConfig};
 use super::bloat::{tarpeian_struck, Bloat};
 use super::distinct::{Duplicates, Identity};
 use super::init::{population, InitConfig};
@@ -20,9 +21,13 @@ use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::{HashMap, HashSet};
+use std::ops::Range;
 use std::sync::Arc;
 
+mod inputs;
+mod layers;
 mod snapshot;
+use inputs::{part, SelectionInputs};
 pub use snapshot::{GaSnapshot, RngState};
 
 /// How many generations a tree's episodes stay cached after it was last asked for. Trees
@@ -89,6 +94,8 @@ pub struct GaConfig {
     pub bloat: Option<Bloat>,
     /// Which trees count as copies of one another.
     pub duplicates: Duplicates,
+    /// Age layers (none: one population, the plain GA).
+    pub alps: Option<AlpsConfig>,
 }
 
 /// A member of the population with the score it was given and when.
@@ -102,6 +109,9 @@ pub struct Individual {
     pub cases: Vec<f64>,
     /// What it did over its episodes (only kept for novelty selection, which reads it).
     pub behaviour: Option<Behaviour>,
+    /// Generations since the random tree its oldest ancestor line starts from was made
+    /// (counted under age layers only; 0 otherwise).
+    pub age: u64,
 }
 
 impl Individual {
@@ -113,6 +123,7 @@ impl Individual {
             scored_at: 0,
             cases: Vec::new(),
             behaviour: None,
+            age: 0,
         }
     }
 }
@@ -120,9 +131,14 @@ impl Individual {
 /// The evolving population and everything needed to continue it.
 pub struct Ga {
     lang: Arc<Language>,
+    /// The template trees are grown in, kept for the fresh trees of age layers.
+    template: Option<Template>,
     cfg: GaConfig,
     generation: u64,
     population: Vec<Individual>,
+    /// How many members each age layer has, the population ordered by layer (one layer, all
+    /// of it, without age layers).
+    layers: Vec<usize>,
     best: Individual,
     rng: Rng,
     /// Episodes of the trees seen in the last [`CACHE_GENERATIONS`] generations, with the
@@ -140,13 +156,14 @@ pub struct Ga {
     archive: Vec<Behaviour>,
 }
 
-/// The next generation as it is bred: its individuals, which of them to score, and the
-/// identities taken.
+/// The next generation as it is bred: its individuals, which of them to score, the
+/// identities taken, and each layer's size.
 #[derive(Default)]
 struct Generation {
     individuals: Vec<Individual>,
     fresh: Vec<usize>,
     seen: HashSet<Identity>,
+    layers: Vec<usize>,
 }
 
 impl Ga {
@@ -169,6 +186,8 @@ impl Ga {
         let placeholder = Individual::unscored(trees[0].clone());
         let mut ga = Ga {
             lang,
+            template,
+            layers: layers::quotas(&cfg),
             cfg,
             generation: 0,
             population: trees.into_iter().map(Individual::unscored).collect(),
@@ -282,10 +301,15 @@ impl Ga {
 
     /// Index of the best individual of the current population (first among equals).
     pub fn best_index(&self) -> usize {
+        self.best_in(0..self.population.len())
+    }
+
+    /// Index of the best individual at `which` (first among equals; `which.start` if empty).
+    fn best_in(&self, which: Range<usize>) -> usize {
         let f = self.cfg.fitness;
-        let mut best = 0;
-        for (i, ind) in self.population.iter().enumerate() {
-            if f.better(ind.fitness, self.population[best].fitness) {
+        let mut best = which.start;
+        for i in which {
+            if f.better(self.population[i].fitness, self.population[best].fitness) {
                 best = i;
             }
         }
@@ -298,59 +322,24 @@ impl Ga {
         self.score(&all, eval);
     }
 
-    /// Breeds and scores the next generation.
+    /// Breeds and scores the next generation, layer by layer.
     pub fn step(&mut self, eval: &dyn Evaluator) {
-        let n = self.cfg.population;
-        // The population's behaviours and novelty, for the methods that read them.
-        let behaviours = match self.cfg.selection.reads_behaviour() {
-            true => self.behaviours(),
-            false => Vec::new(),
-        };
-        let novelty = match self.cfg.selection.novelty_k() {
-            Some(k) => novelty::novelty(&behaviours, &self.archive, k),
-            None => Vec::new(),
-        };
-        let (scores, cases) = self.selection_scores(&novelty);
-        let tie_sizes = match self.cfg.bloat {
-            Some(Bloat::Lexicographic) => self.population.iter().map(|i| i.tree.len()).collect(),
-            _ => Vec::new(),
-        };
-        let parents = Parents::new(
-            self.cfg.selection,
-            self.cfg.fitness,
-            &scores,
-            || cases.iter().map(Vec::as_slice).collect(),
-            (&novelty, &behaviours),
-            tie_sizes,
-        );
+        let inputs = self.selection_inputs();
         let mut next = Generation::default();
-        let best = self.best_index();
-        if self.cfg.elitism && n > 0 {
-            self.carry(best, &mut next, eval);
-        }
-        // MAP-Elites' map persists: the cells' elites are kept, the best first, up to half
-        // the population.
-        for i in self.best_first(parents.elites()).into_iter().take(n / 2) {
-            if !(self.cfg.elitism && i == best) {
-                self.carry(i, &mut next, eval);
+        for (l, quota) in layers::quotas(&self.cfg).into_iter().enumerate() {
+            let start = next.individuals.len();
+            if !(l == 0 && self.restart_layer_zero(quota, &mut next)) {
+                self.breed_layer(l, quota, &inputs, &mut next, eval);
             }
-        }
-        while next.individuals.len() < n {
-            let (a, b) = (parents.pick(&mut self.rng), parents.pick(&mut self.rng));
-            for c in self.offspring(a, b) {
-                if next.individuals.len() < n {
-                    let c = self.distinct_from(&mut next.seen, c);
-                    next.fresh.push(next.individuals.len());
-                    next.individuals.push(Individual::unscored(c));
-                }
-            }
+            next.layers.push(next.individuals.len() - start);
         }
         if let Some(archive_add) = self.cfg.selection.archive_add() {
-            for i in novelty::most_novel(&novelty, archive_add) {
-                self.archive.push(behaviours[i]);
+            for i in novelty::most_novel(&inputs.novelty, archive_add) {
+                self.archive.push(inputs.behaviours[i]);
             }
         }
         self.population = next.individuals;
+        self.layers = next.layers;
         self.generation += 1;
         let now = self.generation;
         if eval.varies_by_generation() {
@@ -363,6 +352,7 @@ impl Ga {
                 .retain(|_, used| *used + CACHE_GENERATIONS >= now);
         }
         self.score(&next.fresh, eval);
+        self.promote();
         let b = self.best_index();
         if eval.varies_by_generation()
             || self
@@ -374,49 +364,71 @@ impl Ga {
         }
     }
 
-    /// Each individual's total score and, for lexicase, its cases (its novelty last when
-    /// lexicase reads novelty), as this generation's selection sees them: under the Tarpeian
-    /// method the struck trees get the worst score and −∞ on every case.
-    fn selection_scores(&mut self, novelty: &[f64]) -> (Vec<f64>, Vec<Vec<f64>>) {
-        let mut scores: Vec<f64> = self.population.iter().map(|i| i.fitness).collect();
-        let mut cases: Vec<Vec<f64>> = match self.cfg.selection {
-            SelectionMethod::Lexicase { novelty_k, .. } => self
-                .population
-                .iter()
-                .enumerate()
-                .map(|(k, i)| {
-                    let last = novelty_k.map(|_| novelty[k]);
-                    i.cases.iter().copied().chain(last).collect()
-                })
-                .collect(),
-            _ => Vec::new(),
-        };
-        if let Some(Bloat::Tarpeian { rate }) = self.cfg.bloat {
-            let sizes: Vec<usize> = self.population.iter().map(|i| i.tree.len()).collect();
-            for (i, struck) in tarpeian_struck(&sizes, rate, &mut self.rng)
-                .into_iter()
-                .enumerate()
-            {
-                if struck {
-                    // goodness() reads NaN as the worst score of the population.
-                    scores[i] = f64::NAN;
-                    if let Some(c) = cases.get_mut(i) {
-                        c.fill(f64::NEG_INFINITY);
-                    }
+    /// Breeds layer `l`'s `quota` members of the next generation from its breeding pool (the
+    /// whole population without age layers): its elite first, MAP-Elites' elites next, then
+    /// children.
+    fn breed_layer(
+        &mut self,
+        l: usize,
+        quota: usize,
+        s: &SelectionInputs,
+        next: &mut Generation,
+        eval: &dyn Evaluator,
+    ) {
+        let pool = alps::breeding_pool(&self.layers, l);
+        let own = alps::spans(&self.layers)[l].clone();
+        let p = || pool.clone();
+        let parents = Parents::new(
+            self.cfg.selection,
+            self.cfg.fitness,
+            part(&s.scores, p()),
+            || part(&s.cases, p()).iter().map(Vec::as_slice).collect(),
+            (part(&s.novelty, p()), part(&s.behaviours, p())),
+            part(&s.tie_sizes, p()).to_vec(),
+        );
+        let target = next.individuals.len() + quota;
+        let elite = (self.cfg.elitism && quota > 0 && !own.is_empty()).then(|| self.best_in(own));
+        if let Some(best) = elite {
+            self.carry(best, next, eval);
+        }
+        self.carry_risen(l, next, eval);
+        // MAP-Elites' map persists: the cells' elites are kept, the best first, up to half
+        // the population.
+        let cells: Vec<usize> = parents.elites().iter().map(|&i| pool.start + i).collect();
+        for i in self.best_first(&cells).into_iter().take(quota / 2) {
+            if elite != Some(i) {
+                self.carry(i, next, eval);
+            }
+        }
+        while next.individuals.len() < target {
+            let a = pool.start + parents.pick(&mut self.rng);
+            let b = pool.start + parents.pick(&mut self.rng);
+            let age = self.child_age(a, b);
+            for c in self.offspring(a, b) {
+                if next.individuals.len() < target {
+                    let c = self.distinct_from(&mut next.seen, c);
+                    next.fresh.push(next.individuals.len());
+                    next.individuals.push(Individual {
+                        age,
+                        ..Individual::unscored(c)
+                    });
                 }
             }
         }
-        (scores, cases)
     }
 
-    /// Copies individual `i` into the next generation, to be scored again when the elite is
-    /// rescored or the maps change.
+    /// Copies individual `i` into the next generation (a generation older under age
+    /// layers), to be scored again when the elite is rescored or the maps change.
     fn carry(&self, i: usize, next: &mut Generation, eval: &dyn Evaluator) {
         next.seen.insert(self.identity(&self.population[i].tree));
         if self.cfg.rescore == EliteRescore::EveryGeneration || eval.varies_by_generation() {
             next.fresh.push(next.individuals.len());
         }
-        next.individuals.push(self.population[i].clone());
+        let mut ind = self.population[i].clone();
+        if self.cfg.alps.is_some() {
+            ind.age += 1;
+        }
+        next.individuals.push(ind);
     }
 
     /// Two children of the parents at `a` and `b`: crossed with P_cross, each mutated with
@@ -456,14 +468,6 @@ impl Ga {
     /// A tree's identity under the run's duplicate rule.
     fn identity(&self, t: &Tree) -> Identity {
         self.cfg.duplicates.identity(&self.lang.grammar, t)
-    }
-
-    /// Each individual's behaviour (zeros for one scored without it).
-    fn behaviours(&self) -> Vec<Behaviour> {
-        self.population
-            .iter()
-            .map(|i| i.behaviour.unwrap_or_default())
-            .collect()
     }
 
     /// Novelty selection's archive, in the order behaviours joined it.

@@ -82,6 +82,7 @@ impl Islands {
     /// Islands continuing from `snapshots`, one per island in order (see [`Islands::snapshot`]).
     pub fn restore(
         lang: Arc<Language>,
+        template: Option<Template>,
         cfg: GaConfig,
         islands: IslandConfig,
         snapshots: Vec<GaSnapshot>,
@@ -95,7 +96,7 @@ impl Islands {
         }
         let gas = snapshots
             .into_iter()
-            .map(|s| Ga::restore(lang.clone(), cfg.clone(), s))
+            .map(|s| Ga::restore(lang.clone(), template.clone(), cfg.clone(), s))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Islands { gas, cfg: islands })
     }

@@ -2,6 +2,7 @@
 //! ramped half-and-half), crossover (Algorithm 2) and mutation (Algorithm 3). Every random
 //! choice comes from the caller's seeded generator.
 
+pub mod alps;
 pub mod bloat;
 pub mod distinct;
 pub mod elites;
@@ -14,6 +15,7 @@ pub mod operators;
 pub mod selection;
 pub mod stats;
 
+pub use alps::{Aging, AlpsConfig};
 pub use bloat::Bloat;
 pub use distinct::Duplicates;
 pub use init::{

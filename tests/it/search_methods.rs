@@ -1,7 +1,6 @@
-//! Duplicate removal, bloat control, MAP-Elites and the search-quality curve through the
-//! binary: each
-//! deterministic for any thread count, resumed exactly, honoured (another run than without
-//! it), and the curve written, reported and drawn.
+//! Duplicate removal, bloat control, MAP-Elites, age layers and the search-quality curve
+//! through the binary: each deterministic for any thread count, resumed exactly, honoured
+//! (another run than without it), and the curve written, reported and drawn.
 
 use crate::common::gpc;
 use crate::runs::*;
@@ -88,6 +87,30 @@ fn map_elites_is_deterministic_resumes_exactly_and_is_honoured() {
 }
 
 #[test]
+fn age_layers_are_deterministic_resume_exactly_and_are_honoured() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("alps");
+    // Restarts at generations 2, 4 and 6; the run stopped after generation 2 resumes just
+    // after one.
+    let alps = "[alps]\nlayers = 3\nage_gap = 2";
+    let cfg = tiny_edited(&dir, &[], alps);
+    let a = same_on_any_threads_and_resumed(&cfg, &dir);
+    let config = read(&a.join("config.toml"));
+    assert!(config.contains("[alps]") && config.contains("aging = \"polynomial\""));
+    let checkpoint = read(&a.join("checkpoint.json"));
+    assert!(checkpoint.contains("\"layers\"") && checkpoint.contains("\"age\""));
+    let plain = dir.join("plain");
+    evolve_into(&tiny_edited(&dir.join("p"), &[], ""), &plain, &[]);
+    assert_ne!(stats_without_wall(&a), stats_without_wall(&plain));
+    assert!(!read(&plain.join("checkpoint.json")).contains("\"layers\""));
+    // Every island has its own layers; migrants land in them.
+    let isl = tmp.path().join("islands");
+    let islands = "[islands]\ncount = 2\nmigration_interval = 2\nmigrants = 1";
+    let cfg = tiny_edited(&isl, &[], &format!("{alps}\n{islands}"));
+    same_on_any_threads_and_resumed(&cfg, &isl);
+}
+
+#[test]
 fn bloat_and_duplicate_errors_name_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     for (extra, want) in [
@@ -107,6 +130,14 @@ fn bloat_and_duplicate_errors_name_the_key() {
         (
             "[selection]\nkind = \"map-elites\"\nbins = 0\n",
             "`selection.bins`: must be between 1 and 10",
+        ),
+        ("[alps]\nlayers = 1\n", "`alps.layers`: must be between 2 and 100"),
+        ("[alps]\nlayers = 7\n", "`alps.layers`: leaves fewer than 2 individuals"),
+        ("[alps]\nage_gap = 0\n", "`alps.age_gap`: must be between 1"),
+        ("[alps]\naging = \"cubic\"\n", "unknown variant `cubic`"),
+        (
+            "[selection]\nkind = \"map-elites\"\n[alps]\n",
+            "`alps`: does not combine with map-elites",
         ),
     ] {
         let cfg = tiny_edited(&tmp.path().join("e"), &[], extra);

@@ -7,6 +7,7 @@ impl Experiment {
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.validate_run()?;
         self.validate_islands()?;
+        self.validate_alps()?;
         self.validate_operators()?;
         self.validate_noise()?;
         self.validate_selection()
@@ -87,6 +88,36 @@ impl Experiment {
             return bad(
                 "islands.migrants",
                 "must be fewer than the population of an island",
+            );
+        }
+        Ok(())
+    }
+
+    /// Age layers: their count and gap, room for each layer, and a selection they can share.
+    fn validate_alps(&self) -> Result<(), ConfigError> {
+        let Some(a) = self.alps else {
+            return Ok(());
+        };
+        let bad = |k: &str, m: &str| Err(ConfigError::new(k, m));
+        if !(2..=100).contains(&a.layers) {
+            return bad("alps.layers", "must be between 2 and 100");
+        }
+        if a.layers.saturating_mul(2) > self.population {
+            return bad(
+                "alps.layers",
+                "leaves fewer than 2 individuals a layer (population / layers)",
+            );
+        }
+        if !(1..=limits::GENERATIONS).contains(&a.age_gap) {
+            return bad(
+                "alps.age_gap",
+                "must be between 1 and 10,000,000 generations",
+            );
+        }
+        if let SelectionMethod::MapElites { .. } = self.selection {
+            return bad(
+                "alps",
+                "does not combine with map-elites selection (its map is the whole population)",
             );
         }
         Ok(())

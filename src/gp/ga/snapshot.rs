@@ -1,8 +1,8 @@
 //! A GA's checkpoint: everything it needs to continue exactly where it was, and the way back.
 
-use super::{Ga, GaConfig, GpError, Individual, Rng};
+use super::{layers, Ga, GaConfig, GpError, Individual, Rng};
 use crate::gp::novelty::Behaviour;
-use crate::grammar::Language;
+use crate::grammar::{Language, Template};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -49,23 +49,22 @@ pub struct GaSnapshot {
     pub cached: Vec<(u64, u64)>,
     /// Novelty selection's archive.
     pub archive: Vec<Behaviour>,
+    /// Each age layer's size, the population ordered by layer (empty without age layers).
+    pub layers: Vec<usize>,
 }
 
 impl Ga {
-    /// A GA continuing from `snapshot` (see [`Ga::snapshot`]). The snapshot must fit the
-    /// configuration: as many individuals as `cfg.population`, each a tree of `lang`.
+    /// A GA continuing from `snapshot` (see [`Ga::snapshot`]), growing new trees in
+    /// `template` when age layers restart. The snapshot must fit the configuration: as many
+    /// individuals as `cfg.population` (under age layers, at most each layer's quota), each
+    /// a tree of `lang`.
     pub fn restore(
         lang: Arc<Language>,
+        template: Option<Template>,
         cfg: GaConfig,
         snapshot: GaSnapshot,
     ) -> Result<Ga, GpError> {
-        if snapshot.population.len() != cfg.population {
-            return Err(GpError::SnapshotMismatch(format!(
-                "it holds {} individuals, the configuration asks for {}",
-                snapshot.population.len(),
-                cfg.population
-            )));
-        }
+        let layers = fitting_layers(&cfg, &snapshot)?;
         for ind in snapshot.population.iter().chain([&snapshot.best]) {
             ind.tree
                 .check(&lang.grammar)
@@ -73,7 +72,9 @@ impl Ga {
         }
         Ok(Ga {
             lang,
+            template,
             cfg,
+            layers,
             generation: snapshot.generation,
             population: snapshot.population,
             best: snapshot.best,
@@ -98,6 +99,10 @@ impl Ga {
             cache_hits: self.cache_hits,
             steps: self.steps,
             archive: self.archive.clone(),
+            layers: match self.cfg.alps {
+                Some(_) => self.layers.clone(),
+                None => Vec::new(),
+            },
             cached: {
                 let mut c: Vec<(u64, u64)> = self
                     .cache
@@ -110,4 +115,38 @@ impl Ga {
             },
         }
     }
+}
+
+/// The layer sizes of `snapshot` if it fits `cfg`: one layer of exactly the population
+/// without age layers; with them, as many layers as configured, each within its quota,
+/// holding every individual.
+fn fitting_layers(cfg: &GaConfig, snapshot: &GaSnapshot) -> Result<Vec<usize>, GpError> {
+    let n = snapshot.population.len();
+    let quotas = layers::quotas(cfg);
+    let sizes = match cfg.alps {
+        None if n == cfg.population && snapshot.layers.is_empty() => return Ok(quotas),
+        None if snapshot.layers.is_empty() => {
+            return Err(GpError::SnapshotMismatch(format!(
+                "it holds {n} individuals, the configuration asks for {}",
+                cfg.population
+            )))
+        }
+        None => "age layers, the configuration none".to_string(),
+        Some(_) if snapshot.layers.len() != quotas.len() => format!(
+            "it holds {} age layers, the configuration asks for {}",
+            snapshot.layers.len(),
+            quotas.len()
+        ),
+        Some(_) => {
+            let fits = snapshot.layers.iter().zip(&quotas).all(|(s, q)| s <= q);
+            if fits && snapshot.layers.iter().sum::<usize>() == n {
+                return Ok(snapshot.layers.clone());
+            }
+            format!(
+                "its age layers {:?} do not fit quotas {quotas:?} and {n} individuals",
+                snapshot.layers
+            )
+        }
+    };
+    Err(GpError::SnapshotMismatch(sizes))
 }

@@ -94,6 +94,7 @@ fn ga_of(rescore: EliteRescore, eval: &dyn Evaluator) -> Ga {
         rescore,
         bloat: None,
         duplicates: Duplicates::Kept,
+        alps: None,
     };
     Ga::new(lang, None, cfg, super::super::rng_from_seed(3), eval).unwrap()
 }
@@ -121,4 +122,73 @@ fn elite_keeps_its_score_or_is_rescored() {
         // Eq. 2 is minimised and γ grew, so the re-scored elite is worse than before.
         assert!(fresh > best.fitness);
     }
+}
+
+#[test]
+fn age_layers_keep_their_quotas_limits_and_restarts() {
+    let alps = AlpsConfig {
+        layers: 3,
+        age_gap: 2,
+        aging: super::alps::Aging::Linear,
+    };
+    let mut ga = ga(EliteRescore::Never);
+    ga.cfg.population = 12;
+    ga.cfg.alps = Some(alps);
+    ga.cfg.selection = SelectionMethod::Tournament { size: 2 };
+    let g0 = Ga::new(
+        ga.lang.clone(),
+        None,
+        ga.cfg.clone(),
+        super::super::rng_from_seed(5),
+        &BySize,
+    );
+    let mut ga = g0.unwrap();
+    assert_eq!(ga.layers(), &[4, 4, 4]);
+    let mut oldest = 0;
+    for _ in 0..9 {
+        ga.step(&BySize);
+        let sizes = ga.layers().to_vec();
+        assert_eq!(sizes.iter().sum::<usize>(), ga.population().len());
+        assert!(sizes.iter().all(|&s| s <= 4), "{sizes:?}");
+        for (l, span) in super::alps::spans(&sizes).into_iter().enumerate() {
+            for ind in &ga.population()[span] {
+                if let Some(limit) = alps.age_limit(l) {
+                    assert!(ind.age < limit, "layer {l}: age {} ≥ {limit}", ind.age);
+                }
+                oldest = oldest.max(ind.age);
+            }
+        }
+        if alps.restarts(ga.generation()) {
+            let bottom = &ga.population()[..sizes[0]];
+            assert!(bottom.iter().all(|i| i.age == 0), "layer 0 starts afresh");
+        }
+        // A snapshot continues as the GA does.
+        let mut twin = Ga::restore(ga.lang.clone(), None, ga.cfg.clone(), ga.snapshot()).unwrap();
+        let mut probe = Ga::restore(ga.lang.clone(), None, ga.cfg.clone(), ga.snapshot()).unwrap();
+        twin.step(&BySize);
+        probe.step(&BySize);
+        assert_eq!(twin.snapshot(), probe.snapshot());
+    }
+    assert!(oldest >= 6, "lineages age past the lower limits: {oldest}");
+}
+
+#[test]
+fn a_snapshot_that_does_not_fit_the_layers_is_refused() {
+    let ga = ga(EliteRescore::Never);
+    let mut cfg = ga.cfg.clone();
+    cfg.alps = Some(AlpsConfig::default());
+    let err = Ga::restore(ga.lang.clone(), None, cfg, ga.snapshot())
+        .err()
+        .unwrap();
+    assert!(err.to_string().contains("age layers"), "{err}");
+    let mut snap = ga.snapshot();
+    snap.layers = vec![5, 5];
+    let err = Ga::restore(ga.lang.clone(), None, ga.cfg.clone(), snap)
+        .err()
+        .unwrap();
+    assert!(
+        err.to_string()
+            .contains("age layers, the configuration none"),
+        "{err}"
+    );
 }
