@@ -128,6 +128,10 @@ fn search_methods_do_not_depend_on_the_rank_count() {
         "duplicates = \"structural\"\n[selection]\nkind = \"map-elites\"\nbins = 2",
     );
     same_run_on_2_and_3_ranks(&cfg, &elites);
+    // Age layers: layer 0's restarts and the moves up.
+    let layers = tmp.path().join("alps");
+    let cfg = tiny_edited(&layers, &[], "[alps]\nlayers = 3\nage_gap = 2");
+    same_run_on_2_and_3_ranks(&cfg, &layers);
 }
 
 /// Runs `cfg` in one process (`tmp/one`) and under `mpirun -n 2` and `-n 3` (`tmp/n2`,
