@@ -6,6 +6,7 @@
 //! out by [`crate::inputs`]. The numeric meaning of every op is defined once in
 //! `docs/semantics.md` and implemented by [`semantics`]; the JIT must agree bit for bit.
 
+mod free_heading;
 pub mod semantics;
 
 /// Index of a slot (the value of one op).
