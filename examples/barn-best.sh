@@ -4,8 +4,9 @@
 #     with its seed 2 it evolves exactly controllers/recipe.tree),
 #   stage 2 is examples/barn-best.toml (the `sway` template: a new half-width and an
 #     escape whose turn swings, trained on BARN-style worlds as well) on stage 1's best.tree.
-# About 25 minutes on two idle cores (24 min 18 s from a fresh clone, after the build: its
-# stage2/best.tree was controllers/barn-best.tree; 40 min 43 s for stage 2 with other work running).
+# About 29 minutes on two idle cores (24 min 18 s from a fresh clone, after the build, when
+# stage 1 ran one population instead of four: its stage2/best.tree was
+# controllers/barn-best.tree; 40 min 43 s for stage 2 with other work running).
 # Usage: examples/barn-best.sh [OUT_DIR] [extra gpc evolve flags]
 set -euo pipefail
 cd "$(dirname "$0")/.."
