@@ -123,30 +123,28 @@ impl Ga {
 fn fitting_layers(cfg: &GaConfig, snapshot: &GaSnapshot) -> Result<Vec<usize>, GpError> {
     let n = snapshot.population.len();
     let quotas = layers::quotas(cfg);
-    let sizes = match cfg.alps {
-        None if n == cfg.population && snapshot.layers.is_empty() => return Ok(quotas),
-        None if snapshot.layers.is_empty() => {
-            return Err(GpError::SnapshotMismatch(format!(
-                "it holds {n} individuals, the configuration asks for {}",
-                cfg.population
-            )))
-        }
-        None => "age layers, the configuration none".to_string(),
-        Some(_) if snapshot.layers.len() != quotas.len() => format!(
+    let saved = &snapshot.layers;
+    let mismatch = |why: String| Err(GpError::SnapshotMismatch(why));
+    match cfg.alps {
+        None if !saved.is_empty() => mismatch("age layers, the configuration none".to_string()),
+        None if n != cfg.population => mismatch(format!(
+            "it holds {n} individuals, the configuration asks for {}",
+            cfg.population
+        )),
+        None => Ok(quotas),
+        Some(_) if saved.len() != quotas.len() => mismatch(format!(
             "it holds {} age layers, the configuration asks for {}",
-            snapshot.layers.len(),
+            saved.len(),
             quotas.len()
-        ),
-        Some(_) => {
-            let fits = snapshot.layers.iter().zip(&quotas).all(|(s, q)| s <= q);
-            if fits && snapshot.layers.iter().sum::<usize>() == n {
-                return Ok(snapshot.layers.clone());
-            }
-            format!(
-                "its age layers {:?} do not fit quotas {quotas:?} and {n} individuals",
-                snapshot.layers
-            )
+        )),
+        Some(_)
+            if saved.iter().zip(&quotas).any(|(s, q)| s > q)
+                || saved.iter().sum::<usize>() != n =>
+        {
+            mismatch(format!(
+                "its age layers {saved:?} do not fit quotas {quotas:?} and {n} individuals"
+            ))
         }
-    };
-    Err(GpError::SnapshotMismatch(sizes))
+        Some(_) => Ok(saved.clone()),
+    }
 }
