@@ -10,8 +10,8 @@ use super::distinct::{Duplicates, Identity};
 use super::init::{population, InitConfig};
 use super::novelty::{self, Behaviour};
 use super::operators::{crossover, mutate, OperatorConfig};
-use super::selection::Parents;
 pub use super::selection::{linear_scaling, roulette, SelectionMethod};
+use super::selection::{Parents, Standing};
 use super::stats::{population_stats, GenStats};
 use super::{GpError, Rng};
 use crate::fitness::{EpisodeSummary, FitnessFn};
@@ -381,10 +381,13 @@ impl Ga {
         let parents = Parents::new(
             self.cfg.selection,
             self.cfg.fitness,
-            part(&s.scores, p()),
-            || part(&s.cases, p()).iter().map(Vec::as_slice).collect(),
-            (part(&s.novelty, p()), part(&s.behaviours, p())),
-            part(&s.tie_sizes, p()).to_vec(),
+            Standing {
+                scores: part(&s.scores, p()),
+                cases: || part(&s.cases, p()).iter().map(Vec::as_slice).collect(),
+                novelty: part(&s.novelty, p()),
+                behaviours: part(&s.behaviours, p()),
+                tie_sizes: part(&s.tie_sizes, p()).to_vec(),
+            },
         );
         let target = next.individuals.len() + quota;
         let elite = (self.cfg.elitism && quota > 0 && !own.is_empty()).then(|| self.best_in(own));

@@ -144,22 +144,37 @@ pub enum Parents<'a> {
     Elites(Vec<usize>),
 }
 
+/// What selection reads of a population (or of one age layer), member by member; each
+/// method reads only its own parts.
+pub struct Standing<'a, C: FnOnce() -> Vec<&'a [f64]>> {
+    /// Total scores under the fitness.
+    pub scores: &'a [f64],
+    /// Per-episode scores (and, under lexicase with novelty, the novelty last): asked for by
+    /// lexicase alone, so the others never build them.
+    pub cases: C,
+    /// Novelty, read by novelty selection alone.
+    pub novelty: &'a [f64],
+    /// Behaviours, read by MAP-Elites alone.
+    pub behaviours: &'a [Behaviour],
+    /// Tree sizes, when not empty: among candidates selection cannot tell apart the smallest
+    /// wins (lexicographic parsimony, [`super::bloat`]).
+    pub tie_sizes: Vec<usize>,
+}
+
 impl<'a> Parents<'a> {
-    /// The chooser `method` makes of a population with these total `scores` under `f`;
-    /// `cases` gives each individual's per-episode scores (and, under lexicase with novelty,
-    /// its novelty last), asked for by lexicase alone, and `novelty` each one's novelty,
-    /// read by novelty selection alone, and `behaviours` each one's behaviour, read by
-    /// MAP-Elites alone. `tie_sizes`, when not empty, is each individual's tree size: among
-    /// candidates selection cannot tell apart the smallest wins (lexicographic parsimony,
-    /// [`super::bloat`]).
+    /// The chooser `method` makes of a population standing as `s` under `f`.
     pub fn new(
         method: SelectionMethod,
         f: FitnessFn,
-        scores: &[f64],
-        cases: impl FnOnce() -> Vec<&'a [f64]>,
-        (novelty, behaviours): (&[f64], &[Behaviour]),
-        tie_sizes: Vec<usize>,
+        s: Standing<'a, impl FnOnce() -> Vec<&'a [f64]>>,
     ) -> Parents<'a> {
+        let Standing {
+            scores,
+            cases,
+            novelty,
+            behaviours,
+            tie_sizes,
+        } = s;
         match method {
             SelectionMethod::Roulette { multiplier } => {
                 Parents::Roulette(linear_scaling(&goodness(f, scores), multiplier))

@@ -45,13 +45,17 @@ fn map_elites_carries_every_cells_elite() {
     ga.rescore_all(&ByShape);
     let elites = |ga: &Ga| -> Vec<(f64, Tree)> {
         let scores: Vec<f64> = ga.population.iter().map(|i| i.fitness).collect();
+        let behaviours = ga.behaviours();
         let parents = Parents::new(
             ga.cfg.selection,
             ga.cfg.fitness,
-            &scores,
-            Vec::new,
-            (&[], &ga.behaviours()),
-            Vec::new(),
+            Standing {
+                scores: &scores,
+                cases: Vec::new,
+                novelty: &[],
+                behaviours: &behaviours,
+                tie_sizes: Vec::new(),
+            },
         );
         let trees = parents.elites().iter();
         trees
