@@ -224,6 +224,7 @@ fn shipped_controllers_drive_identically_with_either_engine() {
         names.push(path.file_name().unwrap().to_string_lossy().into_owned());
     }
     for shipped in [
+        "main.tree",
         "recipe.tree",
         "barn-best.tree",
         "squeeze.tree",
